@@ -1,0 +1,1 @@
+//! Cavity-QED physics core (in progress).

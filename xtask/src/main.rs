@@ -1,0 +1,45 @@
+//! Project tasks: `cargo xtask test` runs every test (Rust and the cross-tool Python
+//! suite); `cargo xtask fmu` builds and packages the FMUs into `target/fmu/`.
+
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+mod fmu;
+mod test;
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let root = workspace_root();
+    match args.first().map(String::as_str) {
+        Some("test") => test::run(&root, &args[1..]),
+        Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
+        _ => {
+            eprintln!(
+                "usage: cargo xtask <task>\n\n\
+                 tasks:\n  \
+                 test [--rust-only|--python-only] [PYTEST ARGS]   run the whole test suite\n  \
+                 fmu                                              build target/fmu/*.fmu"
+            );
+            std::process::exit(2);
+        }
+    }
+}
+
+/// The workspace root: the parent of this crate's manifest directory.
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives one level below the workspace root")
+        .to_path_buf()
+}
+
+/// Runs a command, failing with its command line if it cannot start or exits non-zero.
+pub fn run_checked(cmd: &mut Command) -> Result<()> {
+    let shown = format!("{cmd:?}");
+    let status = cmd.status().with_context(|| format!("could not start {shown}"))?;
+    if !status.success() {
+        bail!("{shown} failed with {status}");
+    }
+    Ok(())
+}

@@ -1,0 +1,77 @@
+//! `cargo xtask test`: the whole test suite, as CI runs it.
+//!
+//! 1. `cargo test --workspace --release` (release: the statistical and time-integration
+//!    tests are heavy, and the FMUs are built in the same profile, so nothing compiles twice);
+//! 2. the FMUs, packaged by `cargo xtask fmu`;
+//! 3. the project's pinned Python environment in `.venv` (created from
+//!    `tests/requirements.txt` when missing or when the requirements changed);
+//! 4. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest.
+
+use crate::run_checked;
+use anyhow::{bail, Context, Result};
+use std::path::Path;
+use std::process::Command;
+
+pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    let rust = !args.iter().any(|a| a == "--python-only");
+    let python = !args.iter().any(|a| a == "--rust-only");
+    let pytest_args: Vec<&String> = args.iter().filter(|a| !a.starts_with("--") || a.starts_with("--pytest")).collect();
+
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    if rust {
+        run_checked(
+            Command::new(&cargo)
+                .current_dir(root)
+                .args(["test", "--workspace", "--release"]),
+        )?;
+    }
+    if python {
+        run_checked(
+            Command::new(&cargo)
+                .current_dir(root)
+                .args(["build", "--release", "-p", "cavity-qed", "--bins"]),
+        )?;
+        crate::fmu::run(root, &[])?;
+        let py = ensure_venv(root)?;
+        let mut pytest = Command::new(&py);
+        pytest
+            .current_dir(root)
+            .args(["-m", "pytest", "tests/python", "-q", "-rs"])
+            .args(pytest_args.iter().map(|s| s.as_str()))
+            .env("PROJECT_ROOT", root);
+        run_checked(&mut pytest)?;
+    }
+    Ok(())
+}
+
+/// Makes sure `.venv` exists and holds exactly `tests/requirements.txt`; returns its python.
+fn ensure_venv(root: &Path) -> Result<std::path::PathBuf> {
+    let venv = root.join(".venv");
+    let python = venv.join("bin").join("python");
+    let requirements = root.join("tests").join("requirements.txt");
+    let wanted = std::fs::read_to_string(&requirements)
+        .with_context(|| format!("reading {}", requirements.display()))?;
+    let stamp = venv.join(".requirements-installed");
+    let installed = std::fs::read_to_string(&stamp).unwrap_or_default();
+    if python.exists() && installed == wanted {
+        return Ok(python);
+    }
+    let base = ["python3", "python"]
+        .into_iter()
+        .find(|p| Command::new(p).arg("--version").output().is_ok_and(|o| o.status.success()));
+    let Some(base) = base else {
+        bail!("no python3 found: install Python 3.10+ (e.g. `apt-get install python3 python3-venv`)");
+    };
+    if !python.exists() {
+        eprintln!("xtask: creating the Python test environment in .venv");
+        run_checked(Command::new(base).args(["-m", "venv"]).arg(&venv))?;
+    }
+    eprintln!("xtask: installing tests/requirements.txt into .venv");
+    run_checked(
+        Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+            .arg(&requirements),
+    )?;
+    std::fs::write(&stamp, wanted)?;
+    Ok(python)
+}
