@@ -1,0 +1,553 @@
+//! The modelDescription data model (the subset of FMI 2.0 that Co-Simulation FMUs of
+//! this project use) and builders for writing tables concisely.
+
+use crate::VarEnum;
+
+/// `causality` of a ScalarVariable (FMI 2.0 §2.2.7).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// `variability` of a ScalarVariable (FMI 2.0 §2.2.7).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// `initial` of a ScalarVariable. `None` in [`ScalarVariable::initial`] means the
+/// attribute is absent (required for inputs and the independent variable).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+macro_rules! xml_names {
+    ($ty:ty { $($variant:ident => $s:literal),+ }) => {
+        impl $ty {
+            /// The attribute value as written in modelDescription.xml.
+            pub fn as_str(self) -> &'static str { match self { $(<$ty>::$variant => $s),+ } }
+            /// Parses the attribute value.
+            pub fn parse(s: &str) -> Option<Self> { match s { $($s => Some(<$ty>::$variant),)+ _ => None } }
+        }
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result { f.write_str(self.as_str()) }
+        }
+    };
+}
+xml_names!(Causality { Parameter => "parameter", CalculatedParameter => "calculatedParameter",
+    Input => "input", Output => "output", Local => "local", Independent => "independent" });
+xml_names!(Variability { Constant => "constant", Fixed => "fixed", Tunable => "tunable",
+    Discrete => "discrete", Continuous => "continuous" });
+xml_names!(Initial { Exact => "exact", Approx => "approx", Calculated => "calculated" });
+
+/// The type-specific part of a ScalarVariable.
+#[derive(Clone, PartialEq, Debug)]
+pub enum VarKind {
+    Real {
+        unit: Option<String>,
+        min: Option<f64>,
+        max: Option<f64>,
+        nominal: Option<f64>,
+        start: Option<f64>,
+    },
+    Integer {
+        min: Option<i32>,
+        max: Option<i32>,
+        start: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    /// An enumeration; in FMI 2.0 its values travel as fmi2Integer.
+    Enumeration {
+        /// Name of an [`EnumerationType`] in [`ModelDescription::enumerations`].
+        type_name: String,
+        start: Option<i32>,
+    },
+    String {
+        start: Option<String>,
+    },
+}
+
+impl VarKind {
+    /// The element name in modelDescription.xml.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            VarKind::Real { .. } => "Real",
+            VarKind::Integer { .. } => "Integer",
+            VarKind::Boolean { .. } => "Boolean",
+            VarKind::Enumeration { .. } => "Enumeration",
+            VarKind::String { .. } => "String",
+        }
+    }
+
+    /// Whether a start value is given.
+    pub fn has_start(&self) -> bool {
+        match self {
+            VarKind::Real { start, .. } => start.is_some(),
+            VarKind::Integer { start, .. } | VarKind::Enumeration { start, .. } => start.is_some(),
+            VarKind::Boolean { start } => start.is_some(),
+            VarKind::String { start } => start.is_some(),
+        }
+    }
+}
+
+/// One `<ScalarVariable>`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: Option<String>,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None`: attribute absent.
+    pub initial: Option<Initial>,
+    pub kind: VarKind,
+}
+
+impl ScalarVariable {
+    /// The value of `initial` that applies: the explicit one, or the FMI 2.0 default for
+    /// this causality/variability (§2.2.7, table of defaults). `None` for inputs and the
+    /// independent variable, which have no `initial`.
+    pub fn effective_initial(&self) -> Option<Initial> {
+        use Causality as C;
+        use Variability as V;
+        if self.initial.is_some() {
+            return self.initial;
+        }
+        match (self.causality, self.variability) {
+            (C::Input, _) | (C::Independent, _) => None,
+            (C::Parameter, _) | (_, V::Constant) => Some(Initial::Exact),
+            _ => Some(Initial::Calculated),
+        }
+    }
+}
+
+/// Builder entry points: `real(Var::K, "k")` etc., then chain causality/variability and
+/// attribute setters. Causality setters also choose the matching default `initial`.
+pub fn real<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
+    new_var(
+        var,
+        name,
+        VarKind::Real {
+            unit: None,
+            min: None,
+            max: None,
+            nominal: None,
+            start: None,
+        },
+    )
+}
+/// See [`real`].
+pub fn integer<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
+    new_var(
+        var,
+        name,
+        VarKind::Integer {
+            min: None,
+            max: None,
+            start: None,
+        },
+    )
+}
+/// See [`real`].
+pub fn boolean<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
+    new_var(var, name, VarKind::Boolean { start: None })
+}
+/// See [`real`]. `type_name` names an [`EnumerationType`] of the same table.
+pub fn enumeration<V: VarEnum>(var: V, name: &str, type_name: &str) -> ScalarVariable {
+    new_var(
+        var,
+        name,
+        VarKind::Enumeration {
+            type_name: type_name.into(),
+            start: None,
+        },
+    )
+}
+
+fn new_var<V: VarEnum>(var: V, name: &str, kind: VarKind) -> ScalarVariable {
+    ScalarVariable {
+        name: name.into(),
+        value_reference: var.value_reference(),
+        description: None,
+        causality: Causality::Local,
+        variability: if matches!(kind, VarKind::Real { .. }) {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        },
+        initial: None,
+        kind,
+    }
+}
+
+impl ScalarVariable {
+    pub fn describe(mut self, d: &str) -> Self {
+        self.description = Some(d.into());
+        self
+    }
+    /// `causality="parameter" variability="fixed"` (settable only before
+    /// fmi2ExitInitializationMode).
+    pub fn parameter(mut self) -> Self {
+        self.causality = Causality::Parameter;
+        self.variability = Variability::Fixed;
+        self.initial = Some(Initial::Exact);
+        self
+    }
+    /// `causality="parameter" variability="tunable"` (also settable while stepping).
+    pub fn tunable_parameter(self) -> Self {
+        self.parameter().variability(Variability::Tunable)
+    }
+    /// `causality="calculatedParameter" variability="fixed" initial="calculated"`.
+    pub fn calculated_parameter(mut self) -> Self {
+        self.causality = Causality::CalculatedParameter;
+        self.variability = Variability::Fixed;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// `causality="input"`; the variability stays the type's default (continuous for
+    /// Real, discrete otherwise). Inputs need a start value.
+    pub fn input(mut self) -> Self {
+        self.causality = Causality::Input;
+        self.initial = None;
+        self
+    }
+    /// `causality="output" initial="calculated"`.
+    pub fn output(mut self) -> Self {
+        self.causality = Causality::Output;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// `causality="local" initial="calculated"`.
+    pub fn local(mut self) -> Self {
+        self.causality = Causality::Local;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// `causality="independent" variability="continuous"`, no initial, no start.
+    pub fn independent(mut self) -> Self {
+        self.causality = Causality::Independent;
+        self.variability = Variability::Continuous;
+        self.initial = None;
+        self
+    }
+    pub fn variability(mut self, v: Variability) -> Self {
+        self.variability = v;
+        self
+    }
+    pub fn initial(mut self, i: Option<Initial>) -> Self {
+        self.initial = i;
+        self
+    }
+    /// Sets the Real unit (must be declared in [`ModelDescription::units`]).
+    pub fn unit(mut self, u: &str) -> Self {
+        if let VarKind::Real { unit, .. } = &mut self.kind {
+            *unit = Some(u.into());
+        }
+        self
+    }
+    /// Sets `start` for Real variables (Integer/Enumeration: use [`Self::start_int`]).
+    pub fn start(mut self, v: f64) -> Self {
+        if let VarKind::Real { start, .. } = &mut self.kind {
+            *start = Some(v);
+        }
+        self
+    }
+    pub fn start_int(mut self, v: i32) -> Self {
+        match &mut self.kind {
+            VarKind::Integer { start, .. } | VarKind::Enumeration { start, .. } => *start = Some(v),
+            _ => {}
+        }
+        self
+    }
+    pub fn start_bool(mut self, v: bool) -> Self {
+        if let VarKind::Boolean { start } = &mut self.kind {
+            *start = Some(v);
+        }
+        self
+    }
+    /// Real `min`/`max` bounds (either may be `None`).
+    pub fn range(mut self, lo: Option<f64>, hi: Option<f64>) -> Self {
+        if let VarKind::Real { min, max, .. } = &mut self.kind {
+            *min = lo;
+            *max = hi;
+        }
+        self
+    }
+    /// Integer `min`/`max` bounds.
+    pub fn range_int(mut self, lo: Option<i32>, hi: Option<i32>) -> Self {
+        if let VarKind::Integer { min, max, .. } = &mut self.kind {
+            *min = lo;
+            *max = hi;
+        }
+        self
+    }
+    pub fn nominal(mut self, v: f64) -> Self {
+        if let VarKind::Real { nominal, .. } = &mut self.kind {
+            *nominal = Some(v);
+        }
+        self
+    }
+}
+
+/// Exponents of the SI base units (and rad) plus factor/offset, as in `<BaseUnit>`.
+#[derive(Clone, PartialEq, Debug, Default)]
+pub struct BaseUnit {
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub a: i32,
+    pub k: i32,
+    pub mol: i32,
+    pub cd: i32,
+    pub rad: i32,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+impl BaseUnit {
+    /// Factor 1, offset 0, all exponents 0 (a dimensionless unit).
+    pub fn one() -> Self {
+        BaseUnit {
+            factor: 1.0,
+            ..Default::default()
+        }
+    }
+}
+
+/// A `<Unit>` in `<UnitDefinitions>`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct UnitDefinition {
+    pub name: String,
+    pub base_unit: Option<BaseUnit>,
+}
+
+impl UnitDefinition {
+    /// A unit with the given base-unit exponents (factor 1): `UnitDefinition::si("1/s",
+    /// BaseUnit { s: -1, ..BaseUnit::one() })`.
+    pub fn si(name: &str, base: BaseUnit) -> Self {
+        UnitDefinition {
+            name: name.into(),
+            base_unit: Some(base),
+        }
+    }
+}
+
+/// One `<Item>` of an enumeration type.
+#[derive(Clone, PartialEq, Debug)]
+pub struct EnumerationItem {
+    pub name: String,
+    pub value: i32,
+    pub description: Option<String>,
+}
+
+/// A `<SimpleType>` with an `<Enumeration>` in `<TypeDefinitions>`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct EnumerationType {
+    pub name: String,
+    pub description: Option<String>,
+    pub items: Vec<EnumerationItem>,
+}
+
+impl EnumerationType {
+    /// `items` as `(name, value, description)`.
+    pub fn new(name: &str, description: &str, items: &[(&str, i32, &str)]) -> Self {
+        EnumerationType {
+            name: name.into(),
+            description: Some(description.into()).filter(|d: &String| !d.is_empty()),
+            items: items
+                .iter()
+                .map(|(n, v, d)| EnumerationItem {
+                    name: (*n).into(),
+                    value: *v,
+                    description: Some((*d).into()).filter(|d: &String| !d.is_empty()),
+                })
+                .collect(),
+        }
+    }
+    /// Whether `value` is one of the items.
+    pub fn contains(&self, value: i32) -> bool {
+        self.items.iter().any(|i| i.value == value)
+    }
+}
+
+/// A `<Category>` in `<LogCategories>`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct LogCategory {
+    pub name: String,
+    pub description: Option<String>,
+}
+
+/// The log categories every FMU of this project supports (the export layer routes its
+/// messages by these names).
+pub fn standard_log_categories() -> Vec<LogCategory> {
+    [
+        (
+            "logEvents",
+            "Model events (parameter checks, early end, initialisation)",
+        ),
+        (
+            "logStatusWarning",
+            "Messages of calls returning fmi2Warning",
+        ),
+        (
+            "logStatusDiscard",
+            "Messages of calls returning fmi2Discard",
+        ),
+        ("logStatusError", "Messages of calls returning fmi2Error"),
+        ("logStatusFatal", "Messages of calls returning fmi2Fatal"),
+        ("logCalls", "Every fmi2 function call with its arguments"),
+    ]
+    .into_iter()
+    .map(|(n, d)| LogCategory {
+        name: n.into(),
+        description: Some(d.into()),
+    })
+    .collect()
+}
+
+/// `<DefaultExperiment>`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+}
+
+/// Attributes of `<CoSimulation>`.
+#[derive(Clone, PartialEq, Debug)]
+pub struct CoSimulationCapabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_run_asynchronuously: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+impl Default for CoSimulationCapabilities {
+    /// What the fmi2-export layer implements: variable steps, FMU state get/set and
+    /// serialisation, many instances per process, Rust's allocator (not the importer's).
+    fn default() -> Self {
+        CoSimulationCapabilities {
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }
+    }
+}
+
+/// The generation tool written into every modelDescription.
+pub const GENERATION_TOOL: &str = concat!(
+    "cavity-QED feedback FMUs (model-description ",
+    env!("CARGO_PKG_VERSION"),
+    ")"
+);
+
+/// A whole modelDescription (everything except the GUID, which is derived from it).
+#[derive(Clone, PartialEq, Debug)]
+pub struct ModelDescription {
+    pub model_name: String,
+    pub model_identifier: String,
+    pub description: Option<String>,
+    pub author: Option<String>,
+    pub generation_tool: String,
+    pub co_simulation: CoSimulationCapabilities,
+    pub units: Vec<UnitDefinition>,
+    pub enumerations: Vec<EnumerationType>,
+    pub log_categories: Vec<LogCategory>,
+    pub default_experiment: Option<DefaultExperiment>,
+    pub variables: Vec<ScalarVariable>,
+}
+
+impl ModelDescription {
+    /// A description with the project's defaults: standard log categories, default
+    /// CS capabilities, a default experiment from 0 to `stop_time` with a 1 µs step.
+    pub fn new(model_name: &str, model_identifier: &str, description: &str) -> Self {
+        ModelDescription {
+            model_name: model_name.into(),
+            model_identifier: model_identifier.into(),
+            description: Some(description.into()).filter(|d: &String| !d.is_empty()),
+            author: None,
+            generation_tool: GENERATION_TOOL.into(),
+            co_simulation: CoSimulationCapabilities::default(),
+            units: Vec::new(),
+            enumerations: Vec::new(),
+            log_categories: standard_log_categories(),
+            default_experiment: Some(DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 1e-3,
+                step_size: 1e-6,
+            }),
+            variables: Vec::new(),
+        }
+    }
+
+    /// The variable with this value reference.
+    pub fn variable(&self, vr: u32) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.value_reference == vr)
+    }
+
+    /// The variable of a `Var` enum variant. Panics if the table lacks it, which
+    /// [`crate::check_var_enum`] rules out.
+    pub fn var<V: VarEnum>(&self, v: V) -> &ScalarVariable {
+        self.variable(v.value_reference())
+            .unwrap_or_else(|| panic!("{v:?} is not in the table of {}", self.model_name))
+    }
+
+    /// The enumeration type with this name.
+    pub fn enumeration(&self, name: &str) -> Option<&EnumerationType> {
+        self.enumerations.iter().find(|e| e.name == name)
+    }
+
+    /// 1-based indices (into `<ModelVariables>`) of the outputs, in order:
+    /// `<ModelStructure><Outputs>`.
+    pub fn output_indices(&self) -> Vec<usize> {
+        self.indices_where(|v| v.causality == Causality::Output)
+    }
+
+    /// 1-based indices of the initial unknowns (FMI 2.0 §2.2.8, Co-Simulation without
+    /// exposed derivatives): outputs with initial approx/calculated, and every
+    /// calculatedParameter, in ascending order.
+    pub fn initial_unknown_indices(&self) -> Vec<usize> {
+        self.indices_where(|v| {
+            (v.causality == Causality::Output
+                && matches!(
+                    v.effective_initial(),
+                    Some(Initial::Approx | Initial::Calculated)
+                ))
+                || v.causality == Causality::CalculatedParameter
+        })
+    }
+
+    fn indices_where(&self, f: impl Fn(&ScalarVariable) -> bool) -> Vec<usize> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| f(v))
+            .map(|(i, _)| i + 1)
+            .collect()
+    }
+}

@@ -1,0 +1,289 @@
+//! The XML writer. Hand-written rather than serde-derived so that attribute order and
+//! number formatting are fixed (the GUID hashes this text, and the golden files diff it).
+
+use crate::types::*;
+use std::fmt::Write;
+
+/// Escapes text for use inside a double-quoted XML attribute. Control characters other
+/// than tab/newline/CR are not representable in XML 1.0 and are replaced by U+FFFD.
+pub(crate) fn escape_attr(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\t' => out.push_str("&#9;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            c if (c as u32) < 0x20 => out.push('\u{FFFD}'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Formats an f64 so that it parses back to the same bits (Rust's shortest round-trip
+/// representation; `{:?}` switches to exponent form for very small/large magnitudes,
+/// e.g. `1e-6`, which is valid xs:double).
+pub(crate) fn fmt_f64(x: f64) -> String {
+    let s = format!("{x:?}");
+    // "1.0" -> "1" keeps the files tidy; both are the same xs:double.
+    s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
+}
+
+struct Attrs<'a>(&'a mut String);
+
+impl Attrs<'_> {
+    fn s(&mut self, name: &str, v: &str) -> &mut Self {
+        let _ = write!(self.0, " {name}=\"{}\"", escape_attr(v));
+        self
+    }
+    fn opt(&mut self, name: &str, v: Option<&str>) -> &mut Self {
+        if let Some(v) = v {
+            self.s(name, v);
+        }
+        self
+    }
+    fn f(&mut self, name: &str, v: Option<f64>) -> &mut Self {
+        if let Some(v) = v {
+            self.s(name, &fmt_f64(v));
+        }
+        self
+    }
+    fn i(&mut self, name: &str, v: Option<i32>) -> &mut Self {
+        if let Some(v) = v {
+            self.s(name, &v.to_string());
+        }
+        self
+    }
+    fn b(&mut self, name: &str, v: bool) -> &mut Self {
+        self.s(name, if v { "true" } else { "false" })
+    }
+}
+
+impl ModelDescription {
+    /// The complete modelDescription.xml, including the GUID.
+    pub fn to_xml(&self) -> String {
+        self.write_xml(Some(&self.guid()))
+    }
+
+    /// Writes the XML; `guid: None` omits the attribute (the text the GUID hashes).
+    pub(crate) fn write_xml(&self, guid: Option<&str>) -> String {
+        let mut x = String::new();
+        x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription");
+        Attrs(&mut x)
+            .s("fmiVersion", "2.0")
+            .s("modelName", &self.model_name)
+            .opt("guid", guid)
+            .opt("description", self.description.as_deref())
+            .opt("author", self.author.as_deref())
+            .s("generationTool", &self.generation_tool)
+            .s("variableNamingConvention", "flat")
+            .s("numberOfEventIndicators", "0");
+        x.push_str(">\n");
+
+        let cs = &self.co_simulation;
+        x.push_str("  <CoSimulation");
+        Attrs(&mut x)
+            .s("modelIdentifier", &self.model_identifier)
+            .b("needsExecutionTool", false)
+            .b(
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size,
+            )
+            .b("canInterpolateInputs", cs.can_interpolate_inputs)
+            .s(
+                "maxOutputDerivativeOrder",
+                &cs.max_output_derivative_order.to_string(),
+            )
+            .b("canRunAsynchronuously", cs.can_run_asynchronuously)
+            .b(
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process,
+            )
+            .b(
+                "canNotUseMemoryManagementFunctions",
+                cs.can_not_use_memory_management_functions,
+            )
+            .b("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state)
+            .b("canSerializeFMUstate", cs.can_serialize_fmu_state)
+            .b(
+                "providesDirectionalDerivative",
+                cs.provides_directional_derivative,
+            );
+        x.push_str("/>\n");
+
+        if !self.units.is_empty() {
+            x.push_str("  <UnitDefinitions>\n");
+            for u in &self.units {
+                x.push_str("    <Unit");
+                Attrs(&mut x).s("name", &u.name);
+                match &u.base_unit {
+                    None => x.push_str("/>\n"),
+                    Some(b) => {
+                        x.push_str(">\n      <BaseUnit");
+                        let mut a = Attrs(&mut x);
+                        for (n, e) in [
+                            ("kg", b.kg),
+                            ("m", b.m),
+                            ("s", b.s),
+                            ("A", b.a),
+                            ("K", b.k),
+                            ("mol", b.mol),
+                            ("cd", b.cd),
+                            ("rad", b.rad),
+                        ] {
+                            if e != 0 {
+                                a.i(n, Some(e));
+                            }
+                        }
+                        if b.factor != 1.0 {
+                            a.f("factor", Some(b.factor));
+                        }
+                        if b.offset != 0.0 {
+                            a.f("offset", Some(b.offset));
+                        }
+                        x.push_str("/>\n    </Unit>\n");
+                    }
+                }
+            }
+            x.push_str("  </UnitDefinitions>\n");
+        }
+
+        if !self.enumerations.is_empty() {
+            x.push_str("  <TypeDefinitions>\n");
+            for e in &self.enumerations {
+                x.push_str("    <SimpleType");
+                Attrs(&mut x)
+                    .s("name", &e.name)
+                    .opt("description", e.description.as_deref());
+                x.push_str(">\n      <Enumeration>\n");
+                for it in &e.items {
+                    x.push_str("        <Item");
+                    Attrs(&mut x)
+                        .s("name", &it.name)
+                        .i("value", Some(it.value))
+                        .opt("description", it.description.as_deref());
+                    x.push_str("/>\n");
+                }
+                x.push_str("      </Enumeration>\n    </SimpleType>\n");
+            }
+            x.push_str("  </TypeDefinitions>\n");
+        }
+
+        if !self.log_categories.is_empty() {
+            x.push_str("  <LogCategories>\n");
+            for c in &self.log_categories {
+                x.push_str("    <Category");
+                Attrs(&mut x)
+                    .s("name", &c.name)
+                    .opt("description", c.description.as_deref());
+                x.push_str("/>\n");
+            }
+            x.push_str("  </LogCategories>\n");
+        }
+
+        if let Some(d) = &self.default_experiment {
+            x.push_str("  <DefaultExperiment");
+            Attrs(&mut x)
+                .f("startTime", Some(d.start_time))
+                .f("stopTime", Some(d.stop_time))
+                .f("stepSize", Some(d.step_size));
+            x.push_str("/>\n");
+        }
+
+        x.push_str("  <ModelVariables>\n");
+        for (i, v) in self.variables.iter().enumerate() {
+            let _ = writeln!(x, "    <!-- {} -->", i + 1);
+            x.push_str("    <ScalarVariable");
+            Attrs(&mut x)
+                .s("name", &v.name)
+                .s("valueReference", &v.value_reference.to_string())
+                .opt("description", v.description.as_deref())
+                .s("causality", v.causality.as_str())
+                .s("variability", v.variability.as_str())
+                .opt("initial", v.initial.map(Initial::as_str));
+            x.push_str(">\n      <");
+            x.push_str(v.kind.type_name());
+            let mut a = Attrs(&mut x);
+            match &v.kind {
+                VarKind::Real {
+                    unit,
+                    min,
+                    max,
+                    nominal,
+                    start,
+                } => {
+                    a.opt("unit", unit.as_deref())
+                        .f("min", *min)
+                        .f("max", *max)
+                        .f("nominal", *nominal)
+                        .f("start", *start);
+                }
+                VarKind::Integer { min, max, start } => {
+                    a.i("min", *min).i("max", *max).i("start", *start);
+                }
+                VarKind::Boolean { start } => {
+                    if let Some(s) = start {
+                        a.b("start", *s);
+                    }
+                }
+                VarKind::Enumeration { type_name, start } => {
+                    a.s("declaredType", type_name).i("start", *start);
+                }
+                VarKind::String { start } => {
+                    a.opt("start", start.as_deref());
+                }
+            }
+            x.push_str("/>\n    </ScalarVariable>\n");
+        }
+        x.push_str("  </ModelVariables>\n");
+
+        x.push_str("  <ModelStructure>\n");
+        for (tag, idx) in [
+            ("Outputs", self.output_indices()),
+            ("InitialUnknowns", self.initial_unknown_indices()),
+        ] {
+            // Both elements need at least one <Unknown> in the schema: omit when empty.
+            if idx.is_empty() {
+                continue;
+            }
+            let _ = writeln!(x, "    <{tag}>");
+            for i in idx {
+                let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+            }
+            let _ = writeln!(x, "    </{tag}>");
+        }
+        x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_every_special_character() {
+        assert_eq!(
+            escape_attr("a<b>&\"c\"'d'\n\u{1}"),
+            "a&lt;b&gt;&amp;&quot;c&quot;&apos;d&apos;&#10;\u{FFFD}"
+        );
+    }
+
+    #[test]
+    fn floats_round_trip() {
+        for x in [1e-6, 0.1, 1.0, -2.5, 1e300, 6.02214076e23, 0.0, 123456.789] {
+            assert_eq!(
+                fmt_f64(x).parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{x}"
+            );
+        }
+        assert_eq!(fmt_f64(1e-6), "1e-6");
+        assert_eq!(fmt_f64(1.0), "1");
+    }
+}
