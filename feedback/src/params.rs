@@ -9,7 +9,7 @@ use std::fmt;
 use crate::error::Error;
 
 /// A drive level of the probe (paper section IV: `exlo`, `lo`, `hi`, and `exhi` in 2D).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Level {
     /// The weak detection probe in force before the trigger.
     ExLo,

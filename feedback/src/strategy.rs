@@ -47,7 +47,7 @@
 use crate::params::{Level, Params, Samples, Strategy};
 
 /// A crossing of a hysteresis limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Crossing {
     /// The signal rose through +lim.
     Up,

@@ -1,0 +1,590 @@
+//! Each strategy on synthetic inputs whose right answer is known in closed form.
+//!
+//! The plant is a pure sinusoid ρ(t) = ρ0 + A sin(ω(t − t0) + φ), t0 the trigger time, fed
+//! through the exact inverse of the controller's own table with a transparent low-pass, so
+//! ρ_est = ρ to rounding.
+//!
+//! The least-squares slope over the N samples t_k − jΔt (j = 0 … N−1) of a sinusoid is a
+//! delayed, scaled sinusoid. With u_j = (j − c)Δt about the window centre
+//! t_c = t_k − (N−1)Δt/2, c = (N−1)/2:
+//!
+//! ```text
+//! Σ u_j ρ_j = A Σ u_j sin(ω(t_c + u_j − t0) + φ)
+//!           = A cos(ω(t_c − t0) + φ) Σ u_j sin(ω u_j)     (the Σ u_j cos(ω u_j) term is 0 by symmetry)
+//! ρ̇_est(t_k) = A ω G cos(ω(t_k − (N−1)Δt/2 − t0) + φ),   G = Σ u_j sin(ω u_j) / (ω Σ u_j²)
+//! ```
+//!
+//! i.e. the true ρ̇ = A ω cos(ω(t − t0) + φ) delayed by exactly (N−1)Δt/2 and scaled by G
+//! (→ 3(sin x − x cos x)/x³, x = ωW/2, for a continuous window). Likewise the M-sample box
+//! filter of the true ρ̇ is A ω D cos(ω(t_k − (M−1)Δt/2 − t0) + φ) with the Dirichlet gain
+//! D = sin(Mω Δt/2)/(M sin(ω Δt/2)). Crossing samples follow by solving cos θ = level on
+//! the rising (sin θ < 0) or falling (sin θ > 0) side and taking the first sample at or
+//! after the continuous solution.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::{run, switches, transparent, Record};
+use feedback::strategy::Crossing;
+use feedback::{Controller, Level, Params, Strategy};
+
+const DT: f64 = 1e-6;
+const RHO0: f64 = 9e-6;
+const A: f64 = 2e-6;
+const PHI: f64 = 0.3;
+/// The atom arrives (T rises above threshold) at this sample: the trigger sample.
+const K0: u64 = 100;
+
+struct Sine {
+    omega: f64,
+}
+
+impl Sine {
+    fn period(p: f64) -> Self {
+        Sine {
+            omega: 2.0 * PI / p,
+        }
+    }
+    fn rho(&self) -> impl Fn(f64) -> f64 + '_ {
+        move |t| RHO0 + A * (self.omega * (t - K0 as f64 * DT) + PHI).sin()
+    }
+    fn rho_dot(&self) -> impl Fn(f64) -> f64 + '_ {
+        move |t| A * self.omega * (self.omega * (t - K0 as f64 * DT) + PHI).cos()
+    }
+}
+
+/// G: gain of the N-sample least-squares slope on a sinusoid of angular frequency ω.
+fn lsq_gain(n: usize, omega: f64) -> f64 {
+    let c = (n as f64 - 1.0) / 2.0;
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 0..n {
+        let u = (j as f64 - c) * DT;
+        num += u * (omega * u).sin();
+        den += u * u;
+    }
+    num / (omega * den)
+}
+
+/// Crossing samples of s_k = B cos(ω (k − K0 − delay) Δt + φ), for samples in
+/// [first, end): up-crossings of `upper`, down-crossings of `lower`.
+fn analytic_crossings(
+    b: f64,
+    omega: f64,
+    delay: f64,
+    upper: f64,
+    lower: f64,
+    first: u64,
+    end: u64,
+) -> Vec<(u64, Crossing)> {
+    assert!(
+        b > upper && b > -lower,
+        "the sinusoid must reach both limits"
+    );
+    let samples_per_rad = 1.0 / (omega * DT);
+    let mut out = Vec::new();
+    // θ of the rising crossing of `upper`: cos θ = upper/b with sin θ < 0.
+    let rising = 2.0 * PI - (upper / b).acos();
+    let falling = (lower / b).acos();
+    for (theta, kind) in [(rising, Crossing::Up), (falling, Crossing::Down)] {
+        for m in -2..200 {
+            let k_cont = K0 as f64 + delay + (theta + 2.0 * PI * m as f64 - PHI) * samples_per_rad;
+            let frac = k_cont - k_cont.floor();
+            assert!(
+                frac > 1e-6 && frac < 1.0 - 1e-6,
+                "borderline crossing at {k_cont}: pick another phase"
+            );
+            let k = k_cont.ceil() as u64;
+            if k_cont > 0.0 && k >= first && k < end {
+                out.push((k, kind));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The hysteresis rule applied to a list of crossings, starting at `high` after the trigger.
+fn naive_switches(params: &Params, crossings: &[(u64, Crossing)]) -> Vec<(u64, Level)> {
+    let mut level = params.level_high;
+    let mut out = vec![(K0, params.level_high)];
+    for &(k, c) in crossings {
+        let target = match c {
+            Crossing::Up => params.level_high,
+            Crossing::Down => params.level_low,
+        };
+        if target != level {
+            out.push((k, target));
+            level = target;
+        }
+    }
+    out
+}
+
+fn controller(params: Params) -> Controller {
+    Controller::new(params, common::model_tables(&params)).unwrap()
+}
+
+#[test]
+fn trigger_fires_at_the_first_filtered_sample_above_threshold() {
+    // Empty cavity at exlo (0.0016 photons), then an atom brings T to u = 0.04 at k = 100.
+    // Filter from rest: y_k = e (1 − β^{k+1}) for k < 100, then y_k = u + (y_99 − u) β^{k−99}.
+    let params = Params::default();
+    let beta = (-2.0 * PI * params.lowpass_cutoff * params.dt).exp();
+    let (e, u) = (0.0016, 0.04);
+    let y99 = e * (1.0 - beta.powi(100));
+    let expected = (100..)
+        .find(|&k| u + (y99 - u) * beta.powi(k - 99) > params.trigger_threshold)
+        .unwrap() as u64;
+    assert_eq!(
+        expected, 101,
+        "0.02 is reached on the second sample of the rise"
+    );
+    let mut c = controller(params);
+    let mut prev_level = Level::ExLo;
+    for k in 0..300u64 {
+        let t = 5e-3 + k as f64 * params.dt; // a time origin that is not 0
+        let out = c
+            .step(&feedback::Inputs {
+                time: t,
+                transmission: if k < 100 { e } else { u },
+                rho_true: 5e-6,
+                rho_dot_true: 0.0,
+            })
+            .unwrap();
+        if k < expected {
+            assert!(!out.triggered && out.trigger_time.is_nan(), "k = {k}");
+            assert_eq!(
+                (out.level, out.drive, out.switch_count),
+                (Level::ExLo, 0.05, 0)
+            );
+            assert_eq!(out.rho_dot_est, 0.0);
+        } else {
+            assert!(out.triggered, "k = {k}");
+            assert_eq!(out.trigger_time, 5e-3 + expected as f64 * params.dt);
+            assert_eq!(c.trigger_index(), Some(expected));
+        }
+        if k == expected {
+            assert_eq!(
+                (prev_level, out.level, out.drive),
+                (Level::ExLo, Level::Hi, 0.3)
+            );
+            assert_eq!(out.switch_count, 1);
+        }
+        prev_level = out.level;
+    }
+}
+
+#[test]
+fn trigger_never_untriggers() {
+    let params = transparent(Strategy::Constant);
+    let mut c = controller(params);
+    let sine = Sine::period(50e-6);
+    let rho = sine.rho();
+    // Atom present 100..150, then the cavity goes dark again (atom lost): stays triggered.
+    let rec = run(
+        &mut c,
+        400,
+        K0,
+        |t| if t < 150e-6 { rho(t) } else { 30e-6 },
+        |_| 0.0,
+    );
+    assert!(rec[399].out.triggered);
+    assert_eq!(rec[399].out.level, Level::Hi);
+    assert_eq!(switches(&rec), vec![(K0, Level::Hi)]);
+}
+
+#[test]
+fn constant_holds_its_level() {
+    for level in [Level::Hi, Level::ExHi, Level::Lo] {
+        let params = Params {
+            constant_level: level,
+            ..transparent(Strategy::Constant)
+        };
+        let mut c = controller(params);
+        let sine = Sine::period(50e-6);
+        let rec = run(&mut c, 3000, K0, sine.rho(), sine.rho_dot());
+        assert_eq!(switches(&rec), vec![(K0, level)]);
+        assert_eq!(rec.last().unwrap().out.drive, params.drive(level));
+    }
+}
+
+#[test]
+fn open_loop_switches_exactly_every_period() {
+    // 35 µs / 1 µs is 34.99999999999999 in f64: accepted as 35 samples, and counted as
+    // integers, so a million samples later there is still no drift.
+    for (period, high, low) in [
+        (45e-6, Level::Hi, Level::Lo),
+        (35e-6, Level::Hi, Level::Lo),
+        (40e-6, Level::ExHi, Level::Hi),
+    ] {
+        let params = Params {
+            open_loop_period: period,
+            level_high: high,
+            level_low: low,
+            ..transparent(Strategy::OpenLoop)
+        };
+        let p = (period / DT).round() as u64;
+        let mut c = controller(params);
+        let n = 1_000_000;
+        let rec = run(&mut c, n, K0, |_| RHO0, |_| 0.0);
+        let got = switches(&rec);
+        let expected: Vec<(u64, Level)> = (0..)
+            .map(|m| (K0 + m * p, if m % 2 == 1 { low } else { high }))
+            .take_while(|&(k, _)| k < n)
+            .collect();
+        assert_eq!(got.len(), expected.len());
+        assert_eq!(got, expected, "period {period:e}");
+        assert_eq!(
+            got[1],
+            (K0 + p, low),
+            "first switch high→low one period after"
+        );
+    }
+}
+
+#[test]
+fn lsq_slope_of_sinusoid_is_delayed_scaled_sinusoid() {
+    let params = transparent(Strategy::Constant);
+    let sine = Sine::period(50e-6);
+    let n = 40;
+    let g = lsq_gain(n, sine.omega);
+    // Continuous-window limit as a sanity check of G.
+    let x = sine.omega * 40e-6 / 2.0;
+    assert!(
+        (g - 3.0 * (x.sin() - x * x.cos()) / x.powi(3)).abs() < 2e-3,
+        "G = {g}"
+    );
+    let mut c = controller(params);
+    let rec = run(&mut c, 2000, K0, sine.rho(), sine.rho_dot());
+    for r in &rec[(K0 as usize + n - 1)..] {
+        let theta = sine.omega * (r.k as f64 - K0 as f64 - (n as f64 - 1.0) / 2.0) * DT + PHI;
+        let expected = A * sine.omega * g * theta.cos();
+        assert!(r.out.window_ready);
+        assert!(
+            (r.out.rho_dot_est - expected).abs() < 1e-9 * A * sine.omega,
+            "k = {}: {} vs {}",
+            r.k,
+            r.out.rho_dot_est,
+            expected
+        );
+        assert!(
+            (r.out.rho_est - r.inputs.rho_true).abs() < 1e-15,
+            "ρ_est = ρ"
+        );
+    }
+}
+
+#[test]
+fn window_fills_from_the_trigger() {
+    let params = transparent(Strategy::Naive);
+    let sine = Sine::period(50e-6);
+    let mut c = controller(params);
+    let rec = run(&mut c, 300, K0, sine.rho(), sine.rho_dot());
+    for r in &rec {
+        let since = r.k as i64 - K0 as i64 + 1; // samples in the window
+        assert_eq!(r.out.window_ready, since >= 40, "k = {}", r.k);
+        if since < 2 {
+            assert_eq!(r.out.rho_dot_est, 0.0, "k = {}", r.k);
+        } else {
+            let w = since.min(40) as usize;
+            let y: Vec<f64> = rec[r.k as usize + 1 - w..=r.k as usize]
+                .iter()
+                .map(|r| r.out.rho_est)
+                .collect();
+            let direct = common::direct_slope(&y, DT);
+            assert!(
+                (r.out.rho_dot_est - direct).abs() < 1e-12 * 0.3,
+                "k = {}",
+                r.k
+            );
+        }
+    }
+    // While the window fills, naive does not act, even though ρ̇_est swings.
+    assert!(switches(&rec).iter().all(|&(k, _)| k == K0 || k >= K0 + 40));
+}
+
+#[test]
+fn naive_switches_at_the_analytic_crossings_of_the_lsq_slope() {
+    let params = transparent(Strategy::Naive);
+    for period in [50e-6, 62e-6] {
+        let sine = Sine::period(period);
+        let n = 40;
+        let b = A * sine.omega * lsq_gain(n, sine.omega);
+        let end = 3000;
+        // First possible crossing: the second ready sample.
+        let crossings = analytic_crossings(
+            b,
+            sine.omega,
+            (n as f64 - 1.0) / 2.0,
+            params.lim,
+            -(params.lim + params.delta),
+            K0 + n as u64,
+            end,
+        );
+        let mut c = controller(params);
+        let rec = run(&mut c, end, K0, sine.rho(), sine.rho_dot());
+        let expected = naive_switches(&params, &crossings);
+        assert!(expected.len() > 50);
+        assert_eq!(switches(&rec), expected, "period {period:e}");
+    }
+}
+
+#[test]
+fn perfect_sensing_switches_at_the_analytic_crossings_of_the_box_filtered_true_rho_dot() {
+    let params = transparent(Strategy::PerfectSensing);
+    let sine = Sine::period(50e-6);
+    let m = 10;
+    let d = (m as f64 * sine.omega * DT / 2.0).sin() / (m as f64 * (sine.omega * DT / 2.0).sin());
+    let end = 3000;
+    // The box runs from sample 0, so it is full at the trigger; the hysteresis sees its first
+    // sample at the trigger, so the first possible crossing is K0 + 1.
+    let crossings = analytic_crossings(
+        A * sine.omega * d,
+        sine.omega,
+        (m as f64 - 1.0) / 2.0,
+        params.lim,
+        -(params.lim + params.delta),
+        K0 + 1,
+        end,
+    );
+    let mut c = controller(params);
+    let rec = run(&mut c, end, K0, sine.rho(), sine.rho_dot());
+    let expected = naive_switches(&params, &crossings);
+    assert!(expected.len() > 50);
+    assert_eq!(switches(&rec), expected);
+    // The box output is the Dirichlet-scaled, delayed true ρ̇.
+    let r = &rec[500];
+    let theta = sine.omega * (r.k as f64 - K0 as f64 - (m as f64 - 1.0) / 2.0) * DT + PHI;
+    assert!((r.out.rho_dot_true_filtered - A * sine.omega * d * theta.cos()).abs() < 1e-12);
+}
+
+/// Wait-cycle reference: the reading documented in `strategy.rs`, applied to crossings
+/// computed independently of the controller.
+fn wait_cycle_switches(
+    params: &Params,
+    crossings: &[(u64, Crossing)],
+    end: u64,
+) -> Vec<(u64, Level)> {
+    let offset = (params.wait_offset / DT).round() as u64;
+    let delay = (params.initial_switch_delay / DT).round() as u64;
+    // (due, seq, target)
+    let mut scheduled: Vec<(u64, usize, Level)> = vec![(K0 + delay, 0, params.level_low)];
+    let (mut last_up, mut last_down, mut cycle) = (None::<u64>, None::<u64>, None::<u64>);
+    for (i, &(k, c)) in crossings.iter().enumerate() {
+        let last = if c == Crossing::Up {
+            &mut last_up
+        } else {
+            &mut last_down
+        };
+        if let Some(prev) = *last {
+            cycle = Some(k - prev);
+        }
+        *last = Some(k);
+        if let Some(p) = cycle {
+            let target = if c == Crossing::Up {
+                params.level_high
+            } else {
+                params.level_low
+            };
+            // Same-kind crossing replaces a pending one of that kind.
+            scheduled.retain(|&(due, _, t)| !(t == target && due > k));
+            scheduled.push((k + p.saturating_sub(offset), i + 1, target));
+        }
+    }
+    scheduled.sort();
+    let mut level = params.level_high;
+    let mut out = vec![(K0, level)];
+    for (due, _, target) in scheduled.into_iter().filter(|s| s.0 < end) {
+        if target != level {
+            out.push((due, target));
+            level = target;
+        }
+    }
+    out
+}
+
+#[test]
+fn wait_cycle_schedules_previous_cycle_minus_offset_after_each_crossing() {
+    let params = transparent(Strategy::WaitCycle);
+    let sine = Sine::period(50e-6);
+    let n = 40;
+    let b = A * sine.omega * lsq_gain(n, sine.omega);
+    let end = 3000;
+    let crossings = analytic_crossings(
+        b,
+        sine.omega,
+        (n as f64 - 1.0) / 2.0,
+        params.lim,
+        -(params.lim + params.delta),
+        K0 + n as u64,
+        end,
+    );
+    let mut c = controller(params);
+    let rec = run(&mut c, end, K0, sine.rho(), sine.rho_dot());
+    let got = switches(&rec);
+    assert_eq!(
+        got,
+        wait_cycle_switches(&params, &crossings, rec.len() as u64)
+    );
+    // Concretely: the forced switch at K0 + 45, then every switch is exactly
+    // (50 − 20) = 30 samples after a crossing of its kind, same-kind switches 50 apart.
+    assert_eq!(got[1], (K0 + 45, Level::Lo));
+    for &(k, level) in &got[2..] {
+        let kind = if level == Level::Hi {
+            Crossing::Up
+        } else {
+            Crossing::Down
+        };
+        assert!(
+            crossings.contains(&(k - 30, kind)),
+            "switch at {k} to {level}"
+        );
+    }
+    for w in got[2..].windows(3) {
+        assert_eq!(w[2].0 - w[0].0, 50);
+    }
+    // The cycle is known from the second crossing of one kind on.
+    let second = crossings
+        .iter()
+        .enumerate()
+        .find(|(i, (_, c))| crossings[..*i].iter().any(|(_, d)| d == c))
+        .unwrap()
+        .1
+         .0;
+    for r in &rec {
+        assert_eq!(r.out.cycle_length.is_some(), r.k >= second, "k = {}", r.k);
+    }
+    assert!((rec[2999].out.cycle_length.unwrap() - 50e-6).abs() < 1e-18);
+}
+
+/// Crossings of the controller's own ρ̇_est, found independently from ρ_est by the direct
+/// least-squares formula.
+fn direct_crossings(rec: &[Record], params: &Params) -> Vec<(u64, Crossing)> {
+    let n = 40;
+    let mut s_prev: Option<f64> = None;
+    let mut out = Vec::new();
+    for r in &rec[(K0 as usize + n - 1)..] {
+        let k = r.k as usize;
+        let y: Vec<f64> = rec[k + 1 - n..=k]
+            .iter()
+            .map(|r| r.inputs.rho_true)
+            .collect();
+        let s = common::direct_slope(&y, DT);
+        if let Some(p) = s_prev {
+            if p < params.lim && s >= params.lim {
+                out.push((r.k, Crossing::Up));
+            }
+            if p > -(params.lim + params.delta) && s <= -(params.lim + params.delta) {
+                out.push((r.k, Crossing::Down));
+            }
+        }
+        s_prev = Some(s);
+    }
+    out
+}
+
+#[test]
+fn wait_cycle_adapts_when_the_period_changes() {
+    // Phase-continuous step in the period: 50 µs until t_switch, then 70 µs.
+    let params = transparent(Strategy::WaitCycle);
+    let t0 = K0 as f64 * DT;
+    let t_switch = t0 + 600e-6;
+    let (w1, w2) = (2.0 * PI / 50e-6, 2.0 * PI / 70e-6);
+    let phase = move |t: f64| {
+        if t < t_switch {
+            w1 * (t - t0) + PHI
+        } else {
+            w1 * (t_switch - t0) + w2 * (t - t_switch) + PHI
+        }
+    };
+    let rho = move |t: f64| RHO0 + A * phase(t).sin();
+    let mut c = controller(params);
+    let end = 2500;
+    let rec = run(&mut c, end, K0, rho, |_| 0.0);
+    let crossings = direct_crossings(&rec, &params);
+    let got = switches(&rec);
+    assert_eq!(
+        got,
+        wait_cycle_switches(&params, &crossings, rec.len() as u64)
+    );
+    // Each switch after the forced one is (most recent same-kind gap − 20) after a crossing.
+    let waits: Vec<(u64, u64)> = got[2..]
+        .iter()
+        .map(|&(k, level)| {
+            let kind = if level == Level::Hi {
+                Crossing::Up
+            } else {
+                Crossing::Down
+            };
+            let (i, &(kc, _)) = crossings
+                .iter()
+                .enumerate()
+                .rev()
+                .find(|(_, &(kc, c))| c == kind && kc <= k)
+                .unwrap();
+            // The most recent measured cycle at crossing i.
+            let cycle = (0..=i)
+                .rev()
+                .find_map(|j| {
+                    let (kj, cj) = crossings[j];
+                    crossings[..j]
+                        .iter()
+                        .rev()
+                        .find(|(_, c)| *c == cj)
+                        .map(|(kp, _)| kj - kp)
+                })
+                .unwrap();
+            assert_eq!(k - kc, cycle - 20, "switch at {k}");
+            (k, k - kc)
+        })
+        .collect();
+    let early: Vec<u64> = waits.iter().filter(|w| w.0 < 650).map(|w| w.1).collect();
+    let late: Vec<u64> = waits.iter().filter(|w| w.0 > 1000).map(|w| w.1).collect();
+    assert!(early.iter().all(|&w| w == 30), "{early:?}");
+    assert!(
+        !late.is_empty() && late.iter().all(|&w| w == 50),
+        "{late:?}"
+    );
+    assert!((rec[end as usize - 1].out.cycle_length.unwrap() - 70e-6).abs() < 1e-18);
+}
+
+#[test]
+fn wait_cycle_with_no_measured_cycle_only_makes_the_forced_switch() {
+    // ρ̇ crosses once each way, then the atom sits still: no cycle is ever measured.
+    let params = transparent(Strategy::WaitCycle);
+    let t0 = K0 as f64 * DT;
+    let rho = move |t: f64| {
+        let x = ((t - t0) / 100e-6).clamp(0.0, 1.0);
+        RHO0 + 2.0 * A * (2.0 * PI * x).sin()
+    };
+    let mut c = controller(params);
+    let rec = run(&mut c, 1500, K0, rho, |_| 0.0);
+    let crossings = direct_crossings(&rec, &params);
+    assert_eq!(crossings.len(), 2, "{crossings:?}");
+    assert_ne!(crossings[0].1, crossings[1].1);
+    assert_eq!(switches(&rec), vec![(K0, Level::Hi), (K0 + 45, Level::Lo)]);
+    assert!(rec.iter().all(|r| r.out.cycle_length.is_none()));
+}
+
+#[test]
+fn wait_cycle_wait_at_most_zero_switches_at_the_crossing() {
+    // wait_offset (60 µs) longer than the cycle (50 µs): the switches coincide with the
+    // crossings, i.e. the naive rule, after the forced switch.
+    let params = Params {
+        wait_offset: 60e-6,
+        ..transparent(Strategy::WaitCycle)
+    };
+    let sine = Sine::period(50e-6);
+    let mut c = controller(params);
+    let rec = run(&mut c, 2000, K0, sine.rho(), sine.rho_dot());
+    let crossings = direct_crossings(&rec, &params);
+    let got = switches(&rec);
+    assert_eq!(
+        got,
+        wait_cycle_switches(&params, &crossings, rec.len() as u64)
+    );
+    for &(k, _) in &got[2..] {
+        assert!(crossings.iter().any(|&(kc, _)| kc == k), "switch at {k}");
+    }
+}
