@@ -1,1 +1,27 @@
-//! Cavity-QED physics core (in progress).
+//! Cavity-QED physics core for the single-atom feedback simulation of Lynn, Birnbaum and
+//! Kimble (2005): the steady-state master equation at each atomic position, the mean
+//! dipole force, friction and momentum diffusion, coefficient tables over the coupling g,
+//! and the antinode maps T(ρ) and U(ρ).
+//!
+//! Conventions are those of the project's physics notes: rates in rad/s, ħ = 1 inside
+//! the Liouvillian, SI units everywhere else.
+#![forbid(unsafe_code)]
+
+pub mod banded;
+pub mod fock;
+pub mod geometry;
+pub mod liouvillian;
+pub mod maps;
+pub mod params;
+pub mod plot;
+pub mod steady;
+pub mod table;
+
+pub use fock::{choose_fock, FockChoice, FOCK_TOLERANCE};
+pub use geometry::{Local, Mechanics, Mode};
+pub use maps::{antinode_map, AntinodeSample};
+pub use params::{
+    validate_drive, ParameterError, Parameters, AMU as AMU_KG, HBAR, K_B, TWO_PI_MHZ,
+};
+pub use steady::{Solver, SteadyState};
+pub use table::{CoefficientTable, Coefficients, DEFAULT_INTERVALS};

@@ -1,0 +1,251 @@
+//! `cavity-qed`: prints steady-state coefficients as CSV, and draws the antinode maps.
+//!
+//! ```text
+//! cavity-qed coefficients --drive 0.3 --g 0.3,0.6,0.85,0.95
+//! cavity-qed coefficients --drive 0.3 --points 11
+//! cavity-qed coefficients --drive 0.05,0.15,0.3,0.6 --plot fig2b.svg
+//! ```
+
+use cavity_qed::liouvillian::Rates;
+use cavity_qed::plot::{render, Panel, Series};
+use cavity_qed::{
+    antinode_map, choose_fock, CoefficientTable, Mode, Parameters, Solver, AMU_KG, K_B, TWO_PI_MHZ,
+};
+use std::process::ExitCode;
+
+const USAGE: &str = "\
+usage: cavity-qed coefficients [--drive N[,N...]] (--g G[,G...] | --points K) [--plot FILE.svg]
+                               [--g0-mhz V] [--kappa-mhz V] [--gamma-mhz V]
+                               [--cavity-detuning-mhz V] [--probe-detuning-mhz V]
+                               [--wavelength-nm V] [--waist-um V] [--mass-amu V] [--fock N]
+
+Prints one CSV row per g/g0 value (SI units) with the header
+  g_over_g0,re_a,im_a,abs_a_sq,photons,excited,x_mean,diffusion_s,friction_s2,potential_J
+--drive      photons in the empty cavity on resonance, n = (eps/kappa)^2 (default 0.3);
+             several levels only together with --plot (the CSV is for one level)
+--g          comma-separated g/g0 values (default 0.3,0.6,0.85,0.95)
+--points K   K evenly spaced g/g0 in [0, 1] instead of --g
+--plot FILE  also write the antinode maps U(rho) and T(rho) (the paper's Fig. 2b) as SVG
+rates are given as rate/2pi in MHz; defaults are the paper's (g0, kappa, gamma) = (110, 14.2, 2.6),
+detunings wc-wa = -47, wp-wa = -125, lambda = 852.35 nm, w0 = 14 um, m = 132.905 u;
+--fock fixes the Fock truncation (checked by convergence; default: chosen by convergence)";
+
+/// A command-line mistake: one line naming the flag, exit code 2.
+struct UsageError(String);
+
+fn number(flag: &str, v: &str) -> Result<f64, UsageError> {
+    v.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| UsageError(format!("{flag}: `{v}` is not a finite number")))
+}
+
+fn list(flag: &str, v: &str) -> Result<Vec<f64>, UsageError> {
+    v.split(',').map(|s| number(flag, s)).collect()
+}
+
+struct Args {
+    params: Parameters,
+    drives: Vec<f64>,
+    g: Vec<f64>,
+    plot: Option<String>,
+}
+
+fn parse(argv: &[String]) -> Result<Args, UsageError> {
+    let mut it = argv.iter();
+    match it.next().map(String::as_str) {
+        Some("coefficients") => {}
+        Some("-h" | "--help") | None => return Err(UsageError(String::new())),
+        Some(other) => {
+            return Err(UsageError(format!(
+                "unknown command `{other}` (expected `coefficients`)"
+            )))
+        }
+    }
+    let mut p = Parameters::default();
+    let mut drives = vec![0.3];
+    let mut g: Option<Vec<f64>> = None;
+    let mut points: Option<usize> = None;
+    let mut plot = None;
+    while let Some(flag) = it.next() {
+        if flag == "-h" || flag == "--help" {
+            return Err(UsageError(String::new()));
+        }
+        let value = it
+            .next()
+            .ok_or_else(|| UsageError(format!("{flag}: missing value")))?;
+        let mhz = |v: &str| number(flag, v).map(|x| x * TWO_PI_MHZ);
+        match flag.as_str() {
+            "--drive" => drives = list(flag, value)?,
+            "--g" => g = Some(list(flag, value)?),
+            "--points" => {
+                let k = value.parse::<usize>().ok().filter(|&k| k >= 2);
+                points = Some(k.ok_or_else(|| {
+                    UsageError(format!("--points: `{value}` is not a whole number >= 2"))
+                })?);
+            }
+            "--plot" => plot = Some(value.clone()),
+            "--g0-mhz" => p.g0 = mhz(value)?,
+            "--kappa-mhz" => p.kappa = mhz(value)?,
+            "--gamma-mhz" => p.gamma = mhz(value)?,
+            "--cavity-detuning-mhz" => p.detuning_cavity = mhz(value)?,
+            "--probe-detuning-mhz" => p.detuning_probe = mhz(value)?,
+            "--wavelength-nm" => p.wavelength = number(flag, value)? * 1e-9,
+            "--waist-um" => p.waist = number(flag, value)? * 1e-6,
+            "--mass-amu" => p.mass = number(flag, value)? * AMU_KG,
+            "--fock" => {
+                let n = value
+                    .parse::<usize>()
+                    .map_err(|_| UsageError(format!("--fock: `{value}` is not a whole number")))?;
+                p.fock_states = Some(n);
+            }
+            other => return Err(UsageError(format!("unknown flag `{other}` (see --help)"))),
+        }
+    }
+    if g.is_some() && points.is_some() {
+        return Err(UsageError("--g and --points: give one or the other".into()));
+    }
+    let g = match points {
+        Some(k) => (0..k).map(|i| i as f64 / (k - 1) as f64).collect(),
+        None => g.unwrap_or_else(|| vec![0.3, 0.6, 0.85, 0.95]),
+    };
+    if let Some(bad) = g.iter().find(|v| !(0.0..=1.0).contains(*v)) {
+        return Err(UsageError(format!(
+            "--g: {bad} is outside [0, 1] (values are g/g0)"
+        )));
+    }
+    if drives.len() > 1 && plot.is_none() {
+        return Err(UsageError(
+            "--drive: several levels need --plot (the CSV is for one level)".into(),
+        ));
+    }
+    if let Err(e) = p.validate() {
+        return Err(UsageError(format!("{}: {e}", flag_of(e.name))));
+    }
+    for &d in &drives {
+        if let Err(e) = cavity_qed::validate_drive(d) {
+            return Err(UsageError(format!("--drive: {e}")));
+        }
+    }
+    Ok(Args {
+        params: p,
+        drives,
+        g,
+        plot,
+    })
+}
+
+/// The flag that sets a parameter, for error messages.
+fn flag_of(name: &str) -> &'static str {
+    match name {
+        "g0" => "--g0-mhz",
+        "kappa" => "--kappa-mhz",
+        "gamma" => "--gamma-mhz",
+        "detuning_cavity" => "--cavity-detuning-mhz",
+        "detuning_probe" => "--probe-detuning-mhz",
+        "wavelength" => "--wavelength-nm",
+        "waist" => "--waist-um",
+        "mass" => "--mass-amu",
+        "fock_states" => "--fock",
+        _ => "--drive",
+    }
+}
+
+fn run(args: Args) -> Result<(), UsageError> {
+    let p = args.params;
+    let mut tables = Vec::new();
+    for &d in &args.drives {
+        let t = CoefficientTable::new(&p, d)
+            .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+        tables.push(t);
+    }
+    if args.drives.len() == 1 {
+        let table = &tables[0];
+        let fock = choose_fock(&p, args.drives[0])
+            .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+        eprintln!(
+            "cavity-qed: drive {} photons, {} Fock states ({}; change to N+1: {:.1e})",
+            args.drives[0],
+            fock.fock_states,
+            if fock.automatic {
+                "chosen by convergence"
+            } else {
+                "as given, converged"
+            },
+            fock.change_to_next
+        );
+        let mut solver = Solver::new(fock.fock_states);
+        let mut out = String::from("g_over_g0,re_a,im_a,abs_a_sq,photons,excited,x_mean,diffusion_s,friction_s2,potential_J\n");
+        for &f in &args.g {
+            let g = f * p.g0;
+            let s = solver
+                .solve(&Rates::new(&p, g, args.drives[0]))
+                .expect("nonsingular steady-state system");
+            out.push_str(&format!(
+                "{f},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}\n",
+                s.a.re,
+                s.a.im,
+                s.abs_a_sq,
+                s.photons,
+                s.excited,
+                s.x_mean,
+                s.diffusion,
+                s.friction,
+                table.potential_at(g)
+            ));
+        }
+        print!("{out}");
+    }
+    if let Some(file) = &args.plot {
+        let mode = Mode::new(&p);
+        let rho_max = 2.5 * p.waist;
+        let maps: Vec<_> = tables
+            .iter()
+            .map(|t| antinode_map(&mode, t, rho_max, 400))
+            .collect();
+        let series = |f: &dyn Fn(&cavity_qed::AntinodeSample) -> f64| -> Vec<Series> {
+            tables
+                .iter()
+                .zip(&maps)
+                .map(|(t, m)| Series {
+                    label: format!("n = {} photons", t.drive()),
+                    points: m.iter().map(|s| (s.rho * 1e6, f(s))).collect(),
+                })
+                .collect()
+        };
+        let panels = [
+            Panel {
+                title: "Effective potential at an antinode".into(),
+                x_label: "rho [um]".into(),
+                y_label: "U / k_B [mK]".into(),
+                series: series(&|s| s.potential / K_B * 1e3),
+            },
+            Panel {
+                title: "Transmission at an antinode".into(),
+                x_label: "rho [um]".into(),
+                y_label: "T = |<a>|^2 [photons]".into(),
+                series: series(&|s| s.transmission),
+            },
+        ];
+        std::fs::write(file, render(&panels))
+            .map_err(|e| UsageError(format!("--plot: cannot write `{file}`: {e}")))?;
+        eprintln!("cavity-qed: wrote {file}");
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    match parse(&argv).and_then(run) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(UsageError(msg)) if msg.is_empty() => {
+            println!("{USAGE}");
+            ExitCode::SUCCESS
+        }
+        Err(UsageError(msg)) => {
+            eprintln!("cavity-qed: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,257 @@
+//! Coefficient tables over the coupling g ∈ [0, g0] for one drive level, interpolated by
+//! piecewise cubic Hermite polynomials on a uniform grid (O(1) lookup).
+//!
+//! The nodal derivatives of ⟨X⟩, |⟨a⟩|², ⟨a†a⟩ and ⟨σ†σ⟩ are exact (from ∂gρ_ss), so their
+//! interpolation error is O(h⁴) with a small constant. D̃ and β̃ have no cheap exact
+//! derivative; theirs come from fourth-order central differences of the nodal values,
+//! which keeps the error O(h⁴). U(g) = ħ∫⟨X⟩dg is integrated exactly from ⟨X⟩'s cubic, and
+//! interpolated with its exact derivative ħ⟨X⟩. Parity extends every table to g < 0: ⟨X⟩
+//! is odd in g, everything else even. The grid runs two intervals past g0 so that the
+//! central differences need no one-sided stencil where it matters.
+
+use crate::fock::{choose_fock, FockChoice};
+use crate::liouvillian::Rates;
+use crate::params::{validate_drive, ParameterError, Parameters, HBAR};
+use crate::steady::{Solver, SteadyState};
+
+/// Default number of grid intervals on [0, g0]; see the README for the measured
+/// interpolation error at this resolution.
+pub const DEFAULT_INTERVALS: usize = 300;
+
+/// Number of tabulated quantities.
+const NQ: usize = 7;
+/// Extra intervals beyond g0.
+const PAST_END: usize = 2;
+
+/// The coefficients at one coupling, as interpolated from a table.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Coefficients {
+    /// ⟨X⟩ (odd in g).
+    pub x_mean: f64,
+    /// Diffusion coefficient D̃ [s].
+    pub diffusion: f64,
+    /// Friction coefficient β̃ [s²].
+    pub friction: f64,
+    /// Excited-state population ⟨σ†σ⟩.
+    pub excited: f64,
+    /// Mean-field transmission |⟨a⟩|² [photons].
+    pub abs_a_sq: f64,
+    /// Intracavity photon number ⟨a†a⟩.
+    pub photons: f64,
+    /// Effective potential U(g) = ħ∫₀^g ⟨X⟩ dg′ [J].
+    pub potential: f64,
+}
+
+/// Tables of every coefficient over g for one drive level.
+#[derive(Clone, Debug)]
+pub struct CoefficientTable {
+    drive: f64,
+    g0: f64,
+    intervals: usize,
+    /// Grid intervals per unit of g [s/rad].
+    per_g: f64,
+    fock: FockChoice,
+    /// Per interval: the four polynomial coefficients (in t ∈ [0, 1]) of each quantity,
+    /// quantity-major: [x_mean ×4, diffusion ×4, friction ×4, excited ×4, ...].
+    coef: Vec<[f64; 4 * NQ]>,
+}
+
+fn hermite(f0: f64, d0: f64, f1: f64, d1: f64, h: f64) -> [f64; 4] {
+    [
+        f0,
+        h * d0,
+        3.0 * (f1 - f0) - h * (2.0 * d0 + d1),
+        2.0 * (f0 - f1) + h * (d0 + d1),
+    ]
+}
+
+/// Steady states at g = k·h, k = 0..count, solved on all available cores.
+fn nodes(p: &Parameters, drive: f64, fock: usize, h: f64, count: usize) -> Vec<SteadyState> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8);
+    let mut out = vec![SteadyState::default(); count];
+    let chunk = count.div_ceil(threads);
+    std::thread::scope(|s| {
+        for (c, part) in out.chunks_mut(chunk).enumerate() {
+            s.spawn(move || {
+                let mut solver = Solver::new(fock);
+                for (i, slot) in part.iter_mut().enumerate() {
+                    let g = (c * chunk + i) as f64 * h;
+                    *slot = solver
+                        .solve(&Rates::new(p, g, drive))
+                        .expect("the bordered Liouvillian is nonsingular");
+                }
+            });
+        }
+    });
+    out
+}
+
+impl CoefficientTable {
+    /// Builds the table for `drive` with [`DEFAULT_INTERVALS`] intervals.
+    pub fn new(p: &Parameters, drive: f64) -> Result<Self, ParameterError> {
+        Self::with_intervals(p, drive, DEFAULT_INTERVALS)
+    }
+
+    /// Builds the table for `drive` with `intervals` grid intervals on [0, g0].
+    pub fn with_intervals(
+        p: &Parameters,
+        drive: f64,
+        intervals: usize,
+    ) -> Result<Self, ParameterError> {
+        p.validate()?;
+        validate_drive(drive)?;
+        if !(8..=100_000).contains(&intervals) {
+            return Err(ParameterError {
+                name: "table_intervals",
+                value: intervals as f64,
+                allowed: "8..=100000".into(),
+            });
+        }
+        let fock = choose_fock(p, drive)?;
+        let h = p.g0 / intervals as f64;
+        let count = intervals + PAST_END + 1;
+        let ss = nodes(p, drive, fock.fock_states, h, count);
+
+        // Nodal values and derivatives, quantity-major.
+        let mut val = vec![[0.0; NQ]; count];
+        let mut der = vec![[0.0; NQ]; count];
+        for (k, s) in ss.iter().enumerate() {
+            val[k] = [
+                s.x_mean,
+                s.diffusion,
+                s.friction,
+                s.excited,
+                s.abs_a_sq,
+                s.photons,
+                0.0,
+            ];
+            der[k] = [
+                s.dx_mean,
+                0.0,
+                0.0,
+                s.dexcited,
+                s.dabs_a_sq,
+                s.dphotons,
+                HBAR * s.x_mean,
+            ];
+        }
+        // Fourth-order central differences for D̃ and β̃, even in g (mirror below 0).
+        let at = |k: isize, q: usize| val[k.unsigned_abs()][q];
+        for q in [1, 2] {
+            for k in 0..count as isize {
+                der[k as usize][q] = if (k as usize) + 2 < count {
+                    (at(k - 2, q) - 8.0 * at(k - 1, q) + 8.0 * at(k + 1, q) - at(k + 2, q))
+                        / (12.0 * h)
+                } else if (k as usize) + 1 < count {
+                    (at(k + 1, q) - at(k - 1, q)) / (2.0 * h)
+                } else {
+                    (3.0 * at(k, q) - 4.0 * at(k - 1, q) + at(k - 2, q)) / (2.0 * h)
+                };
+            }
+        }
+        // U at the nodes: the exact integral of ⟨X⟩'s Hermite cubic on each interval.
+        for k in 1..count {
+            let (x0, x1) = (val[k - 1][0], val[k][0]);
+            let (d0, d1) = (der[k - 1][0], der[k][0]);
+            val[k][6] = val[k - 1][6] + HBAR * (h * 0.5 * (x0 + x1) + h * h / 12.0 * (d0 - d1));
+        }
+        let coef = (0..count - 1)
+            .map(|k| {
+                let mut c = [0.0; 4 * NQ];
+                for q in 0..NQ {
+                    let poly = hermite(val[k][q], der[k][q], val[k + 1][q], der[k + 1][q], h);
+                    c[4 * q..4 * q + 4].copy_from_slice(&poly);
+                }
+                c
+            })
+            .collect();
+        Ok(Self {
+            drive,
+            g0: p.g0,
+            intervals,
+            per_g: intervals as f64 / p.g0,
+            fock,
+            coef,
+        })
+    }
+
+    /// The drive level this table is for [photons in the empty cavity on resonance].
+    pub fn drive(&self) -> f64 {
+        self.drive
+    }
+
+    /// Number of grid intervals on [0, g0].
+    pub fn intervals(&self) -> usize {
+        self.intervals
+    }
+
+    /// The Fock truncation used, with its convergence evidence.
+    pub fn fock(&self) -> FockChoice {
+        self.fock
+    }
+
+    /// Peak coupling g0 [rad/s].
+    pub fn g0(&self) -> f64 {
+        self.g0
+    }
+
+    #[inline]
+    fn locate(&self, g: f64) -> (&[f64; 4 * NQ], f64) {
+        let u = g.abs() * self.per_g;
+        let last = self.coef.len() - 1;
+        // `as usize` saturates: NaN and negatives go to 0, huge values to the last interval.
+        let k = (u as usize).min(last);
+        (&self.coef[k], u - k as f64)
+    }
+
+    #[inline]
+    fn poly(c: &[f64; 4 * NQ], q: usize, t: f64) -> f64 {
+        let c = &c[4 * q..4 * q + 4];
+        c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+    }
+
+    /// Every coefficient at coupling `g` [rad/s] (signed; |g| ≤ g0 in the cavity).
+    #[inline]
+    pub fn at(&self, g: f64) -> Coefficients {
+        let (c, t) = self.locate(g);
+        let sign = if g < 0.0 { -1.0 } else { 1.0 };
+        Coefficients {
+            x_mean: sign * Self::poly(c, 0, t),
+            diffusion: Self::poly(c, 1, t),
+            friction: Self::poly(c, 2, t),
+            excited: Self::poly(c, 3, t),
+            abs_a_sq: Self::poly(c, 4, t),
+            photons: Self::poly(c, 5, t),
+            potential: Self::poly(c, 6, t),
+        }
+    }
+
+    /// What the motion needs at every substep: (⟨X⟩, D̃, β̃, ⟨σ†σ⟩) at `g`.
+    #[inline]
+    pub fn dynamics_at(&self, g: f64) -> [f64; 4] {
+        let (c, t) = self.locate(g);
+        let sign = if g < 0.0 { -1.0 } else { 1.0 };
+        [
+            sign * Self::poly(c, 0, t),
+            Self::poly(c, 1, t),
+            Self::poly(c, 2, t),
+            Self::poly(c, 3, t),
+        ]
+    }
+
+    /// Mean-field transmission |⟨a⟩|² at `g` [photons].
+    #[inline]
+    pub fn transmission_at(&self, g: f64) -> f64 {
+        let (c, t) = self.locate(g);
+        Self::poly(c, 4, t)
+    }
+
+    /// Effective potential U(g) [J].
+    #[inline]
+    pub fn potential_at(&self, g: f64) -> f64 {
+        let (c, t) = self.locate(g);
+        Self::poly(c, 6, t)
+    }
+}

@@ -1,0 +1,81 @@
+//! The `cavity-qed` command line: output format and error handling.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cavity-qed"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+#[test]
+fn prints_the_documented_csv() {
+    let (code, out, _) = run(&["coefficients", "--drive", "0.3", "--g", "0.3,0.6,0.85,0.95"]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines[0],
+        "g_over_g0,re_a,im_a,abs_a_sq,photons,excited,x_mean,diffusion_s,friction_s2,potential_J"
+    );
+    assert_eq!(lines.len(), 5);
+    for (line, g) in lines[1..].iter().zip(["0.3", "0.6", "0.85", "0.95"]) {
+        let cols: Vec<&str> = line.split(',').collect();
+        assert_eq!(cols.len(), 10);
+        assert_eq!(cols[0], g);
+        let v: Vec<f64> = cols.iter().map(|c| c.parse().unwrap()).collect();
+        assert!(
+            (v[3] - (v[1] * v[1] + v[2] * v[2])).abs() < 1e-15,
+            "abs_a_sq = |a|^2"
+        );
+        assert!(v[7] > 0.0 && v[9] < 0.0, "D̃ > 0, U < 0");
+    }
+    let (code, out, _) = run(&["coefficients", "--points", "5"]);
+    assert_eq!(code, 0);
+    assert_eq!(out.lines().nth(1).unwrap().split(',').next().unwrap(), "0");
+    assert_eq!(out.lines().count(), 6);
+}
+
+#[test]
+fn bad_flags_get_one_line_naming_them_and_exit_2() {
+    for (args, needle) in [
+        (vec!["coefficients", "--drive", "abc"], "--drive"),
+        (vec!["coefficients", "--drive", "-1"], "--drive"),
+        (vec!["coefficients", "--kappa-mhz", "-3"], "--kappa-mhz"),
+        (vec!["coefficients", "--waist-um", "0"], "--waist-um"),
+        (vec!["coefficients", "--g", "1.5"], "--g"),
+        (vec!["coefficients", "--points", "1"], "--points"),
+        (vec!["coefficients", "--fock", "3"], "--fock"),
+        (vec!["coefficients", "--bogus", "1"], "--bogus"),
+        (vec!["coefficients", "--drive"], "--drive"),
+        (vec!["nonsense"], "nonsense"),
+    ] {
+        let (code, out, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(out.is_empty(), "{args:?} printed {out}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn plot_writes_an_svg_with_one_curve_per_drive_and_panel() {
+    let file = std::env::temp_dir().join(format!("cavity-qed-plot-{}.svg", std::process::id()));
+    let (code, _, err) = run(&[
+        "coefficients",
+        "--drive",
+        "0.05,0.3",
+        "--plot",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let svg = std::fs::read_to_string(&file).unwrap();
+    std::fs::remove_file(&file).ok();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<polyline").count(), 4);
+}
