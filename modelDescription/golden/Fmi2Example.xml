@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Fmi2Example" guid="{1d2f3567-d183-7393-9acd-2c951b311112}" description="Stochastic Dahlquist test model dx = (-k x + u) dt + sigma dW (fmi2-export example)" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Fmi2Example" guid="{fa4d17de-c954-c365-7728-391eaf6ec98d}" description="Stochastic Dahlquist test model dx = (-k x + u) dt + sigma dW (fmi2-export example)" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Fmi2Example" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -33,7 +33,7 @@
     </ScalarVariable>
     <!-- 2 -->
     <ScalarVariable name="k" valueReference="1" description="Decay rate k" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0" max="1000000000" start="1000"/>
+      <Real unit="1/s" min="1e-6" max="1000000000" start="1000"/>
     </ScalarVariable>
     <!-- 3 -->
     <ScalarVariable name="x0" valueReference="2" description="Initial value x(t0)" causality="parameter" variability="fixed" initial="exact">
@@ -78,6 +78,10 @@
     <!-- 13 -->
     <ScalarVariable name="tau" valueReference="12" description="Time constant 1/k" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="panic_at_step" valueReference="13" description="Test hook: panic inside step number n to exercise the panic guard (0: never)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -34,6 +34,8 @@ crate::var_enum! {
         BelowHalf = 11,
         /// time constant τ = 1/k [s]
         Tau = 12,
+        /// test hook: panic inside step number n (0: never)
+        PanicAtStep = 13,
     }
 }
 
@@ -81,7 +83,7 @@ pub fn model_description() -> ModelDescription {
         real(Var::K, "k")
             .parameter()
             .unit("1/s")
-            .range(Some(0.0), Some(1e9))
+            .range(Some(1e-6), Some(1e9))
             .start(1e3)
             .describe("Decay rate k"),
         real(Var::X0, "x0")
@@ -129,6 +131,13 @@ pub fn model_description() -> ModelDescription {
             .calculated_parameter()
             .unit("s")
             .describe("Time constant 1/k"),
+        integer(Var::PanicAtStep, "panic_at_step")
+            .parameter()
+            .range_int(Some(0), None)
+            .start_int(0)
+            .describe(
+                "Test hook: panic inside step number n to exercise the panic guard (0: never)",
+            ),
     ];
     md
 }
