@@ -1,8 +1,158 @@
-//! `cargo xtask fmu`: builds and packages the FMUs (filled in with the export layer).
+//! `cargo xtask fmu`: builds the FMU cdylibs and packages them as FMI 2.0 archives in
+//! `target/fmu/<ModelName>.fmu`:
+//!
+//! ```text
+//! modelDescription.xml                 written from the crate's variable table
+//! binaries/linux64/<modelIdentifier>.so   renamed from lib<crate>.so
+//! ```
+//!
+//! The XML comes from the same `model_description` table the binary is compiled
+//! against, so the GUID in the archive is the one the binary checks in fmi2Instantiate.
 
-use anyhow::Result;
+use crate::run_checked;
+use anyhow::{bail, Context, Result};
+use model_description::ModelDescription;
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
-pub fn run(_root: &Path, _args: &[String]) -> Result<Vec<PathBuf>> {
-    Ok(Vec::new())
+/// One FMU: the cdylib crate and the table it exports.
+struct FmuSpec {
+    crate_name: &'static str,
+    table: fn() -> ModelDescription,
+}
+
+/// The FMUs to package. Adding one is one line here (its table module must exist in
+/// `model-description`), e.g.
+/// `FmuSpec { crate_name: "fmu-plant", table: model_description::atom_cavity::model_description },`
+/// `FmuSpec { crate_name: "fmu-controller", table: model_description::feedback_controller::model_description },`
+const FMUS: &[FmuSpec] = &[FmuSpec {
+    crate_name: "fmi2-example-fmu",
+    table: model_description::example::model_description,
+}];
+
+/// Shared libraries an FMU binary may depend on: the C runtime only (glibc, libm, the
+/// unwinder libgcc_s that panic=unwind needs, the dynamic loader). Anything else would
+/// have to be present on the importer's machine, which an FMU cannot assume.
+const ALLOWED_LIBS: &[&str] = &[
+    "linux-vdso.so",
+    "libc.so",
+    "libm.so",
+    "libgcc_s.so",
+    "ld-linux",
+    "libpthread.so",
+    "libdl.so",
+];
+
+pub fn run(root: &Path, _args: &[String]) -> Result<Vec<PathBuf>> {
+    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+        bail!("cargo xtask fmu packages binaries/linux64 only; run it on x86_64 Linux");
+    }
+    let tables: Vec<(&FmuSpec, ModelDescription)> = FMUS.iter().map(|s| (s, (s.table)())).collect();
+    for (spec, md) in &tables {
+        let errors = md.validate();
+        if !errors.is_empty() {
+            let list: Vec<String> = errors.iter().map(|e| format!("  {e}")).collect();
+            bail!(
+                "the table of {} ({}) is not valid FMI 2.0:\n{}",
+                md.model_name,
+                spec.crate_name,
+                list.join("\n")
+            );
+        }
+    }
+
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut build = Command::new(&cargo);
+    build.current_dir(root).args(["build", "--release"]);
+    for spec in FMUS {
+        build.args(["-p", spec.crate_name]);
+    }
+    run_checked(&mut build)?;
+
+    let target_dir = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .map(|p| if p.is_absolute() { p } else { root.join(p) })
+        .unwrap_or_else(|| root.join("target"));
+    let out_dir = root.join("target").join("fmu");
+    std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+
+    let mut written = Vec::new();
+    for (spec, md) in &tables {
+        let lib = target_dir
+            .join("release")
+            .join(format!("lib{}.so", spec.crate_name.replace('-', "_")));
+        if !lib.exists() {
+            bail!(
+                "{} was not built: expected {} (is its crate-type cdylib?)",
+                spec.crate_name,
+                lib.display()
+            );
+        }
+        check_links(&lib)?;
+        let fmu = out_dir.join(format!("{}.fmu", md.model_name));
+        package(md, &lib, &fmu).with_context(|| format!("packaging {}", fmu.display()))?;
+        eprintln!("xtask: wrote {} (GUID {})", fmu.display(), md.guid());
+        written.push(fmu);
+    }
+    Ok(written)
+}
+
+/// Fails if `lib` links anything beyond [`ALLOWED_LIBS`] (skipped with a note if `ldd`
+/// is not installed).
+fn check_links(lib: &Path) -> Result<()> {
+    let out = match Command::new("ldd").arg(lib).output() {
+        Ok(o) if o.status.success() => o,
+        _ => {
+            eprintln!(
+                "xtask: note: ldd unavailable, not checking the libraries {} links",
+                lib.display()
+            );
+            return Ok(());
+        }
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let extra: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .filter(|l| {
+            !ALLOWED_LIBS
+                .iter()
+                .any(|a| l.starts_with(a) || l.contains(&format!("/{a}")))
+        })
+        .collect();
+    if !extra.is_empty() {
+        bail!(
+            "{} links libraries an importer may not have:\n  {}\nOnly libc, libm, libgcc_s and the loader are allowed: drop the dependency or link it statically",
+            lib.display(),
+            extra.join("\n  ")
+        );
+    }
+    Ok(())
+}
+
+/// Writes the archive. Timestamps are fixed so the same inputs give the same bytes.
+fn package(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
+    use zip::write::SimpleFileOptions;
+    let binary = std::fs::read(lib).with_context(|| format!("reading {}", lib.display()))?;
+    let tmp = fmu.with_extension("fmu.tmp");
+    let file =
+        std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default());
+    zip.start_file("modelDescription.xml", opts.unix_permissions(0o644))?;
+    zip.write_all(md.to_xml().as_bytes())?;
+    // Forward slashes always: fmpy validate rejects backslashes in archive paths.
+    zip.start_file(
+        format!("binaries/linux64/{}.so", md.model_identifier),
+        opts.unix_permissions(0o755),
+    )?;
+    zip.write_all(&binary)?;
+    zip.finish()?;
+    std::fs::rename(&tmp, fmu)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), fmu.display()))?;
+    Ok(())
 }
