@@ -1,1 +1,56 @@
-fn main() {}
+//! One `Controller::step` (wait-cycle, the most work per sample) with a 40-sample and a
+//! 400-sample slope window: the running sums make the cost independent of the window.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use feedback::{Controller, Inputs, Params, Strategy};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("controller_step");
+    for window in [40, 400] {
+        let params = Params {
+            strategy: Strategy::WaitCycle,
+            slope_window: window as f64 * 1e-6,
+            trigger_threshold: 0.004,
+            ..Params::default()
+        };
+        let mut ctl = Controller::new(params, common::model_tables(&params)).unwrap();
+        // A noisy oscillating atom, pre-computed so the bench times the step alone.
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let inputs: Vec<Inputs> = (0..4096)
+            .map(|k| {
+                let t = k as f64 * 1e-6;
+                let rho = 9e-6 + 2e-6 * (2.0 * std::f64::consts::PI * t / 50e-6).sin();
+                let clean = common::map(&ctl, feedback::Level::Hi).t_of(rho);
+                Inputs {
+                    time: t,
+                    transmission: clean + 0.01 * (rng.gen::<f64>() - 0.5),
+                    rho_true: rho,
+                    rho_dot_true: 0.0,
+                }
+            })
+            .collect();
+        // Trigger and fill the window first.
+        for i in &inputs {
+            ctl.step(i).unwrap();
+        }
+        assert!(ctl.trigger_index().is_some());
+        let mut k = 0;
+        group.bench_function(format!("window_{window}"), |b| {
+            b.iter(|| {
+                k = (k + 1) & 4095;
+                black_box(ctl.step(black_box(&inputs[k])).unwrap())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -29,36 +29,36 @@ use crate::strategy::Switcher;
 /// Inputs of one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Inputs {
-    /// Time of the sample [s] (used for `trigger_time`; all schedules count samples).
+    /// Time of the sample \[s\] (used for `trigger_time`; all schedules count samples).
     pub time: f64,
-    /// Detected transmission [photons]; noisy, and legally negative at low signal.
+    /// Detected transmission \[photons\]; noisy, and legally negative at low signal.
     pub transmission: f64,
-    /// True radial position ρ from the plant [m] (checked, for diagnostics only).
+    /// True radial position ρ from the plant \[m\] (checked, for diagnostics only).
     pub rho_true: f64,
-    /// True radial velocity ρ̇ from the plant [m/s] (perfect-sensing strategy).
+    /// True radial velocity ρ̇ from the plant \[m/s\] (perfect-sensing strategy).
     pub rho_dot_true: f64,
 }
 
 /// Outputs of one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs {
-    /// Drive in force for the next interval [photons in the empty cavity on resonance].
+    /// Drive in force for the next interval \[photons in the empty cavity on resonance\].
     pub drive: f64,
     /// The level in force for the next interval.
     pub level: Level,
-    /// Low-pass filtered transmission T_f [photons].
+    /// Low-pass filtered transmission T_f \[photons\].
     pub transmission_filtered: f64,
-    /// ρ_est [m] from T_f through the table of the level in force during the sample.
+    /// ρ_est \[m\] from T_f through the table of the level in force during the sample.
     pub rho_est: f64,
-    /// ρ̇_est [m/s]: least-squares slope of ρ_est over the window (0 before the trigger and
+    /// ρ̇_est \[m/s\]: least-squares slope of ρ_est over the window (0 before the trigger and
     /// with fewer than 2 samples since it).
     pub rho_dot_est: f64,
-    /// Box-filtered true ρ̇ [m/s] (the perfect-sensing signal; mean of the samples held
+    /// Box-filtered true ρ̇ \[m/s\] (the perfect-sensing signal; mean of the samples held
     /// while the box is filling).
     pub rho_dot_true_filtered: f64,
     /// The trigger has fired (at this sample or before).
     pub triggered: bool,
-    /// Time of the trigger sample [s]; NaN before the trigger.
+    /// Time of the trigger sample \[s\]; NaN before the trigger.
     pub trigger_time: f64,
     /// Number of drive-level changes so far, the trigger's exlo→high included.
     pub switch_count: u64,
@@ -68,7 +68,7 @@ pub struct Outputs {
     pub clamp_count: u64,
     /// The slope window holds N samples since the trigger.
     pub window_ready: bool,
-    /// The most recent measured cycle length of wait-cycle [s], if any.
+    /// The most recent measured cycle length of wait-cycle \[s\], if any.
     pub cycle_length: Option<f64>,
 }
 

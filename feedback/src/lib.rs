@@ -16,7 +16,7 @@
 //!
 //! ```
 //! use feedback::{Controller, Inputs, Level, LevelTables, Params};
-//! // Per-level T(ρ) maps at an antinode: (ρ [m], T [photons]) sorted by ρ from 0. A toy
+//! // Per-level T(ρ) maps at an antinode: (ρ \[m\], T \[photons\]) sorted by ρ from 0. A toy
 //! // map peaking at ρ = 4.5 µm here; the physics crate supplies the real ones.
 //! let w0 = 14e-6;
 //! let map = |n: f64| move |rho: f64| {

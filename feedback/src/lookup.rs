@@ -43,16 +43,23 @@ pub enum Clamp {
 /// A sampled transmission map T(ρ) of one drive level and its inverse on the outer branch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TransmissionMap {
-    /// Radial positions ρ_i [m], strictly increasing from 0.
+    /// Radial positions ρ_i \[m\], strictly increasing from 0.
     rho: Vec<f64>,
-    /// Transmissions T_i = T(ρ_i) [photons].
+    /// Transmissions T_i = T(ρ_i) \[photons\].
     t: Vec<f64>,
     /// Index of the (first) maximum of T: the outer branch is `peak..`.
     peak: usize,
+    /// Search accelerator (derived, not part of the table's identity): for a uniform grid
+    /// of B + 1 transmissions T_b = T(ρ_max) + b h across the branch, `edges[b]` is the
+    /// number of branch samples with T ≥ T_b. A lookup bins T in O(1) and binary-searches
+    /// only the few samples between two edges, so its cost does not grow with the table.
+    edges: Vec<u32>,
+    /// Bin width h \[photons\].
+    bin: f64,
 }
 
 impl TransmissionMap {
-    /// Builds the table from samples (ρ [m], T [photons]) sorted by ρ, starting at ρ = 0.
+    /// Builds the table from samples (ρ \[m\], T \[photons\]) sorted by ρ, starting at ρ = 0.
     ///
     /// Requirements, each reported as [`Error::InvalidTable`] naming the sample: at least 2
     /// samples, all finite, T ≥ 0, ρ strictly increasing from exactly 0, and T strictly
@@ -111,10 +118,20 @@ impl TransmissionMap {
                 )));
             }
         }
+        let t: Vec<f64> = samples.iter().map(|s| s.1).collect();
+        let branch = &t[peak..];
+        let buckets = branch.len();
+        let (t_min, t_peak) = (branch[buckets - 1], branch[0]);
+        let bin = (t_peak - t_min) / buckets as f64;
+        let edges = (0..=buckets)
+            .map(|b| branch.partition_point(|&x| x >= t_min + b as f64 * bin) as u32)
+            .collect();
         Ok(TransmissionMap {
             rho: samples.iter().map(|s| s.0).collect(),
-            t: samples.iter().map(|s| s.1).collect(),
+            t,
             peak,
+            edges,
+            bin,
         })
     }
 
@@ -136,27 +153,27 @@ impl TransmissionMap {
         TransmissionMap::from_samples(&samples)
     }
 
-    /// The samples (ρ [m], T [photons]) the table was built from.
+    /// The samples (ρ \[m\], T \[photons\]) the table was built from.
     pub fn samples(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.rho.iter().copied().zip(self.t.iter().copied())
     }
 
-    /// ρ_peak [m]: where T is largest, the inner end of the inverted branch.
+    /// ρ_peak \[m\]: where T is largest, the inner end of the inverted branch.
     pub fn rho_peak(&self) -> f64 {
         self.rho[self.peak]
     }
 
-    /// ρ_max [m]: the last sample, the outer end of the inverted branch.
+    /// ρ_max \[m\]: the last sample, the outer end of the inverted branch.
     pub fn rho_max(&self) -> f64 {
         self.rho[self.rho.len() - 1]
     }
 
-    /// T(ρ_peak) [photons], the largest transmission the table inverts.
+    /// T(ρ_peak) \[photons\], the largest transmission the table inverts.
     pub fn t_peak(&self) -> f64 {
         self.t[self.peak]
     }
 
-    /// T(ρ_max) [photons], the smallest transmission the table inverts.
+    /// T(ρ_max) \[photons\], the smallest transmission the table inverts.
     pub fn t_min(&self) -> f64 {
         self.t[self.t.len() - 1]
     }
@@ -178,7 +195,7 @@ impl TransmissionMap {
         t[i - 1] + (rho - r[i - 1]) * (t[i] - t[i - 1]) / (r[i] - r[i - 1])
     }
 
-    /// ρ_est [m] for a (filtered) transmission `t` [photons], by linear interpolation on the
+    /// ρ_est \[m\] for a (filtered) transmission `t` \[photons\], by linear interpolation on the
     /// outer branch, clamped to [ρ_peak, ρ_max] as described in the module docs.
     #[inline]
     pub fn rho_of(&self, t: f64) -> (f64, Clamp) {
@@ -193,7 +210,13 @@ impl TransmissionMap {
         }
         // T decreases along the branch: the first index with tt[i] < t, so that
         // tt[i-1] >= t > tt[i]; t == tt[last] gives i = last + 1, handled as the end point.
-        let i = tt.partition_point(|&x| x >= t);
+        // The bin of t, widened by one on each side against rounding in the binning, brackets
+        // the answer: all samples before edges[b+2] are ≥ t, all from edges[b-1] on are < t.
+        let buckets = self.edges.len() - 1;
+        let b = (((t - tt[last]) / self.bin) as usize).min(buckets - 1);
+        let from = self.edges[(b + 2).min(buckets)] as usize;
+        let to = self.edges[b.saturating_sub(1)] as usize;
+        let i = from + tt[from..to].partition_point(|&x| x >= t);
         if i > last {
             return (r[last], Clamp::None);
         }
@@ -214,7 +237,7 @@ impl LevelTables {
         Self::default()
     }
 
-    /// Sets the table of `level` from samples (ρ [m], T [photons]) sorted by ρ from 0.
+    /// Sets the table of `level` from samples (ρ \[m\], T \[photons\]) sorted by ρ from 0.
     pub fn insert_samples(
         &mut self,
         level: crate::Level,

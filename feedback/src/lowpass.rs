@@ -33,7 +33,7 @@ pub struct RcLowPass {
 }
 
 impl RcLowPass {
-    /// A filter with cut-off `cutoff` [Hz] sampled every `dt` [s], at rest (y₋₁ = 0).
+    /// A filter with cut-off `cutoff` \[Hz\] sampled every `dt` \[s\], at rest (y₋₁ = 0).
     pub fn new(cutoff: f64, dt: f64) -> Self {
         let x = -2.0 * std::f64::consts::PI * cutoff * dt;
         RcLowPass {

@@ -98,14 +98,14 @@ impl Strategy {
 /// the 3D simulations with the C1/C2 strategy.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
-    /// Sampling interval Δt of the transmission record [s] (the paper samples at 1 MHz).
+    /// Sampling interval Δt of the transmission record \[s\] (the paper samples at 1 MHz).
     pub dt: f64,
-    /// Cut-off f_c of the RC low-pass on the transmission [Hz] (paper: 100 kHz).
+    /// Cut-off f_c of the RC low-pass on the transmission \[Hz\] (paper: 100 kHz).
     pub lowpass_cutoff: f64,
-    /// Length of the least-squares slope window [s], the current sample included
+    /// Length of the least-squares slope window \[s\], the current sample included
     /// (paper: 30–40 µs; C1/C2 use 40 µs). Must be a whole number ≥ 2 of samples.
     pub slope_window: f64,
-    /// Trigger threshold on the filtered transmission [photons, transmission units].
+    /// Trigger threshold on the filtered transmission \[photons, transmission units\].
     ///
     /// Default 0.02. Why: at exlo (n = 0.05) the empty cavity transmits only
     /// n κ²/(κ² + Δcp²) ≈ 0.0016 photons, and an atom near the antinode on the axis raises
@@ -114,13 +114,13 @@ pub struct Params {
     /// the empty-cavity level, so filtered shot noise rarely triggers on an empty cavity.
     /// The physics owner should tune it against the detection noise model.
     pub trigger_threshold: f64,
-    /// Drive of level exlo [photons in the empty cavity on resonance] (paper: 0.05).
+    /// Drive of level exlo \[photons in the empty cavity on resonance\] (paper: 0.05).
     pub n_exlo: f64,
-    /// Drive of level lo [photons in the empty cavity on resonance] (paper: 0.15).
+    /// Drive of level lo \[photons in the empty cavity on resonance\] (paper: 0.15).
     pub n_lo: f64,
-    /// Drive of level hi [photons in the empty cavity on resonance] (paper: 0.3).
+    /// Drive of level hi \[photons in the empty cavity on resonance\] (paper: 0.3).
     pub n_hi: f64,
-    /// Drive of level exhi [photons in the empty cavity on resonance] (paper 2D: 0.6).
+    /// Drive of level exhi \[photons in the empty cavity on resonance\] (paper 2D: 0.6).
     pub n_exhi: f64,
     /// The switching strategy.
     pub strategy: Strategy,
@@ -130,18 +130,18 @@ pub struct Params {
     pub level_high: Level,
     /// The shallow level of a switching pair (lo; hi in 2D).
     pub level_low: Level,
-    /// Interval between open-loop switches [s] (O1/O2: 45 µs, O3/O4: 35 µs, 2D: 40 µs).
+    /// Interval between open-loop switches \[s\] (O1/O2: 45 µs, O3/O4: 35 µs, 2D: 40 µs).
     pub open_loop_period: f64,
-    /// Hysteresis limit `lim` on ρ̇ [m/s] (paper: 0.05 µm/µs = 0.05 m/s).
+    /// Hysteresis limit `lim` on ρ̇ \[m/s\] (paper: 0.05 µm/µs = 0.05 m/s).
     pub lim: f64,
-    /// Hysteresis asymmetry δ [m/s]: high→low at −(lim + δ) (paper: 0.03 m/s).
+    /// Hysteresis asymmetry δ \[m/s\]: high→low at −(lim + δ) (paper: 0.03 m/s).
     pub delta: f64,
-    /// Length of the box filter on the true ρ̇ for perfect sensing [s] (paper: 10 µs).
+    /// Length of the box filter on the true ρ̇ for perfect sensing \[s\] (paper: 10 µs).
     pub box_filter: f64,
-    /// Delay of the one forced high→low switch of wait-cycle after the trigger [s]
+    /// Delay of the one forced high→low switch of wait-cycle after the trigger \[s\]
     /// (paper: 45 µs).
     pub initial_switch_delay: f64,
-    /// Wait-cycle offset [s]: the wait after a crossing is (previous cycle − this)
+    /// Wait-cycle offset \[s\]: the wait after a crossing is (previous cycle − this)
     /// (paper: 20 µs, about the estimator delay of half the 40 µs window).
     pub wait_offset: f64,
 }
@@ -191,7 +191,7 @@ pub struct Samples {
 }
 
 impl Params {
-    /// The drive [photons in the empty cavity] of `level`.
+    /// The drive \[photons in the empty cavity\] of `level`.
     pub fn drive(&self, level: Level) -> f64 {
         match level {
             Level::ExLo => self.n_exlo,

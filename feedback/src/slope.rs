@@ -28,9 +28,9 @@ use crate::dd::Dd;
 /// Sliding-window least-squares slope with O(1) updates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LsqSlope {
-    /// Window length N [samples].
+    /// Window length N \[samples\].
     n: usize,
-    /// Sample interval Δt [s].
+    /// Sample interval Δt \[s\].
     dt: f64,
     /// Ring buffer of the last `len` samples; `buf[head]` is the oldest once full.
     buf: Vec<f64>,
@@ -41,7 +41,7 @@ pub struct LsqSlope {
 }
 
 impl LsqSlope {
-    /// An empty window of `n` ≥ 2 samples spaced `dt` [s]; n ≤ [`crate::params::MAX_WINDOW_SAMPLES`].
+    /// An empty window of `n` ≥ 2 samples spaced `dt` \[s\]; n ≤ [`crate::params::MAX_WINDOW_SAMPLES`].
     pub fn new(n: usize, dt: f64) -> Self {
         assert!((2..=crate::params::MAX_WINDOW_SAMPLES as usize).contains(&n));
         LsqSlope {
@@ -55,7 +55,7 @@ impl LsqSlope {
         }
     }
 
-    /// Window length N [samples].
+    /// Window length N \[samples\].
     pub fn window(&self) -> usize {
         self.n
     }
@@ -109,7 +109,7 @@ impl LsqSlope {
         }
     }
 
-    /// The least-squares slope [units of y per second] through the samples held, or `None`
+    /// The least-squares slope \[units of y per second\] through the samples held, or `None`
     /// with fewer than 2 (a line needs two points).
     #[inline]
     pub fn slope(&self) -> Option<f64> {

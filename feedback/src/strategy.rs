@@ -58,16 +58,16 @@ pub enum Crossing {
 /// Edge detector for the asymmetric hysteresis limits +lim and −(lim + δ).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hysteresis {
-    /// Upper limit +lim [m/s].
+    /// Upper limit +lim \[m/s\].
     pub upper: f64,
-    /// Lower limit −(lim + δ) [m/s].
+    /// Lower limit −(lim + δ) \[m/s\].
     pub lower: f64,
     /// The previous ready sample of the signal.
     pub prev: Option<f64>,
 }
 
 impl Hysteresis {
-    /// Limits +lim and −(lim + δ) [m/s], no history.
+    /// Limits +lim and −(lim + δ) \[m/s\], no history.
     pub fn new(lim: f64, delta: f64) -> Self {
         Hysteresis {
             upper: lim,
@@ -76,7 +76,7 @@ impl Hysteresis {
         }
     }
 
-    /// Feeds the next ready sample `s` [m/s]; returns the crossing it completes, if any.
+    /// Feeds the next ready sample `s` \[m/s\]; returns the crossing it completes, if any.
     #[inline]
     pub fn update(&mut self, s: f64) -> Option<Crossing> {
         let crossing = match self.prev {
@@ -107,7 +107,7 @@ pub struct Switcher {
     pub last_up: Option<u64>,
     /// Sample of the last down-crossing (wait-cycle).
     pub last_down: Option<u64>,
-    /// The most recent measured cycle length [samples] (wait-cycle).
+    /// The most recent measured cycle length \[samples\] (wait-cycle).
     pub cycle: Option<u64>,
     /// Pending switch to `level_high` (wait-cycle).
     pub pending_high: Option<Pending>,
@@ -144,7 +144,7 @@ impl Switcher {
     }
 
     /// One sample `k` after (or at) the trigger `k0`, with the level in force `level` and
-    /// the strategy's signal `signal` [m/s] when ready. Returns the level to put in force.
+    /// the strategy's signal `signal` \[m/s\] when ready. Returns the level to put in force.
     pub fn step(
         &mut self,
         params: &Params,

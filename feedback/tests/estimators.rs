@@ -229,3 +229,28 @@ fn lookup_rejects_bad_tables_naming_the_sample() {
         }
     );
 }
+
+#[test]
+fn accelerated_lookup_agrees_with_plain_interpolation() {
+    // Reference: a plain linear scan of the outer branch.
+    let map = TransmissionMap::from_fn(common::model_t(0.15), 2.0 * common::W0, 3001).unwrap();
+    let branch: Vec<(f64, f64)> = map.samples().skip_while(|s| s.0 < map.rho_peak()).collect();
+    let reference = |t: f64| {
+        for w in branch.windows(2) {
+            let ((r0, t0), (r1, t1)) = (w[0], w[1]);
+            if t <= t0 && t > t1 {
+                return r0 + (t - t0) * (r1 - r0) / (t1 - t0);
+            }
+        }
+        map.rho_max()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut queries: Vec<f64> = branch.iter().map(|s| s.1).collect();
+    queries
+        .extend((0..20_000).map(|_| map.t_min() + (map.t_peak() - map.t_min()) * rng.gen::<f64>()));
+    for t in queries {
+        let (rho, clamp) = map.rho_of(t);
+        assert_eq!(clamp, Clamp::None);
+        assert_eq!(rho, reference(t), "T = {t:e}");
+    }
+}

@@ -23,17 +23,22 @@ pub fn model_t(n: f64) -> impl Fn(f64) -> f64 {
 
 /// Tables for every level from [`model_t`], 2001 samples out to 2 w0.
 pub fn model_tables(params: &Params) -> LevelTables {
+    model_tables_n(params, 2001)
+}
+
+/// Tables for every level from [`model_t`], `n` samples out to 2 w0.
+pub fn model_tables_n(params: &Params, n: usize) -> LevelTables {
     let mut tables = LevelTables::new();
     for level in Level::ALL {
         tables
-            .insert_fn(level, model_t(params.drive(level)), 2.0 * W0, 2001)
+            .insert_fn(level, model_t(params.drive(level)), 2.0 * W0, n)
             .unwrap();
     }
     tables
 }
 
 /// The model map of `level` as the controller holds it.
-pub fn map<'a>(c: &'a Controller, level: Level) -> &'a TransmissionMap {
+pub fn map(c: &Controller, level: Level) -> &TransmissionMap {
     c.tables().get(level).unwrap()
 }
 
