@@ -323,13 +323,9 @@ impl<M: Model> Instance<M> {
             string_buffer: Vec::new(),
         });
         if let Err(e) = inst.apply_start_values() {
-            return Err((inst.take_log(), e));
+            return Err((inst.log, e));
         }
         Ok(inst)
-    }
-
-    fn take_log(self: Box<Self>) -> LogTarget {
-        self.log
     }
 
     pub(crate) fn state(&self) -> State {

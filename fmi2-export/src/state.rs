@@ -142,7 +142,7 @@ impl<'a> StateReader<'a> {
         // Bound the allocation by what the buffer can hold before allocating.
         if n > (self.remaining() / 8) as u64 {
             return Err(ModelError::new(format!(
-                "FMU state: {what} claims {n} values but only {} bytes remain",
+                "FMU state is truncated: {what} claims {n} values but only {} bytes remain",
                 self.remaining()
             )));
         }

@@ -30,10 +30,12 @@ pub use read::{ParseError, ParsedModelDescription};
 pub use types::*;
 pub use validate::ValidationError;
 
+/// A table function, as listed in [`ALL_TABLES`].
+pub type TableFn = fn() -> ModelDescription;
+
 /// The tables of every FMU in this crate, as `(model name, table function)`: the
 /// golden-file test walks this list, so adding an FMU is one line here.
-pub const ALL_TABLES: &[(&str, fn() -> ModelDescription)] =
-    &[("Fmi2Example", example::model_description)];
+pub const ALL_TABLES: &[(&str, TableFn)] = &[("Fmi2Example", example::model_description)];
 
 /// Ties a table's `Var` enum to value references. Implemented by [`var_enum!`].
 pub trait VarEnum: Copy + Eq + std::hash::Hash + std::fmt::Debug + Send + Sync + 'static {
