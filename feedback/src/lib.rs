@@ -55,6 +55,14 @@
 //! # window_ready[k] is (k - k0 + 1 >= N).
 //! ```
 //!
+//! `rho_dot_est` is the exact least-squares slope of the f64 samples to ≤ 2 ulps (checked
+//! against rational arithmetic). polyfit (an SVD solve) agrees to 1e-12 relative except on
+//! windows whose slope is ~10³ below typical, where its own rounding floor,
+//! ≈ 1e-16 · max|y| / (N Δt), dominates: compare with
+//! `abs(a - b) <= 1e-12*abs(b) + 1e-14*max|y|/(N*dt)` (see
+//! `tests/python/test_feedback_reference.py`). The lfilter call above reproduces
+//! `transmission_filtered` bit for bit.
+//!
 //! ρ_est itself is the linear interpolation of the filtered transmission on the outer
 //! branch of the table of the level in force during the sample (the previous step's
 //! `level`, exlo up to and including the trigger sample): see [`lookup`].
