@@ -162,20 +162,23 @@ impl LogTarget {
             return;
         }
         let category = c_string(category);
-        let message = c_string(message);
-        // SAFETY: `logger` is the importer's fmi2CallbackLogger, a printf-style C
-        // function. We pass the message only as the argument of a "%s" format, so `%`
-        // in messages cannot be misread as directives; all strings are NUL-terminated
-        // CStrings that outlive the call; `env` is the importer's own pointer, passed
-        // back untouched as the standard requires.
+        // The message is the format string with every '%' doubled: it then contains no
+        // conversion specifier, so a printf-style logger reads no variadic argument and
+        // prints the text exactly, while loggers that take the 5th argument literally
+        // (fmpy declares the callback non-variadic) also get the text. Passing it as the
+        // argument of "%s" would be printf-safe too, but fmpy would only ever show "%s".
+        let format = c_string(&message.replace('%', "%%"));
+        // SAFETY: `logger` is the importer's fmi2CallbackLogger. The format has no
+        // conversion specifiers (see above), so no variadic argument is read; all strings
+        // are NUL-terminated CStrings that outlive the call; `env` is the importer's own
+        // pointer, passed back untouched as the standard requires.
         unsafe {
             logger(
                 self.env,
                 self.instance_name.as_ptr(),
                 status as c_int,
                 category.as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
+                format.as_ptr(),
             )
         }
     }

@@ -8,7 +8,9 @@
 //! * value-reference lookup, set rules by causality/variability, range and finiteness
 //!   checks against the model's [`ModelDescription`] table;
 //! * the GUID check at instantiation (same table → same GUID as the packager);
-//! * logging through the importer's printf-style callback (always as `"%s"`);
+//! * logging through the importer's printf-style callback: the message is passed as
+//!   the format with `%` doubled, so no directive is ever interpreted and importers that
+//!   read the argument literally (fmpy) see the text too;
 //! * panics caught at every entry point (→ `fmi2Fatal`, the host never aborts);
 //! * communication-point bookkeeping with integer step counts ([`time::SimClock`]);
 //! * FMU state get/set/serialise with a versioned, checksummed format ([`state`]).

@@ -16,29 +16,30 @@ const FATAL: c_int = 4;
 /// The log of one instance: (status, category, message).
 type Log = Mutex<Vec<(c_int, String, String)>>;
 
-/// A logger with the fmi2CallbackLogger argument layout for our "%s" calls. Rust cannot
-/// define a C-variadic function; the layer always passes exactly one variadic pointer
-/// argument, and on x86_64 SysV (the only platform we package) a variadic call with
-/// pointer/int arguments is ABI-compatible with this non-variadic definition.
+/// A logger with the fmi2CallbackLogger's fixed arguments, declared non-variadic as
+/// fmpy does (Rust cannot define C-variadic functions): the layer passes no variadic
+/// argument, and on x86_64 SysV such a call is ABI-compatible with this definition.
+/// It must not panic (it cannot unwind): a bad format is recorded and asserted later.
 unsafe extern "C" fn test_logger(
     env: *mut c_void,
     _name: *const c_char,
     status: c_int,
     category: *const c_char,
     format: *const c_char,
-    arg: *const c_char,
 ) {
     // SAFETY: env is the &Log we passed; the strings are NUL-terminated (layer contract).
     unsafe {
-        assert_eq!(
-            CStr::from_ptr(format).to_str().unwrap(),
-            "%s",
-            "message must go through %s"
-        );
         let log = &*(env as *const Log);
         let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
-        let msg = CStr::from_ptr(arg).to_str().expect("UTF-8").to_owned();
-        log.lock().unwrap().push((status, cat, msg));
+        let format = CStr::from_ptr(format).to_string_lossy().into_owned();
+        let msg = if format.replace("%%", "").contains('%') {
+            format!("BAD FORMAT (printf directive): {format}")
+        } else {
+            format.replace("%%", "%")
+        };
+        if let Ok(mut l) = log.lock() {
+            l.push((status, cat, msg));
+        }
     }
 }
 
