@@ -14,7 +14,9 @@ use cavity_qed::{
 use std::process::ExitCode;
 
 const USAGE: &str = "\
-usage: cavity-qed coefficients [--drive N[,N...]] (--g G[,G...] | --points K) [--plot FILE.svg]
+usage: cavity-qed timing [--drive N] [--g G] [--fock N] [--reps K]
+         time one steady state (+ D~ and beta~) and one coefficient table on this machine
+       cavity-qed coefficients [--drive N[,N...]] (--g G[,G...] | --points K) [--plot FILE.svg]
                                [--g0-mhz V] [--kappa-mhz V] [--gamma-mhz V]
                                [--cavity-detuning-mhz V] [--probe-detuning-mhz V]
                                [--wavelength-nm V] [--waist-um V] [--mass-amu V] [--fock N]
@@ -50,12 +52,16 @@ struct Args {
     drives: Vec<f64>,
     g: Vec<f64>,
     plot: Option<String>,
+    /// `timing` command: the number of repetitions.
+    timing: Option<usize>,
 }
 
 fn parse(argv: &[String]) -> Result<Args, UsageError> {
     let mut it = argv.iter();
+    let mut timing = false;
     match it.next().map(String::as_str) {
         Some("coefficients") => {}
+        Some("timing") => timing = true,
         Some("-h" | "--help") | None => return Err(UsageError(String::new())),
         Some(other) => {
             return Err(UsageError(format!(
@@ -68,6 +74,7 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
     let mut g: Option<Vec<f64>> = None;
     let mut points: Option<usize> = None;
     let mut plot = None;
+    let mut reps = 2000usize;
     while let Some(flag) = it.next() {
         if flag == "-h" || flag == "--help" {
             return Err(UsageError(String::new()));
@@ -86,6 +93,12 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
                 })?);
             }
             "--plot" => plot = Some(value.clone()),
+            "--reps" if timing => {
+                let k = value.parse::<usize>().ok().filter(|&k| k >= 1);
+                reps = k.ok_or_else(|| {
+                    UsageError(format!("--reps: `{value}` is not a whole number >= 1"))
+                })?;
+            }
             "--g0-mhz" => p.g0 = mhz(value)?,
             "--kappa-mhz" => p.kappa = mhz(value)?,
             "--gamma-mhz" => p.gamma = mhz(value)?,
@@ -133,6 +146,7 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
         drives,
         g,
         plot,
+        timing: timing.then_some(reps),
     })
 }
 
@@ -152,7 +166,53 @@ fn flag_of(name: &str) -> &'static str {
     }
 }
 
+/// `cavity-qed timing`: wall-clock cost of the physics core, for the README's numbers and
+/// the QuTiP comparison script (which times QuTiP in the same run).
+fn timing(args: &Args, reps: usize) -> Result<(), UsageError> {
+    let p = args.params;
+    let drive = args.drives[0];
+    let fock = match p.fock_states {
+        Some(n) => n,
+        None => {
+            choose_fock(&p, drive)
+                .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?
+                .fock_states
+        }
+    };
+    let g = args.g.first().copied().unwrap_or(0.9) * p.g0;
+    let mut solver = Solver::new(fock);
+    let r = Rates::new(&p, g, drive);
+    solver.solve(&r).expect("nonsingular steady-state system");
+    let start = std::time::Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(solver.solve(std::hint::black_box(&r)).expect("nonsingular"));
+    }
+    let per_solve = start.elapsed().as_secs_f64() / reps as f64;
+    let start = std::time::Instant::now();
+    let table = CoefficientTable::new(
+        &Parameters {
+            fock_states: None,
+            ..p
+        },
+        drive,
+    )
+    .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+    let table_s = start.elapsed().as_secs_f64();
+    println!("fock_states,steady_state_with_d_beta_us,table_ms,table_fock_states,table_intervals");
+    println!(
+        "{fock},{:.3},{:.3},{},{}",
+        per_solve * 1e6,
+        table_s * 1e3,
+        table.fock().fock_states,
+        table.intervals()
+    );
+    Ok(())
+}
+
 fn run(args: Args) -> Result<(), UsageError> {
+    if let Some(reps) = args.timing {
+        return timing(&args, reps);
+    }
     let p = args.params;
     let mut tables = Vec::new();
     for &d in &args.drives {

@@ -20,6 +20,9 @@ pub const DEFAULT_INTERVALS: usize = 300;
 
 /// Number of tabulated quantities.
 const NQ: usize = 7;
+/// Lanes per power of t in the coefficient layout (NQ padded, so Horner's rule runs on
+/// whole vectors of quantities at once).
+const LANES: usize = 8;
 /// Extra intervals beyond g0.
 const PAST_END: usize = 2;
 
@@ -52,8 +55,9 @@ pub struct CoefficientTable {
     per_g: f64,
     fock: FockChoice,
     /// Per interval: the four polynomial coefficients (in t ∈ [0, 1]) of each quantity,
-    /// quantity-major: [x_mean ×4, diffusion ×4, friction ×4, excited ×4, ...].
-    coef: Vec<[f64; 4 * NQ]>,
+    /// power-major: `[power * LANES + quantity]`, quantities in the order x_mean,
+    /// diffusion, friction, excited, abs_a_sq, photons, potential.
+    coef: Vec<[f64; 4 * LANES]>,
 }
 
 fn hermite(f0: f64, d0: f64, f1: f64, d1: f64, h: f64) -> [f64; 4] {
@@ -159,10 +163,12 @@ impl CoefficientTable {
         }
         let coef = (0..count - 1)
             .map(|k| {
-                let mut c = [0.0; 4 * NQ];
+                let mut c = [0.0; 4 * LANES];
                 for q in 0..NQ {
                     let poly = hermite(val[k][q], der[k][q], val[k + 1][q], der[k + 1][q], h);
-                    c[4 * q..4 * q + 4].copy_from_slice(&poly);
+                    for (power, v) in poly.into_iter().enumerate() {
+                        c[power * LANES + q] = v;
+                    }
                 }
                 c
             })
@@ -198,7 +204,7 @@ impl CoefficientTable {
     }
 
     #[inline]
-    fn locate(&self, g: f64) -> (&[f64; 4 * NQ], f64) {
+    fn locate(&self, g: f64) -> (&[f64; 4 * LANES], f64) {
         let u = g.abs() * self.per_g;
         let last = self.coef.len() - 1;
         // `as usize` saturates: NaN and negatives go to 0, huge values to the last interval.
@@ -206,25 +212,40 @@ impl CoefficientTable {
         (&self.coef[k], u - k as f64)
     }
 
+    /// Horner's rule on the first `M` quantities at once.
     #[inline]
-    fn poly(c: &[f64; 4 * NQ], q: usize, t: f64) -> f64 {
-        let c = &c[4 * q..4 * q + 4];
-        c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+    fn eval<const M: usize>(c: &[f64; 4 * LANES], t: f64) -> [f64; M] {
+        let mut v = [0.0; M];
+        for q in 0..M {
+            v[q] = c[3 * LANES + q];
+        }
+        for power in (0..3).rev() {
+            for q in 0..M {
+                v[q] = v[q] * t + c[power * LANES + q];
+            }
+        }
+        v
+    }
+
+    #[inline]
+    fn poly(c: &[f64; 4 * LANES], q: usize, t: f64) -> f64 {
+        c[q] + t * (c[LANES + q] + t * (c[2 * LANES + q] + t * c[3 * LANES + q]))
     }
 
     /// Every coefficient at coupling `g` [rad/s] (signed; |g| ≤ g0 in the cavity).
     #[inline]
     pub fn at(&self, g: f64) -> Coefficients {
         let (c, t) = self.locate(g);
+        let v = Self::eval::<LANES>(c, t);
         let sign = if g < 0.0 { -1.0 } else { 1.0 };
         Coefficients {
-            x_mean: sign * Self::poly(c, 0, t),
-            diffusion: Self::poly(c, 1, t),
-            friction: Self::poly(c, 2, t),
-            excited: Self::poly(c, 3, t),
-            abs_a_sq: Self::poly(c, 4, t),
-            photons: Self::poly(c, 5, t),
-            potential: Self::poly(c, 6, t),
+            x_mean: sign * v[0],
+            diffusion: v[1],
+            friction: v[2],
+            excited: v[3],
+            abs_a_sq: v[4],
+            photons: v[5],
+            potential: v[6],
         }
     }
 
@@ -232,13 +253,11 @@ impl CoefficientTable {
     #[inline]
     pub fn dynamics_at(&self, g: f64) -> [f64; 4] {
         let (c, t) = self.locate(g);
-        let sign = if g < 0.0 { -1.0 } else { 1.0 };
-        [
-            sign * Self::poly(c, 0, t),
-            Self::poly(c, 1, t),
-            Self::poly(c, 2, t),
-            Self::poly(c, 3, t),
-        ]
+        let mut v = Self::eval::<4>(c, t);
+        if g < 0.0 {
+            v[0] = -v[0];
+        }
+        v
     }
 
     /// Mean-field transmission |⟨a⟩|² at `g` [photons].
