@@ -8,7 +8,7 @@ use crate::types::*;
 crate::var_enum! {
     /// Variables of the example model; the discriminant is the value reference.
     pub enum Var {
-        /// simulation time [s]
+        /// simulation time \[s\]
         Time = 0,
         /// decay rate k [1/s]
         K = 1,
@@ -22,7 +22,7 @@ crate::var_enum! {
         Method = 5,
         /// end the simulation early at `t_end`
         EndEarly = 6,
-        /// time of the early end [s]
+        /// time of the early end \[s\]
         TEnd = 7,
         /// input drive u [1/s]
         U = 8,
@@ -32,7 +32,7 @@ crate::var_enum! {
         Steps = 10,
         /// x < x0/2
         BelowHalf = 11,
-        /// time constant τ = 1/k [s]
+        /// time constant τ = 1/k \[s\]
         Tau = 12,
         /// test hook: panic inside step number n (0: never)
         PanicAtStep = 13,

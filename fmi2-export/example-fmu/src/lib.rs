@@ -24,7 +24,7 @@ pub struct Example {
     seed: i32,
     method: i32,
     end_early: bool,
-    /// time of the early end [s]
+    /// time of the early end \[s\]
     t_end: f64,
     panic_at_step: i32,
     /// drive u [1/s]
