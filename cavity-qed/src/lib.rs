@@ -8,6 +8,7 @@
 #![forbid(unsafe_code)]
 
 pub mod banded;
+pub mod cache;
 pub mod fock;
 pub mod geometry;
 pub mod liouvillian;
@@ -17,6 +18,7 @@ pub mod plot;
 pub mod steady;
 pub mod table;
 
+pub use cache::shared_table;
 pub use fock::{choose_fock, FockChoice, FOCK_TOLERANCE};
 pub use geometry::{Local, Mechanics, Mode};
 pub use maps::{antinode_map, AntinodeSample};

@@ -23,6 +23,7 @@ mod types;
 mod validate;
 mod write;
 
+pub mod cavity;
 pub mod example;
 
 pub use guid::fnv1a_128;

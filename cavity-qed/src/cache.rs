@@ -1,0 +1,78 @@
+//! A process-wide cache of coefficient tables.
+//!
+//! A table is a pure function of (parameters, drive, resolution) and costs tens of
+//! milliseconds to build, while a simulation of one atom drop takes about as long; an
+//! ensemble of thousands of drops (each FMU instance needing tables for every drive
+//! level it meets) would spend most of its time rebuilding identical tables. Tables are
+//! immutable and shared through `Arc`, so instances on many threads read them without
+//! coupling: an instance gets bit-identical results whether its table came from the cache
+//! or was built for it.
+
+use crate::params::{ParameterError, Parameters};
+use crate::table::CoefficientTable;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// The most tables kept; the cache is cleared when full (it is a memo, not a store).
+const CAPACITY: usize = 64;
+
+type Key = [u64; 10];
+
+fn key(p: &Parameters, drive: f64, intervals: usize) -> Key {
+    [
+        p.g0.to_bits(),
+        p.kappa.to_bits(),
+        p.gamma.to_bits(),
+        p.detuning_cavity.to_bits(),
+        p.detuning_probe.to_bits(),
+        p.wavelength.to_bits(),
+        p.waist.to_bits(),
+        p.fock_states.map_or(u64::MAX, |n| n as u64),
+        drive.to_bits(),
+        intervals as u64,
+    ]
+}
+
+/// One slot per key: the first caller builds, concurrent callers for the same key wait
+/// for it instead of building the same table twice.
+type Slot = Arc<OnceLock<Result<Arc<CoefficientTable>, ParameterError>>>;
+
+fn cache() -> &'static Mutex<HashMap<Key, Slot>> {
+    static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The table for `drive` with `intervals` grid intervals, built once per process.
+///
+/// The mass does not enter a table, so it is not part of the key.
+pub fn shared_table(
+    p: &Parameters,
+    drive: f64,
+    intervals: usize,
+) -> Result<Arc<CoefficientTable>, ParameterError> {
+    let slot = {
+        let mut map = cache().lock().unwrap_or_else(|e| e.into_inner());
+        if map.len() >= CAPACITY {
+            map.clear();
+        }
+        map.entry(key(p, drive, intervals)).or_default().clone()
+    };
+    slot.get_or_init(|| CoefficientTable::with_intervals(p, drive, intervals).map(Arc::new))
+        .clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_key_gives_the_same_table_and_errors_are_kept() {
+        let p = Parameters::default();
+        let a = shared_table(&p, 0.05, 64).unwrap();
+        let b = shared_table(&p, 0.05, 64).unwrap();
+        assert!(Arc::ptr_eq(&a, &b));
+        let c = shared_table(&p, 0.05, 65).unwrap();
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!(shared_table(&p, -1.0, 64).unwrap_err().name, "drive");
+    }
+}
