@@ -25,6 +25,7 @@ mod write;
 
 pub mod cavity;
 pub mod example;
+pub mod feedback_controller;
 
 pub use guid::fnv1a_128;
 pub use read::{ParseError, ParsedModelDescription};
@@ -36,7 +37,10 @@ pub type TableFn = fn() -> ModelDescription;
 
 /// The tables of every FMU in this crate, as `(model name, table function)`: the
 /// golden-file test walks this list, so adding an FMU is one line here.
-pub const ALL_TABLES: &[(&str, TableFn)] = &[("Fmi2Example", example::model_description)];
+pub const ALL_TABLES: &[(&str, TableFn)] = &[
+    ("Fmi2Example", example::model_description),
+    ("FeedbackController", feedback_controller::model_description),
+];
 
 /// Ties a table's `Var` enum to value references. Implemented by [`var_enum!`].
 pub trait VarEnum: Copy + Eq + std::hash::Hash + std::fmt::Debug + Send + Sync + 'static {
