@@ -58,6 +58,8 @@ pub struct Local {
     pub dipole_diffusion_scale: f64,
     /// ħ²k²γ⟨σ†σ⟩ [kg² m²/s³]: the recoil diffusion tensor is this times Q = (3𝟙 + x̂x̂)/10.
     pub recoil_diffusion: f64,
+    /// Field amplitude ⟨a⟩ as (Re, Im) [√photons], for the heterodyne detection.
+    pub a: [f64; 2],
 }
 
 impl Local {
@@ -107,7 +109,7 @@ impl<'a> Mechanics<'a> {
     #[inline]
     pub fn at(&self, r: [f64; 3]) -> Local {
         let (g, grad_g) = self.mode.coupling(r);
-        let [x_mean, diffusion, friction, excited] = self.table.dynamics_at(g);
+        let [x_mean, diffusion, friction, excited, re_a, im_a] = self.table.dynamics_at(g);
         let f = -HBAR * x_mean;
         Local {
             g,
@@ -116,6 +118,7 @@ impl<'a> Mechanics<'a> {
             friction_scale: HBAR * friction,
             dipole_diffusion_scale: HBAR * HBAR * diffusion,
             recoil_diffusion: self.recoil_rate * excited,
+            a: [re_a, im_a],
         }
     }
 }

@@ -9,21 +9,26 @@
 
 pub mod banded;
 pub mod cache;
+pub mod detection;
+pub mod drop;
 pub mod fock;
 pub mod geometry;
 pub mod liouvillian;
 pub mod maps;
 pub mod params;
+pub mod plant;
 pub mod plot;
 pub mod steady;
 pub mod table;
 
 pub use cache::shared_table;
+pub use drop::DropDistribution;
 pub use fock::{choose_fock, FockChoice, FOCK_TOLERANCE};
 pub use geometry::{Local, Mechanics, Mode};
 pub use maps::{antinode_map, AntinodeSample};
 pub use params::{
     validate_drive, ParameterError, Parameters, AMU as AMU_KG, HBAR, K_B, TWO_PI_MHZ,
 };
+pub use plant::{MotionMode, Plant, PlantParameters, Sample, SampleOutcome};
 pub use steady::{Solver, SteadyState};
 pub use table::{CoefficientTable, Coefficients, DEFAULT_INTERVALS};

@@ -13,16 +13,17 @@ use crate::fock::{choose_fock, FockChoice};
 use crate::liouvillian::Rates;
 use crate::params::{validate_drive, ParameterError, Parameters, HBAR};
 use crate::steady::{Solver, SteadyState};
+use num_complex::Complex64 as C64;
 
 /// Default number of grid intervals on [0, g0]; see the README for the measured
 /// interpolation error at this resolution.
 pub const DEFAULT_INTERVALS: usize = 300;
 
 /// Number of tabulated quantities.
-const NQ: usize = 7;
-/// Lanes per power of t in the coefficient layout (NQ padded, so Horner's rule runs on
-/// whole vectors of quantities at once).
-const LANES: usize = 8;
+const NQ: usize = 9;
+/// Lanes per power of t in the coefficient layout (NQ padded to whole SIMD vectors, so
+/// Horner's rule runs on vectors of quantities at once).
+const LANES: usize = 10;
 /// Extra intervals beyond g0.
 const PAST_END: usize = 2;
 
@@ -37,6 +38,8 @@ pub struct Coefficients {
     pub friction: f64,
     /// Excited-state population ⟨σ†σ⟩.
     pub excited: f64,
+    /// Field amplitude ⟨a⟩ (even in g) [√photons].
+    pub a: C64,
     /// Mean-field transmission |⟨a⟩|² [photons].
     pub abs_a_sq: f64,
     /// Intracavity photon number ⟨a†a⟩.
@@ -56,7 +59,7 @@ pub struct CoefficientTable {
     fock: FockChoice,
     /// Per interval: the four polynomial coefficients (in t ∈ [0, 1]) of each quantity,
     /// power-major: `[power * LANES + quantity]`, quantities in the order x_mean,
-    /// diffusion, friction, excited, abs_a_sq, photons, potential.
+    /// diffusion, friction, excited, Re⟨a⟩, Im⟨a⟩, abs_a_sq, photons, potential.
     coef: Vec<[f64; 4 * LANES]>,
 }
 
@@ -127,6 +130,8 @@ impl CoefficientTable {
                 s.diffusion,
                 s.friction,
                 s.excited,
+                s.a.re,
+                s.a.im,
                 s.abs_a_sq,
                 s.photons,
                 0.0,
@@ -136,6 +141,8 @@ impl CoefficientTable {
                 0.0,
                 0.0,
                 s.dexcited,
+                s.da.re,
+                s.da.im,
                 s.dabs_a_sq,
                 s.dphotons,
                 HBAR * s.x_mean,
@@ -159,7 +166,7 @@ impl CoefficientTable {
         for k in 1..count {
             let (x0, x1) = (val[k - 1][0], val[k][0]);
             let (d0, d1) = (der[k - 1][0], der[k][0]);
-            val[k][6] = val[k - 1][6] + HBAR * (h * 0.5 * (x0 + x1) + h * h / 12.0 * (d0 - d1));
+            val[k][8] = val[k - 1][8] + HBAR * (h * 0.5 * (x0 + x1) + h * h / 12.0 * (d0 - d1));
         }
         let coef = (0..count - 1)
             .map(|k| {
@@ -243,17 +250,19 @@ impl CoefficientTable {
             diffusion: v[1],
             friction: v[2],
             excited: v[3],
-            abs_a_sq: v[4],
-            photons: v[5],
-            potential: v[6],
+            a: C64::new(v[4], v[5]),
+            abs_a_sq: v[6],
+            photons: v[7],
+            potential: v[8],
         }
     }
 
-    /// What the motion needs at every substep: (⟨X⟩, D̃, β̃, ⟨σ†σ⟩) at `g`.
+    /// What the motion and the detection need at every substep:
+    /// (⟨X⟩, D̃, β̃, ⟨σ†σ⟩, Re⟨a⟩, Im⟨a⟩) at `g`.
     #[inline]
-    pub fn dynamics_at(&self, g: f64) -> [f64; 4] {
+    pub fn dynamics_at(&self, g: f64) -> [f64; 6] {
         let (c, t) = self.locate(g);
-        let mut v = Self::eval::<4>(c, t);
+        let mut v = Self::eval::<6>(c, t);
         if g < 0.0 {
             v[0] = -v[0];
         }
@@ -264,13 +273,13 @@ impl CoefficientTable {
     #[inline]
     pub fn transmission_at(&self, g: f64) -> f64 {
         let (c, t) = self.locate(g);
-        Self::poly(c, 4, t)
+        Self::poly(c, 6, t)
     }
 
     /// Effective potential U(g) [J].
     #[inline]
     pub fn potential_at(&self, g: f64) -> f64 {
         let (c, t) = self.locate(g);
-        Self::poly(c, 6, t)
+        Self::poly(c, 8, t)
     }
 }

@@ -14,7 +14,7 @@ fn interpolation_error_is_below_one_part_per_million() {
         let table = CoefficientTable::new(&p, drive).unwrap();
         let mut s = Solver::new(table.fock().fock_states);
         let (mut worst_x, mut worst_t, mut max_x, mut max_t) = (0f64, 0f64, 0f64, 0f64);
-        let (mut worst_e, mut max_e) = (0f64, 0f64);
+        let (mut worst_e, mut max_e, mut worst_a, mut max_a) = (0f64, 0f64, 0f64, 0f64);
         let probes = 401;
         for i in 0..probes {
             // Off-grid points (an irrational offset), the sign of g alternating.
@@ -42,9 +42,12 @@ fn interpolation_error_is_below_one_part_per_million() {
                 "D̃ at g/g0 = {f}"
             );
             worst_e = worst_e.max((c.excited - exact.excited).abs());
+            worst_a = worst_a.max((c.a - exact.a).norm());
+            max_a = max_a.max(exact.a.norm());
             max_e = max_e.max(exact.excited);
         }
         assert!(worst_x < 1e-6 * max_x && worst_t < 1e-6 * max_t && worst_e < 1e-6 * max_e);
+        assert!(worst_a < 1e-6 * max_a, "<a>: {worst_a:e} of {max_a:e}");
     }
 }
 
