@@ -23,6 +23,7 @@ mod types;
 mod validate;
 mod write;
 
+pub mod atom_cavity;
 pub mod cavity;
 pub mod example;
 pub mod feedback_controller;
@@ -40,6 +41,7 @@ pub type TableFn = fn() -> ModelDescription;
 pub const ALL_TABLES: &[(&str, TableFn)] = &[
     ("Fmi2Example", example::model_description),
     ("FeedbackController", feedback_controller::model_description),
+    ("AtomCavity", atom_cavity::model_description),
 ];
 
 /// Ties a table's `Var` enum to value references. Implemented by [`var_enum!`].

@@ -26,10 +26,20 @@ struct FmuSpec {
 /// `model-description`), e.g.
 /// `FmuSpec { crate_name: "fmu-plant", table: model_description::atom_cavity::model_description },`
 /// `FmuSpec { crate_name: "fmu-controller", table: model_description::feedback_controller::model_description },`
-const FMUS: &[FmuSpec] = &[FmuSpec {
-    crate_name: "fmi2-example-fmu",
-    table: model_description::example::model_description,
-}];
+const FMUS: &[FmuSpec] = &[
+    FmuSpec {
+        crate_name: "fmi2-example-fmu",
+        table: model_description::example::model_description,
+    },
+    FmuSpec {
+        crate_name: "fmu-controller",
+        table: model_description::feedback_controller::model_description,
+    },
+    FmuSpec {
+        crate_name: "fmu-plant",
+        table: model_description::atom_cavity::model_description,
+    },
+];
 
 /// Shared libraries an FMU binary may depend on: the C runtime only (glibc, libm, the
 /// unwinder libgcc_s that panic=unwind needs, the dynamic loader). Anything else would
