@@ -29,12 +29,22 @@ impl Mode {
     /// Coupling g at `r` = (x, y, z) [m] → [rad/s], and its gradient ∇g [rad/(s m)].
     #[inline]
     pub fn coupling(&self, r: [f64; 3]) -> (f64, [f64; 3]) {
-        let [x, y, z] = r;
-        let radial = self.g0 * (-(y * y + z * z) * self.inv_waist_sq).exp();
-        let (s, c) = (self.k * x).sin_cos();
-        let g = radial * c;
+        let (sin, cos) = (self.k * r[0]).sin_cos();
+        let gauss = (-(r[1] * r[1] + r[2] * r[2]) * self.inv_waist_sq).exp();
+        self.coupling_from(r, sin, cos, gauss)
+    }
+
+    /// g and ∇g at `r` from the mode factors sin(kx), cos(kx) and exp(−ρ²/w0²) there
+    /// (for callers that track the factors incrementally).
+    #[inline]
+    pub fn coupling_from(&self, r: [f64; 3], sin: f64, cos: f64, gauss: f64) -> (f64, [f64; 3]) {
+        let radial = self.g0 * gauss;
+        let g = radial * cos;
         let transverse = -2.0 * self.inv_waist_sq * g;
-        (g, [-self.k * radial * s, transverse * y, transverse * z])
+        (
+            g,
+            [-self.k * radial * sin, transverse * r[1], transverse * r[2]],
+        )
     }
 
     /// Coupling at an antinode (x = 0) at distance ρ from the axis [rad/s].
@@ -109,16 +119,30 @@ impl<'a> Mechanics<'a> {
     #[inline]
     pub fn at(&self, r: [f64; 3]) -> Local {
         let (g, grad_g) = self.mode.coupling(r);
-        let [x_mean, diffusion, friction, excited, re_a, im_a] = self.table.dynamics_at(g);
-        let f = -HBAR * x_mean;
-        Local {
-            g,
-            grad_g,
-            force: [f * grad_g[0], f * grad_g[1], f * grad_g[2]],
-            friction_scale: HBAR * friction,
-            dipole_diffusion_scale: HBAR * HBAR * diffusion,
-            recoil_diffusion: self.recoil_rate * excited,
-            a: [re_a, im_a],
-        }
+        local_coefficients(self.table, self.recoil_rate, g, grad_g)
+    }
+}
+
+/// The mechanical coefficients for coupling `g` with gradient `grad_g`, from `table`;
+/// `recoil_rate` = ħ²k²γ [kg² m²/s³].
+#[inline]
+pub fn local_coefficients(
+    table: &CoefficientTable,
+    recoil_rate: f64,
+    g: f64,
+    grad_g: [f64; 3],
+) -> Local {
+    let [x_mean, diffusion, friction, excited, re_a, im_a] = table.dynamics_at(g);
+    let f = -HBAR * x_mean;
+    Local {
+        g,
+        grad_g,
+        force: [f * grad_g[0], f * grad_g[1], f * grad_g[2]],
+        friction_scale: HBAR * friction,
+        // D̃ > 0 and ⟨σ†σ⟩ ≥ 0; interpolation could undershoot zero by its error near g = 0,
+        // so clamp to keep the noise amplitudes real.
+        dipole_diffusion_scale: HBAR * HBAR * diffusion.max(0.0),
+        recoil_diffusion: recoil_rate * excited.max(0.0),
+        a: [re_a, im_a],
     }
 }

@@ -28,7 +28,7 @@
 use crate::cache::shared_table;
 use crate::detection::heterodyne_sample;
 use crate::drop::DropDistribution;
-use crate::geometry::{Local, Mode};
+use crate::geometry::{local_coefficients, Local, Mode};
 use crate::params::{validate_drive, ParameterError, Parameters, HBAR};
 use crate::table::{CoefficientTable, DEFAULT_INTERVALS};
 use num_complex::Complex64 as C64;
@@ -78,6 +78,9 @@ pub struct PlantParameters {
     pub velocity: [f64; 3],
     /// Grid intervals of the coefficient tables.
     pub table_intervals: usize,
+    /// Friction and momentum diffusion on (`false`: conservative motion in the mean
+    /// force and gravity only — for verification and for exploring the potential).
+    pub dissipation: bool,
 }
 
 impl Default for PlantParameters {
@@ -97,6 +100,7 @@ impl Default for PlantParameters {
             position: [0.0; 3],
             velocity: [0.0; 3],
             table_intervals: DEFAULT_INTERVALS,
+            dissipation: true,
         }
     }
 }
@@ -378,27 +382,14 @@ impl Plant {
     /// The mechanics at `r` given the mode's phase factors there.
     #[inline]
     fn mechanics_from(&self, r: [f64; 3], ph: &ModePhase) -> Local {
-        let radial = self.mode.g0 * ph.gauss;
-        let g = radial * ph.cos;
-        let transverse = -2.0 * self.mode.inv_waist_sq * g;
-        let grad_g = [
-            -self.mode.k * radial * ph.sin,
-            transverse * r[1],
-            transverse * r[2],
-        ];
-        let [x_mean, diffusion, friction, excited, re_a, im_a] =
-            self.tables[self.current].dynamics_at(g);
-        let f = -HBAR * x_mean;
-        Local {
-            g,
-            grad_g,
-            force: [f * grad_g[0], f * grad_g[1], f * grad_g[2]],
-            friction_scale: HBAR * friction,
-            // Interpolation cannot make D̃ negative by more than its error; keep the root real.
-            dipole_diffusion_scale: HBAR * HBAR * diffusion.max(0.0),
-            recoil_diffusion: self.recoil_rate * excited.max(0.0),
-            a: [re_a, im_a],
+        let (g, grad_g) = self.mode.coupling_from(r, ph.sin, ph.cos, ph.gauss);
+        let mut local = local_coefficients(&self.tables[self.current], self.recoil_rate, g, grad_g);
+        if !self.p.dissipation {
+            local.friction_scale = 0.0;
+            local.dipole_diffusion_scale = 0.0;
+            local.recoil_diffusion = 0.0;
         }
+        local
     }
 
     /// Simulates one information sample of length `dt` [s] with `drive` in force.
@@ -500,8 +491,9 @@ impl Plant {
         (a_sum, n, false)
     }
 
+    /// The tabulated |⟨a⟩|² at the current position.
     fn transmission_ideal(&self) -> f64 {
-        self.local.a[0].powi(2) + self.local.a[1].powi(2)
+        self.table().transmission_at(self.local.g)
     }
 
     /// The last sample's transmissions.

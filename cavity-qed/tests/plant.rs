@@ -1,0 +1,259 @@
+//! The plant: exactness in frozen mode, determinism, state continuation, and the
+//! integrator's statistics (diffusion, energy conservation, substep independence).
+
+use cavity_qed::{
+    CoefficientTable, Mechanics, MotionMode, Plant, PlantParameters, SampleOutcome, HBAR,
+};
+
+const DT: f64 = 1e-6;
+
+fn at_rest(motion: MotionMode, r: [f64; 3], v: [f64; 3]) -> PlantParameters {
+    PlantParameters {
+        motion,
+        drop: None,
+        position: r,
+        velocity: v,
+        ..PlantParameters::default()
+    }
+}
+
+/// Runs up to `samples` steps at `drive`; returns the record of (r, v, transmission).
+fn record(p: PlantParameters, drive: f64, samples: usize) -> Vec<([f64; 3], [f64; 3], f64)> {
+    let mut plant = Plant::new(p, drive).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..samples {
+        let outcome = plant.step(drive, DT).unwrap();
+        out.push((
+            plant.position(),
+            plant.velocity(),
+            plant.sample().transmission,
+        ));
+        if outcome != SampleOutcome::Continue {
+            break;
+        }
+    }
+    out
+}
+
+#[test]
+fn frozen_mode_reproduces_the_physics_core_at_every_position() {
+    let base = PlantParameters::default();
+    let table = CoefficientTable::new(&base.cavity, 0.3).unwrap();
+    let mech = Mechanics::new(&base.cavity, &table);
+    for r in [
+        [0.0, 0.0, 0.0],
+        [30e-9, 4e-6, -3e-6],
+        [-0.1e-6, 9e-6, 2e-6],
+        [0.2e-6, -1e-6, 12e-6],
+    ] {
+        let p = PlantParameters {
+            shot_noise: false,
+            ..at_rest(MotionMode::Frozen, r, [0.0; 3])
+        };
+        let mut plant = Plant::new(p, 0.3).unwrap();
+        for _ in 0..5 {
+            assert_eq!(plant.step(0.3, DT).unwrap(), SampleOutcome::Continue);
+        }
+        assert_eq!(plant.position(), r, "a frozen atom does not move");
+        let expected = mech.at(r);
+        assert_eq!(plant.local().force, expected.force, "force at {r:?}");
+        assert_eq!(plant.local().g, expected.g);
+        assert_eq!(
+            plant.sample().transmission_ideal,
+            table.transmission_at(expected.g)
+        );
+        // The noiseless detected signal is |<a>|² from the interpolated amplitude.
+        let t = plant.sample().transmission;
+        assert!(
+            (t - table.transmission_at(expected.g)).abs() < 1e-6 * t.max(1e-3),
+            "{t}"
+        );
+    }
+}
+
+#[test]
+fn the_same_seed_gives_bit_identical_runs_even_on_many_threads() {
+    let p = |seed| PlantParameters {
+        seed,
+        ..PlantParameters::default()
+    };
+    let a = record(p(7), 0.3, 300);
+    assert_eq!(a, record(p(7), 0.3, 300), "rerun");
+    assert_ne!(a, record(p(8), 0.3, 300), "another seed");
+    let sequential: Vec<_> = (1..=4).map(|s| record(p(s), 0.3, 200)).collect();
+    let parallel: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..=4)
+            .map(|s| scope.spawn(move || record(p(s), 0.3, 200)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(sequential, parallel);
+}
+
+#[test]
+fn a_restored_state_continues_bit_for_bit() {
+    let p = PlantParameters {
+        seed: 11,
+        ..at_rest(MotionMode::ThreeD, [10e-9, 2e-6, 1e-6], [0.0, 0.02, 0.0])
+    };
+    let mut original = Plant::new(p, 0.3).unwrap();
+    let drives = [0.3, 0.15, 0.3, 0.05];
+    for k in 0..40 {
+        original.step(drives[k % 4], DT).unwrap();
+    }
+    let mut saved = Vec::new();
+    original.save_state(&mut saved);
+    let run = |plant: &mut Plant| -> Vec<([f64; 3], f64)> {
+        (0..40)
+            .map(|k| {
+                plant.step(drives[(k + 1) % 4], DT).unwrap();
+                (plant.position(), plant.sample().transmission)
+            })
+            .collect()
+    };
+    let expected = run(&mut original);
+    let mut restored = Plant::new(p, 0.05).unwrap();
+    restored.load_state(&saved).unwrap();
+    assert_eq!(run(&mut restored), expected);
+    assert!(
+        restored.load_state(&saved[..saved.len() - 1]).is_err(),
+        "truncated state"
+    );
+}
+
+#[test]
+fn momentum_diffusion_grows_the_momentum_variance_at_2_d_t() {
+    // A very heavy atom barely moves, so force and diffusion stay those of its start:
+    // ⟨p⟩ = F t and Cov(p) = 2 D t (friction β/m is negligible at this mass).
+    let mut base = at_rest(MotionMode::ThreeD, [30e-9, 4e-6, -3e-6], [0.0; 3]);
+    base.cavity.mass *= 1e6;
+    base.gravity = 0.0;
+    base.substeps = 50;
+    base.shot_noise = false;
+    let table = CoefficientTable::new(&base.cavity, 0.3).unwrap();
+    let local = Mechanics::new(&base.cavity, &table).at(base.position);
+    let d = local.diffusion_tensor();
+    let samples = 20;
+    let t = samples as f64 * DT;
+    let n = 2000;
+    let mut p_all = Vec::with_capacity(n);
+    for seed in 0..n as u64 {
+        let mut plant = Plant::new(PlantParameters { seed, ..base }, 0.3).unwrap();
+        for _ in 0..samples {
+            plant.step(0.3, DT).unwrap();
+        }
+        p_all.push(plant.velocity().map(|v| v * base.cavity.mass));
+    }
+    let mean: Vec<f64> = (0..3)
+        .map(|i| p_all.iter().map(|p| p[i]).sum::<f64>() / n as f64)
+        .collect();
+    let cov = |i: usize, j: usize| {
+        p_all
+            .iter()
+            .map(|p| (p[i] - mean[i]) * (p[j] - mean[j]))
+            .sum::<f64>()
+            / (n - 1) as f64
+    };
+    for i in 0..3 {
+        let expected = 2.0 * d[i][i] * t;
+        let se = expected * (2.0 / (n - 1) as f64).sqrt();
+        let got = cov(i, i);
+        assert!(
+            (got - expected).abs() < 4.0 * se,
+            "axis {i}: Var(p) {got:e} vs 2Dt {expected:e} (se {se:e})"
+        );
+        let f_t = local.force[i] * t;
+        let se_mean = (expected / n as f64).sqrt();
+        assert!(
+            (mean[i] - f_t).abs() < 4.0 * se_mean + 1e-3 * f_t.abs(),
+            "axis {i}: <p> {} vs F t {f_t}",
+            mean[i]
+        );
+    }
+    // The dipole part is rank one along ∇g: the y-z covariance follows it.
+    let expected_yz = 2.0 * d[1][2] * t;
+    let se_yz = (2.0 * d[1][1] * t * 2.0 * d[2][2] * t / n as f64).sqrt();
+    assert!(
+        (cov(1, 2) - expected_yz).abs() < 4.0 * se_yz,
+        "Cov(py, pz) {} vs {expected_yz}",
+        cov(1, 2)
+    );
+    assert!(HBAR > 0.0);
+}
+
+/// Total energy: kinetic + dipole potential + gravity.
+fn energy(plant: &Plant, gravity: f64) -> f64 {
+    plant.kinetic_energy()
+        + plant.potential_energy()
+        + plant.parameters().cavity.mass * gravity * plant.position()[1]
+}
+
+#[test]
+fn energy_is_conserved_without_noise_and_friction_to_second_order() {
+    let drift = |substeps: u32| {
+        let p = PlantParameters {
+            substeps,
+            dissipation: false,
+            shot_noise: false,
+            ..at_rest(MotionMode::ThreeD, [40e-9, 3e-6, 2e-6], [0.01, 0.03, -0.02])
+        };
+        let mut plant = Plant::new(p, 0.3).unwrap();
+        let e0 = energy(&plant, p.gravity);
+        let mut worst = 0.0f64;
+        for _ in 0..200 {
+            assert_eq!(
+                plant.step(0.3, DT).unwrap(),
+                SampleOutcome::Continue,
+                "a conservative atom stays trapped"
+            );
+            worst = worst.max((energy(&plant, p.gravity) - e0).abs());
+        }
+        worst / plant.table().potential_at(p.cavity.g0).abs()
+    };
+    let (coarse, fine) = (drift(50), drift(100));
+    eprintln!("energy drift: 50 substeps {coarse:e}, 100 substeps {fine:e}");
+    assert!(
+        fine < 1e-4,
+        "energy drift {fine:e} of the trap depth at 100 substeps"
+    );
+    // Velocity Verlet: halving the step divides the energy error by about four.
+    assert!(
+        coarse / fine > 2.5,
+        "error ratio {} between 50 and 100 substeps",
+        coarse / fine
+    );
+}
+
+#[test]
+fn halving_the_substep_leaves_the_mean_dwell_time_unchanged() {
+    let dwell = |substeps: u32| -> (f64, f64) {
+        let times: Vec<f64> = (0..120u64)
+            .map(|seed| {
+                let p = PlantParameters {
+                    substeps,
+                    seed,
+                    ..at_rest(MotionMode::ThreeD, [0.0, 2e-6, 0.0], [0.0, 0.0, 0.05])
+                };
+                let mut plant = Plant::new(p, 0.3).unwrap();
+                for k in 0..3000 {
+                    if let SampleOutcome::Escaped { fraction } = plant.step(0.3, DT).unwrap() {
+                        return (k as f64 + fraction) * DT;
+                    }
+                }
+                3000.0 * DT
+            })
+            .collect();
+        let n = times.len() as f64;
+        let mean = times.iter().sum::<f64>() / n;
+        let sd = (times.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        (mean, sd / n.sqrt())
+    };
+    let (m1, e1) = dwell(100);
+    let (m2, e2) = dwell(200);
+    eprintln!("mean dwell: 100 substeps {m1:e} ± {e1:e}, 200 substeps {m2:e} ± {e2:e}");
+    assert!(
+        (m1 - m2).abs() < 3.0 * (e1 * e1 + e2 * e2).sqrt(),
+        "mean dwell {m1:e} ± {e1:e} vs {m2:e} ± {e2:e}"
+    );
+    assert!(m1 > 10e-6, "the atom is trapped for a while");
+}
