@@ -30,6 +30,7 @@ struct Settings {
     table_intervals: i32,
     shot_noise: bool,
     drop: bool,
+    dissipation: bool,
 }
 
 impl Settings {
@@ -85,6 +86,7 @@ impl Settings {
                 self.real(Var::Vz0),
             ],
             table_intervals: self.table_intervals.max(0) as usize,
+            dissipation: self.dissipation,
         })
     }
 }
@@ -229,6 +231,7 @@ impl Model for AtomCavity {
         match var {
             Var::ShotNoise => Ok(self.settings.shot_noise),
             Var::Drop => Ok(self.settings.drop),
+            Var::Dissipation => Ok(self.settings.dissipation),
             Var::Escaped => Ok(self.plant(var)?.escaped()),
             _ => Err(ModelError::wrong_type(var, "Boolean")),
         }
@@ -238,6 +241,7 @@ impl Model for AtomCavity {
         match var {
             Var::ShotNoise => self.settings.shot_noise = value,
             Var::Drop => self.settings.drop = value,
+            Var::Dissipation => self.settings.dissipation = value,
             _ => return Err(ModelError::wrong_type(var, "settable Boolean")),
         }
         Ok(())
@@ -310,7 +314,8 @@ impl Model for AtomCavity {
             .i32(s.substeps)
             .i32(s.table_intervals)
             .bool(s.shot_noise)
-            .bool(s.drop);
+            .bool(s.drop)
+            .bool(s.dissipation);
         w.f64(self.start_drive).i32(self.fock_states);
         match &self.plant {
             None => {
@@ -340,6 +345,7 @@ impl Model for AtomCavity {
         self.settings.table_intervals = r.i32("table_intervals")?;
         self.settings.shot_noise = r.bool("shot_noise")?;
         self.settings.drop = r.bool("drop")?;
+        self.settings.dissipation = r.bool("dissipation")?;
         self.start_drive = r.f64("start drive")?;
         self.fock_states = r.i32("fock_states")?;
         self.plant = if r.bool("plant present")? {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{a1b6223b-af2e-222c-032c-1d3482b5322a}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{051e8851-21c8-6b92-9547-5d3e0a8853c0}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AtomCavity" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad/s">
@@ -166,109 +166,92 @@
       <Integer min="8" max="100000" start="300"/>
     </ScalarVariable>
     <!-- 30 -->
+    <ScalarVariable name="dissipation" valueReference="29" description="Friction and momentum diffusion on (false: conservative motion in the mean force and gravity)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 31 -->
     <ScalarVariable name="drive" valueReference="30" description="Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2" causality="input" variability="continuous">
       <Real min="0" max="5" start="0.05"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="transmission" valueReference="40" description="Detected transmission over the last step, photons (heterodyne, with shot noise when shot_noise)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="transmission_ideal" valueReference="41" description="|&lt;a&gt;|^2 at the current position, photons" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="x" valueReference="42" description="Position along the cavity axis" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="y" valueReference="43" description="Vertical position (gravity along -y)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="z" valueReference="44" description="Horizontal transverse position" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="rho" valueReference="45" description="Distance from the cavity axis" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="rho_dot" valueReference="46" description="Radial velocity d(rho)/dt" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 39 -->
     <ScalarVariable name="vx" valueReference="47" description="Velocity along the axis" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 40 -->
     <ScalarVariable name="vy" valueReference="48" description="Vertical velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 41 -->
     <ScalarVariable name="vz" valueReference="49" description="Horizontal transverse velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 42 -->
     <ScalarVariable name="coupling" valueReference="50" description="Signed coupling g/g0 at the current position" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 43 -->
     <ScalarVariable name="excited" valueReference="51" description="Excited-state population &lt;s+s&gt;" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 44 -->
     <ScalarVariable name="force_x" valueReference="52" description="Mean dipole force, x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 45 -->
     <ScalarVariable name="force_y" valueReference="53" description="Mean dipole force, y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 46 -->
     <ScalarVariable name="force_z" valueReference="54" description="Mean dipole force, z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 47 -->
     <ScalarVariable name="kinetic_energy" valueReference="55" description="Kinetic energy m|v|^2/2" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 48 -->
     <ScalarVariable name="potential_energy" valueReference="56" description="Effective dipole potential U(g) for the drive in force (gravity excluded)" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 49 -->
     <ScalarVariable name="escaped" valueReference="57" description="The atom has left the mode or hit a mirror (the run ends)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 50 -->
     <ScalarVariable name="fock_states" valueReference="60" description="Fock truncation N chosen by convergence for the start drive" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-    </Outputs>
-    <InitialUnknowns>
-      <Unknown index="31"/>
       <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
@@ -287,6 +270,27 @@
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -41,6 +41,7 @@ crate::var_enum! {
         CavityLength = 26,
         Gravity = 27,
         TableIntervals = 28,
+        Dissipation = 29,
         Drive = 30,
         Transmission = 40,
         TransmissionIdeal = 41,
@@ -230,6 +231,8 @@ pub fn model_description() -> ModelDescription {
             .describe("Gravitational acceleration along -y"),
         integer(Var::TableIntervals, "table_intervals").parameter().range_int(Some(8), Some(100_000)).start_int(p.table_intervals as i32)
             .describe("Grid intervals of the coefficient tables over g in [0, g0]"),
+        boolean(Var::Dissipation, "dissipation").parameter().start_bool(p.dissipation)
+            .describe("Friction and momentum diffusion on (false: conservative motion in the mean force and gravity)"),
         real(Var::Drive, "drive").input().range(Some(0.0), Some(cavity_qed::params::MAX_DRIVE)).start(0.05)
             .describe("Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2"),
         out(Var::Transmission, "transmission", "", "Detected transmission over the last step, photons (heterodyne, with shot noise when shot_noise)"),

@@ -1,0 +1,260 @@
+"""fmpy against AtomCavity.fmu, the atom-cavity plant.
+
+What an importer sees: a valid archive; simulate_fmu at a 1 us output interval in every
+motion mode; an escape ends the run cleanly (fmi2Discard + fmi2Terminated); frozen mode
+reproduces the physics core's numbers (checked against the `cavity-qed coefficients`
+CLI, i.e. direct steady-state solves); the same seed gives bit-identical outputs across
+runs, threads and FMU-state restores; misuse is an error with a message, never a crash.
+"""
+
+import concurrent.futures
+import subprocess
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+
+from fmi_helpers import Instance  # noqa: E402
+
+H = 1e-6
+HBAR = 1.054571817e-34
+MOTION = {"frozen": 1, "two_d": 2, "three_d": 3}
+OUTPUTS = ["transmission", "transmission_ideal", "x", "y", "z", "rho", "rho_dot", "escaped"]
+
+
+@pytest.fixture(scope="module")
+def plant_fmu(fmu_dir):
+    path = fmu_dir / "AtomCavity.fmu"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def md(plant_fmu):
+    return read_model_description(plant_fmu)
+
+
+@pytest.fixture(scope="module")
+def unzipdir(plant_fmu, tmp_path_factory):
+    return extract(plant_fmu, unzipdir=str(tmp_path_factory.mktemp("atomcavity")))
+
+
+@pytest.fixture(scope="module")
+def vr(md):
+    return {v.name: v.valueReference for v in md.modelVariables}
+
+
+def test_validate_reports_no_problems(plant_fmu):
+    assert validate_fmu(plant_fmu) == []
+
+
+def test_variables_the_issue_names_exist_with_units(md):
+    names = {v.name: v for v in md.modelVariables}
+    for n in ["drive", "transmission", "transmission_ideal", "x", "y", "z", "rho", "rho_dot", "vx", "vy",
+              "vz", "coupling", "excited", "force_x", "force_y", "force_z", "kinetic_energy",
+              "potential_energy", "escaped", "motion", "seed", "substeps", "shot_noise",
+              "detection_efficiency", "drop", "x0", "y0", "z0", "vx0", "vy0", "vz0", "escape_radius",
+              "g0", "kappa", "gamma", "detuning_cavity", "detuning_probe", "wavelength", "waist", "mass"]:
+        assert n in names, n
+    assert names["drive"].causality == "input"
+    assert names["force_x"].unit == "N" and names["x"].unit == "m" and names["kappa"].unit == "rad/s"
+    assert md.defaultExperiment.stepSize == "1e-06" or float(md.defaultExperiment.stepSize) == 1e-6
+
+
+@pytest.mark.parametrize("motion", sorted(MOTION))
+def test_simulate_fmu_runs_in_every_motion_mode(plant_fmu, motion):
+    result = simulate_fmu(
+        plant_fmu, stop_time=2e-4, output_interval=H, output=OUTPUTS,
+        start_values={"motion": MOTION[motion], "drive": 0.3, "drop": False, "y0": 2e-6, "seed": 5},
+    )
+    assert len(result) > 10
+    assert np.all(np.isfinite(result["rho"]))
+    if motion == "frozen":
+        assert np.all(result["rho"] == 2e-6) and len(result) == 201
+    if motion == "two_d":
+        assert np.all(result["x"] == 0.0)
+    # Shot noise: the detected transmission scatters around the ideal one.
+    assert np.std(result["transmission"] - result["transmission_ideal"]) > 0
+
+
+def test_an_escape_ends_simulate_fmu_cleanly(plant_fmu):
+    # A drop at the weak exlo drive is not trapped: it falls through the mode and leaves.
+    result = simulate_fmu(plant_fmu, stop_time=2e-3, output_interval=H, output=OUTPUTS,
+                          start_values={"drive": 0.05, "seed": 2})
+    assert result["time"][-1] < 2e-3 - H
+    assert result["escaped"][-1] and not result["escaped"][0]
+
+
+def test_escape_through_the_low_level_api(md, unzipdir, vr):
+    with Instance(md, unzipdir) as inst:
+        f = inst.fmu
+        f.setDebugLogging(True, ["logEvents"])
+        f.setReal([vr["drive"]], [0.05])
+        inst.init()
+        t, running = 0.0, True
+        for _ in range(5000):
+            running = stepped(f, t)
+            if not running:
+                break
+            t += H
+        assert not running
+        from ctypes import byref
+        from fmpy.fmi2 import fmi2Boolean, fmi2Real
+        term, last = fmi2Boolean(), fmi2Real()
+        f.fmi2GetBooleanStatus(f.component, fmi2Terminated, byref(term))
+        f.fmi2GetRealStatus(f.component, fmi2LastSuccessfulTime, byref(last))
+        assert term.value and t <= last.value <= t + H
+        assert f.getBoolean([vr["escaped"]]) == [True]
+        assert "the atom escaped" in inst.messages()
+
+
+def stepped(f, t):
+    """One 1 us step; False once the plant has ended the run (fmi2Discard)."""
+    try:
+        f.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        return True
+    except FMICallException as e:
+        if e.status == fmi2Discard:
+            return False
+        raise
+
+
+def cli_row(project_root, drive, g_over_g0):
+    out = subprocess.run(
+        [str(project_root / "target" / "release" / "cavity-qed"), "coefficients", "--drive", str(drive),
+         "--g", repr(g_over_g0)], check=True, capture_output=True, text=True).stdout.splitlines()
+    return dict(zip(out[0].split(","), map(float, out[1].split(","))))
+
+
+def test_frozen_mode_reproduces_the_physics_core(md, unzipdir, vr, project_root):
+    k = 2 * np.pi / 852.35e-9
+    w0 = 14e-6
+    for x, y, z in [(0.0, 3e-6, 0.0), (40e-9, 5e-6, -2e-6), (-60e-9, 1e-6, 7e-6)]:
+        with Instance(md, unzipdir) as inst:
+            f = inst.fmu
+            f.setInteger([vr["motion"]], [MOTION["frozen"]])
+            f.setBoolean([vr["drop"], vr["shot_noise"]], [False, False])
+            f.setReal([vr["x0"], vr["y0"], vr["z0"], vr["drive"]], [x, y, z, 0.3])
+            inst.init()
+            for i in range(3):
+                f.doStep(i * H, H)
+            names = ["transmission_ideal", "transmission", "coupling", "force_x", "force_y", "force_z", "rho"]
+            got = dict(zip(names, f.getReal([vr[n] for n in names])))
+        gauss = np.exp(-(y * y + z * z) / w0**2)
+        g_over_g0 = np.cos(k * x) * gauss
+        assert got["coupling"] == pytest.approx(g_over_g0, rel=1e-12)
+        row = cli_row(project_root, 0.3, float(abs(g_over_g0)))
+        assert got["transmission_ideal"] == pytest.approx(row["abs_a_sq"], rel=1e-6)
+        assert got["transmission"] == pytest.approx(row["abs_a_sq"], rel=1e-6)
+        g0 = 2 * np.pi * 110e6
+        grad = np.array([-k * g0 * np.sin(k * x) * gauss, -2 * y / w0**2 * g0 * g_over_g0,
+                         -2 * z / w0**2 * g0 * g_over_g0])
+        force = -HBAR * grad * np.sign(g_over_g0) * row["x_mean"]  # <X> is odd in g
+        for i, axis in enumerate("xyz"):
+            assert got[f"force_{axis}"] == pytest.approx(force[i], rel=1e-6, abs=1e-6 * np.abs(force).max())
+
+
+def run_record(md, unzipdir, vr, seed, steps=300, name="inst"):
+    with Instance(md, unzipdir, name=name) as inst:
+        f = inst.fmu
+        f.setInteger([vr["seed"]], [seed])
+        f.setReal([vr["drive"]], [0.3])
+        inst.init()
+        rows = []
+        for i in range(steps):
+            if not stepped(f, i * H):
+                break
+            rows.append(tuple(f.getReal([vr[n] for n in ["transmission", "x", "y", "z", "vy"]])))
+        return rows
+
+
+def test_the_same_seed_is_bit_identical_across_runs_and_threads(md, unzipdir, vr):
+    reference = {s: run_record(md, unzipdir, vr, s) for s in (3, 4)}
+    assert reference[3] != reference[4]
+    assert run_record(md, unzipdir, vr, 3) == reference[3]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
+        seeds = [3, 4] * 4
+        results = list(pool.map(lambda s: run_record(md, unzipdir, vr, s, name=f"t{s}"), seeds))
+    for s, rows in zip(seeds, results):
+        assert rows == reference[s]
+
+
+def test_fmu_state_restore_and_serialization_reproduce_the_run(md, unzipdir, vr):
+    names = ["transmission", "x", "y", "z", "vx", "vy", "vz"]
+    with Instance(md, unzipdir) as inst:
+        f = inst.fmu
+        f.setInteger([vr["motion"], vr["seed"]], [MOTION["three_d"], 9])
+        f.setBoolean([vr["drop"]], [False])
+        f.setReal([vr["y0"], vr["vz0"], vr["drive"]], [2e-6, 0.03, 0.3])
+        inst.init()
+        for i in range(20):
+            f.doStep(i * H, H)
+        state = f.getFMUstate()
+        first = []
+        for i in range(20, 60):
+            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
+            f.doStep(i * H, H)
+            first.append(f.getReal([vr[n] for n in names]))
+        f.setFMUstate(state)
+        again = []
+        for i in range(20, 60):
+            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
+            f.doStep(i * H, H)
+            again.append(f.getReal([vr[n] for n in names]))
+        assert again == first
+        blob = f.serializeFMUstate(state)
+        f.freeFMUstate(state)
+    with Instance(md, unzipdir, name="other") as inst:
+        f = inst.fmu
+        s = f.deSerializeFMUstate(blob)
+        f.setFMUstate(s)
+        other = []
+        for i in range(20, 60):
+            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
+            f.doStep(i * H, H)
+            other.append(f.getReal([vr[n] for n in names]))
+        assert other == first
+        f.freeFMUstate(s)
+
+
+def test_misuse_is_an_error_not_a_crash(md, unzipdir, vr):
+    with Instance(md, unzipdir) as inst:
+        f = inst.fmu
+        with pytest.raises(FMICallException):
+            f.setReal([9999], [1.0])
+        assert "9999" in inst.last()
+        with pytest.raises(FMICallException):
+            f.setReal([vr["drive"]], [float("nan")])
+        assert "drive" in inst.last()
+        with pytest.raises(FMICallException):
+            f.setReal([vr["drive"]], [-1.0])
+        assert "drive" in inst.last()
+        inst.init()
+        with pytest.raises(FMICallException):
+            f.setReal([vr["kappa"]], [1e8])
+        assert "kappa" in inst.last()
+        with pytest.raises(FMICallException):
+            f.setReal([vr["rho"]], [1.0])
+        f.doStep(0.0, H)
+        with pytest.raises(FMICallException):
+            f.doStep(5 * H, H)  # not the current time
+    # A parameter combination the plant rejects names the parameter at initialization.
+    with Instance(md, unzipdir) as inst:
+        f = inst.fmu
+        f.setReal([vr["drop_mot_height"]], [1e-6])
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            f.exitInitializationMode()
+        assert "drop_mot_height" in inst.messages()
+    # An unknown motion enumeration value is rejected when set.
+    with Instance(md, unzipdir) as inst:
+        with pytest.raises(FMICallException):
+            inst.fmu.setInteger([vr["motion"]], [7])
+        assert "motion" in inst.last()
