@@ -16,17 +16,14 @@ fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import (  # noqa: E402
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
     fmi2Discard,
     fmi2Error,
     fmi2LastSuccessfulTime,
     fmi2Terminated,
 )
 from fmpy.validation import validate_fmu  # noqa: E402
+
+import fmi_helpers  # noqa: E402
 
 H = 1e-6
 
@@ -54,40 +51,8 @@ def vr(md):
     return {v.name: v.valueReference for v in md.modelVariables}
 
 
-class Instance:
-    """An FMU2Slave with a logger that records (status, category, message)."""
-
-    def __init__(self, md, unzipdir, guid=None, name="inst"):
-        self.log = []
-
-        def logger(env, instance_name, status, category, message):
-            self.log.append((status, category.decode(), message.decode().replace("%%", "%")))
-
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
-        self.fmu = FMU2Slave(
-            guid=guid or md.guid,
-            unzipDirectory=unzipdir,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-
-    def __enter__(self):
-        self.fmu.instantiate(callbacks=self.callbacks)
-        return self
-
-    def __exit__(self, *exc):
-        self.fmu.freeInstance()
-
-    def init(self, t0=0.0):
-        self.fmu.setupExperiment(startTime=t0)
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-
-    def last(self):
-        return self.log[-1][2] if self.log else ""
+class Instance(fmi_helpers.Instance):
+    """The shared recording instance, plus a run of the example's x."""
 
     def run(self, vr, t0, n, h=H):
         xs = []
