@@ -78,11 +78,18 @@ pub fn render(panels: &[Panel]) -> String {
                 yhi = yhi.max(y);
             }
         }
-        if !(xlo < xhi) {
-            xhi = xlo + 1.0;
+        // An empty or degenerate range (no finite points, or all equal) gets unit width.
+        if !xlo.is_finite() || xhi <= xlo {
+            (xlo, xhi) = (
+                if xlo.is_finite() { xlo } else { 0.0 },
+                if xlo.is_finite() { xlo + 1.0 } else { 1.0 },
+            );
         }
-        if !(ylo < yhi) {
-            yhi = ylo + 1.0;
+        if !ylo.is_finite() || yhi <= ylo {
+            (ylo, yhi) = (
+                if ylo.is_finite() { ylo } else { 0.0 },
+                if ylo.is_finite() { ylo + 1.0 } else { 1.0 },
+            );
         }
         let pad = 0.05 * (yhi - ylo);
         let (ylo, yhi) = (ylo - pad, yhi + pad);

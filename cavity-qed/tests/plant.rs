@@ -1,9 +1,7 @@
 //! The plant: exactness in frozen mode, determinism, state continuation, and the
 //! integrator's statistics (diffusion, energy conservation, substep independence).
 
-use cavity_qed::{
-    CoefficientTable, Mechanics, MotionMode, Plant, PlantParameters, SampleOutcome, HBAR,
-};
+use cavity_qed::{CoefficientTable, Mechanics, MotionMode, Plant, PlantParameters, SampleOutcome};
 
 const DT: f64 = 1e-6;
 
@@ -178,7 +176,6 @@ fn momentum_diffusion_grows_the_momentum_variance_at_2_d_t() {
         "Cov(py, pz) {} vs {expected_yz}",
         cov(1, 2)
     );
-    assert!(HBAR > 0.0);
 }
 
 /// Total energy: kinetic + dipole potential + gravity.
