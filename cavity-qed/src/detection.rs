@@ -83,3 +83,49 @@ mod tests {
         assert!((back / 20e-9 - 1.0).abs() < 1e-12);
     }
 }
+
+/// The detection-efficiency calibration: where on the side of the mode the position
+/// sensitivity is quoted, and the η that gives it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EfficiencyCalibration {
+    /// Distance from the axis where |dT/dρ| is largest on the outer branch [m].
+    pub rho: f64,
+    /// Transmission there [photons].
+    pub transmission: f64,
+    /// |dT/dρ| there [photons/m].
+    pub slope: f64,
+    /// The efficiency η that gives the target sensitivity there.
+    pub efficiency: f64,
+}
+
+/// Calibrates η so that the position sensitivity on the side of the mode (where the
+/// transmission falls fastest with ρ, at an antinode) is `target` [m/√Hz] for samples
+/// of length `dt` [s] at `drive`. The paper quotes ≈ 20 nm/√Hz (section VI).
+pub fn calibrate_efficiency(
+    table: &crate::CoefficientTable,
+    p: &crate::Parameters,
+    dt: f64,
+    target: f64,
+) -> EfficiencyCalibration {
+    let map = crate::antinode_map(&crate::Mode::new(p), table, 3.0 * p.waist, 30001);
+    let peak = map
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.transmission.total_cmp(&b.1.transmission))
+        .map_or(0, |(i, _)| i);
+    let (mut best, mut at) = (0.0, peak);
+    for i in peak.max(1)..map.len() - 1 {
+        let slope =
+            (map[i + 1].transmission - map[i - 1].transmission) / (map[i + 1].rho - map[i - 1].rho);
+        if slope.abs() > best {
+            (best, at) = (slope.abs(), i);
+        }
+    }
+    let t = map[at].transmission;
+    EfficiencyCalibration {
+        rho: map[at].rho,
+        transmission: t,
+        slope: best,
+        efficiency: efficiency_for_sensitivity(t, best, p.kappa, dt, target),
+    }
+}

@@ -14,7 +14,10 @@ use cavity_qed::{
 use std::process::ExitCode;
 
 const USAGE: &str = "\
-usage: cavity-qed timing [--drive N] [--g G] [--fock N] [--reps K]
+usage: cavity-qed detection [--drive N] [--sensitivity-nm S]
+         the detection efficiency giving S nm/sqrt(Hz) (default 20, the paper's) on the side
+         of the mode at drive N (default 0.3), for 1 us samples
+       cavity-qed timing [--drive N] [--g G] [--fock N] [--reps K]
          time one steady state (+ D~ and beta~) and one coefficient table on this machine
        cavity-qed coefficients [--drive N[,N...]] (--g G[,G...] | --points K) [--plot FILE.svg]
                                [--g0-mhz V] [--kappa-mhz V] [--gamma-mhz V]
@@ -54,14 +57,19 @@ struct Args {
     plot: Option<String>,
     /// `timing` command: the number of repetitions.
     timing: Option<usize>,
+    /// `detection` command: the target position sensitivity [m/√Hz].
+    detection: Option<f64>,
 }
 
 fn parse(argv: &[String]) -> Result<Args, UsageError> {
     let mut it = argv.iter();
     let mut timing = false;
+    let mut detection = false;
+    let mut sensitivity = 20e-9;
     match it.next().map(String::as_str) {
         Some("coefficients") => {}
         Some("timing") => timing = true,
+        Some("detection") => detection = true,
         Some("-h" | "--help") | None => return Err(UsageError(String::new())),
         Some(other) => {
             return Err(UsageError(format!(
@@ -93,6 +101,14 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
                 })?);
             }
             "--plot" => plot = Some(value.clone()),
+            "--sensitivity-nm" if detection => {
+                sensitivity = number(flag, value)? * 1e-9;
+                if sensitivity <= 0.0 {
+                    return Err(UsageError(format!(
+                        "--sensitivity-nm: `{value}` must be > 0"
+                    )));
+                }
+            }
             "--reps" if timing => {
                 let k = value.parse::<usize>().ok().filter(|&k| k >= 1);
                 reps = k.ok_or_else(|| {
@@ -147,6 +163,7 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
         g,
         plot,
         timing: timing.then_some(reps),
+        detection: detection.then_some(sensitivity),
     })
 }
 
@@ -212,6 +229,21 @@ fn timing(args: &Args, reps: usize) -> Result<(), UsageError> {
 fn run(args: Args) -> Result<(), UsageError> {
     if let Some(reps) = args.timing {
         return timing(&args, reps);
+    }
+    if let Some(target) = args.detection {
+        let p = args.params;
+        let drive = args.drives[0];
+        let table = CoefficientTable::new(&p, drive)
+            .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+        let cal = cavity_qed::detection::calibrate_efficiency(&table, &p, 1e-6, target);
+        println!(
+            "drive,sensitivity_m_per_rthz,rho_m,transmission,slope_per_m,detection_efficiency"
+        );
+        println!(
+            "{drive},{target:e},{:e},{:.6},{:e},{:.6}",
+            cal.rho, cal.transmission, cal.slope, cal.efficiency
+        );
+        return Ok(());
     }
     let p = args.params;
     let mut tables = Vec::new();

@@ -254,3 +254,31 @@ fn halving_the_substep_leaves_the_mean_dwell_time_unchanged() {
     );
     assert!(m1 > 10e-6, "the atom is trapped for a while");
 }
+
+#[test]
+fn default_detection_efficiency_gives_the_papers_20_nm_per_root_hz() {
+    use cavity_qed::detection::{calibrate_efficiency, position_sensitivity};
+    use cavity_qed::plant::DEFAULT_DETECTION_EFFICIENCY;
+    let p = PlantParameters::default().cavity;
+    let table = CoefficientTable::new(&p, 0.3).unwrap();
+    let cal = calibrate_efficiency(&table, &p, DT, 20e-9);
+    assert!(
+        (cal.efficiency / DEFAULT_DETECTION_EFFICIENCY - 1.0).abs() < 0.01,
+        "calibrated η = {}",
+        cal.efficiency
+    );
+    let s = position_sensitivity(
+        cal.transmission,
+        cal.slope,
+        p.kappa,
+        DEFAULT_DETECTION_EFFICIENCY,
+        DT,
+    );
+    assert!((s / 20e-9 - 1.0).abs() < 0.01, "sensitivity {s:e} m/√Hz");
+    // On the side of the mode: outside the transmission peak, inside the waist.
+    assert!(
+        cal.rho > 0.3 * p.waist && cal.rho < p.waist,
+        "ρ = {}",
+        cal.rho
+    );
+}
