@@ -1,4 +1,4 @@
-//! Heterodyne detection with shot noise (physics.md §5).
+//! Heterodyne detection with shot noise (the paper, sections IV and VI).
 //!
 //! The current integrated over one information sample of length Δt is
 //! I = √(2κη) ā + (ξ₁ + iξ₂)/√(2Δt), with ā the field amplitude averaged over the sample

@@ -1,5 +1,5 @@
 //! Atom drops: initial conditions of an atom released from the MOT above the cavity
-//! (physics.md §4). Every draw comes from the plant's one seeded stream.
+//! (the paper, section II). Every draw comes from the plant's one seeded stream.
 
 use crate::params::{ParameterError, K_B};
 use rand::Rng;

@@ -1,6 +1,6 @@
 //! The cavity mode: g(r) = g0 cos(kx) exp(−ρ²/w0²) with x along the axis and
 //! ρ² = y² + z² (y vertical), its gradient, and the mechanical coefficients at a position
-//! (physics.md §2–§3).
+//! (the paper, section II).
 
 use crate::params::{Parameters, HBAR};
 use crate::table::CoefficientTable;

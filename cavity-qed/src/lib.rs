@@ -3,7 +3,7 @@
 //! dipole force, friction and momentum diffusion, coefficient tables over the coupling g,
 //! and the antinode maps T(ρ) and U(ρ).
 //!
-//! Conventions are those of the project's physics notes: rates in rad/s, ħ = 1 inside
+//! Conventions (see the README's physics section): rates in rad/s, ħ = 1 inside
 //! the Liouvillian, SI units everywhere else.
 #![forbid(unsafe_code)]
 

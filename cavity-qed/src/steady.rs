@@ -1,5 +1,5 @@
 //! The master-equation steady state at one coupling g and drive, with everything the
-//! motion needs from it (physics.md §2):
+//! motion needs from it (the paper's Eq. 2; see the README's physics section):
 //!
 //! - ⟨a⟩, |⟨a⟩|², ⟨a†a⟩, ⟨σ†σ⟩, ⟨X⟩ with X = a†σ + σ†a;
 //! - ∂gρ_ss = i L⁻¹[X, ρ_ss], hence the exact g-derivative of every expectation value;
