@@ -8,9 +8,7 @@
 
 #![forbid(unsafe_code)]
 
-use cavity_qed::{
-    choose_fock, DropDistribution, MotionMode, Plant, PlantParameters, SampleOutcome,
-};
+use cavity_qed::{DropDistribution, MotionMode, Plant, PlantParameters, SampleOutcome};
 use fmi2_export::state::{StateReader, StateWriter};
 use fmi2_export::{InstanceContext, Logger, Model, ModelError, StepOutcome};
 use model_description::atom_cavity::{
@@ -257,9 +255,7 @@ impl Model for AtomCavity {
         let plant = Plant::new(params, self.drive).map_err(|e| {
             ModelError::new(format!("{e}; set it before fmi2ExitInitializationMode"))
         })?;
-        self.fock_states = choose_fock(&params.cavity, self.drive)
-            .map(|c| c.fock_states as i32)
-            .unwrap_or(0);
+        self.fock_states = plant.table().fock().fock_states as i32;
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
         log.event(&format!(
