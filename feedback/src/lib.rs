@@ -81,6 +81,7 @@
 #![forbid(unsafe_code)]
 
 pub mod boxcar;
+pub mod cavity;
 mod codec;
 pub mod controller;
 mod dd;

@@ -53,7 +53,7 @@
 
 #![forbid(unsafe_code)]
 
-use cavity_qed::{antinode_map, shared_table, Mode, Parameters, DEFAULT_INTERVALS};
+use cavity_qed::Parameters;
 use feedback::{Clamp, Controller, Inputs, Level, LevelTables, Outputs, Params, Strategy};
 use fmi2_export::state::{StateReader, StateWriter};
 use fmi2_export::{InstanceContext, Logger, Model, ModelError, StepOutcome};
@@ -63,10 +63,7 @@ use model_description::ModelDescription;
 
 pub use model_description::feedback_controller::NOT_YET;
 
-/// Outer end of the T → ρ tables, in mode waists w0.
-pub const TABLE_RHO_MAX_WAISTS: f64 = 3.0;
-/// Number of evenly spaced ρ samples of each T(ρ) table on [0, ρ_max].
-pub const TABLE_SAMPLES: usize = 2001;
+pub use feedback::cavity::{TABLE_RHO_MAX_WAISTS, TABLE_SAMPLES};
 
 /// Relative tolerance on `h / dt` being a whole number.
 const STEP_TOLERANCE: f64 = 1e-9;
@@ -95,25 +92,17 @@ struct Run {
     last: Outputs,
 }
 
-/// The T(ρ) samples (ρ \[m\], T \[photons\]) of the antinode map for `drive` \[photons\],
-/// as the controller tabulates them: [`TABLE_SAMPLES`] on [0, [`TABLE_RHO_MAX_WAISTS`] w0].
+/// The T(ρ) samples (ρ \[m\], T \[photons\]) the controller tabulates for `drive`
+/// \[photons\] (see [`feedback::cavity::transmission_samples`]).
 pub fn transmission_samples(
     cavity: &Parameters,
     drive: f64,
 ) -> Result<Vec<(f64, f64)>, ModelError> {
-    let table = shared_table(cavity, drive, DEFAULT_INTERVALS).map_err(|e| {
+    feedback::cavity::transmission_samples(cavity, drive).map_err(|e| {
         ModelError::new(format!(
-            "cannot build the T(rho) table for drive {drive} photons: {e}; check the cavity \
-             parameters and the n_* drive levels"
+            "{e}; check the cavity parameters and the n_* drive levels"
         ))
-    })?;
-    let rho_max = TABLE_RHO_MAX_WAISTS * cavity.waist;
-    Ok(
-        antinode_map(&Mode::new(cavity), &table, rho_max, TABLE_SAMPLES)
-            .iter()
-            .map(|s| (s.rho, s.transmission))
-            .collect(),
-    )
+    })
 }
 
 /// The lookup tables of every level `params` can put in force, from the cavity
@@ -123,18 +112,18 @@ pub fn build_tables(
     cavity: &Parameters,
     log: &Logger,
 ) -> Result<LevelTables, ModelError> {
-    let mut tables = LevelTables::new();
+    let tables = feedback::cavity::level_tables(params, cavity).map_err(|e| {
+        ModelError::new(format!(
+            "{e}. The controller inverts the outer branch of T(rho), which must fall strictly \
+             from its peak to rho_max = {TABLE_RHO_MAX_WAISTS} w0; check the cavity parameters \
+             and the n_* drive levels"
+        ))
+    })?;
     for level in params.reachable_levels() {
         let n = params.drive(level);
-        let samples = transmission_samples(cavity, n)?;
-        tables.insert_samples(level, &samples).map_err(|e| {
-            ModelError::new(format!(
-                "{e}. The controller inverts the outer branch of T(rho), which must fall \
-                 strictly from its peak to rho_max = {TABLE_RHO_MAX_WAISTS} w0; these cavity \
-                 parameters and n_{level} = {n} photons do not give such a map"
-            ))
-        })?;
-        let map = tables.get(level).expect("just inserted");
+        let map = tables
+            .get(level)
+            .expect("level_tables covers every reachable level");
         log.event(&format!(
             "level {level} (n_{level} = {n} photons): T(rho) at an antinode from cavity-qed, \
              {TABLE_SAMPLES} samples on [0, {:e}] m; inverting the outer branch rho in \
