@@ -1,0 +1,165 @@
+//! One atom drop with the controller in the loop.
+//!
+//! The master algorithm of a 1 µs information step k:
+//!
+//! 1. the plant simulates [t_k, t_k+1] with the drive the controller chose at t_k, and
+//!    reports the detected transmission T_k of that interval;
+//! 2. the controller takes T_k (and the plant's true ρ, ρ̇ for perfect sensing) as its
+//!    sample at t_k+1 and chooses the drive for the next interval.
+//!
+//! So every decision uses only information from before it acts, as in the experiment.
+
+use cavity_qed::{Plant, PlantParameters, SampleOutcome};
+use feedback::{Controller, Inputs, LevelTables, Params};
+
+/// What a drop needs besides its seed.
+#[derive(Clone, Debug)]
+pub struct LoopConfig {
+    /// The plant's parameters (its seed is replaced per drop).
+    pub plant: PlantParameters,
+    /// The controller's parameters.
+    pub controller: Params,
+    /// The controller's lookup tables (built once, shared by all drops).
+    pub tables: LevelTables,
+    /// Longest simulated time per drop [s]; a drop still trapped then is cut off
+    /// (recorded as censored).
+    pub max_time: f64,
+    /// Windows (from the trigger) over which the variance of ρ̇_est is compared: the
+    /// paper's M uses 15–215 µs against 415–615 µs, M′ 1015–1215 µs [s].
+    pub early_window: (f64, f64),
+    /// See `early_window`.
+    pub late_window: (f64, f64),
+}
+
+impl LoopConfig {
+    /// The paper's 3D setting (Table I): default plant, the controller with `params`,
+    /// tables from the controller's own copy of the cavity parameters (the plant's here).
+    pub fn new(plant: PlantParameters, controller: Params) -> Result<Self, String> {
+        let tables = feedback::cavity::level_tables(&controller, &plant.cavity)
+            .map_err(|e| e.to_string())?;
+        Ok(Self {
+            plant,
+            controller,
+            tables,
+            max_time: 5e-3,
+            early_window: (15e-6, 215e-6),
+            late_window: (415e-6, 615e-6),
+        })
+    }
+}
+
+/// What one drop did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DropRecord {
+    /// The plant's seed.
+    pub seed: u64,
+    /// Time of the trigger [s] (None: the atom never triggered the trap).
+    pub trigger_time: Option<f64>,
+    /// Time of the loss [s] (None: still in the cavity at `max_time`).
+    pub escape_time: Option<f64>,
+    /// Dwell time from the trigger to the loss [s] (or to `max_time` if censored).
+    pub dwell: Option<f64>,
+    /// Whether the dwell was cut off at `max_time`.
+    pub censored: bool,
+    /// σ²(ρ̇_est) over the early window / over the late window, when the atom stayed
+    /// through the late window.
+    pub figure_of_merit: Option<f64>,
+    /// Level switches after the trigger.
+    pub switches: u64,
+    /// Distance of the atom from the axis at the trigger [m] (a false trigger on noise
+    /// happens far out).
+    pub rho_at_trigger: Option<f64>,
+    /// Total energy (kinetic + dipole + gravity) averaged over the early and the late
+    /// window [J], when the atom stayed through the late window.
+    pub energy_windows: Option<(f64, f64)>,
+}
+
+#[derive(Default)]
+struct WindowStats {
+    n: u64,
+    sum: f64,
+    sum_sq: f64,
+    energy: f64,
+}
+
+impl WindowStats {
+    fn add(&mut self, x: f64, e: f64) {
+        self.n += 1;
+        self.sum += x;
+        self.sum_sq += x * x;
+        self.energy += e;
+    }
+    fn variance(&self) -> f64 {
+        let n = self.n as f64;
+        (self.sum_sq - self.sum * self.sum / n) / (n - 1.0)
+    }
+}
+
+/// Simulates one drop with plant seed `seed`.
+pub fn run_drop(cfg: &LoopConfig, seed: u64) -> Result<DropRecord, String> {
+    let dt = cfg.controller.dt;
+    let mut controller =
+        Controller::new(cfg.controller, cfg.tables.clone()).map_err(|e| e.to_string())?;
+    let mut plant = Plant::new(PlantParameters { seed, ..cfg.plant }, cfg.controller.n_exlo)
+        .map_err(|e| e.to_string())?;
+    let mut drive = cfg.controller.n_exlo;
+    let mut record = DropRecord {
+        seed,
+        ..DropRecord::default()
+    };
+    let (mut early, mut late) = (WindowStats::default(), WindowStats::default());
+    let steps = (cfg.max_time / dt).round() as u64;
+    let mut switches_at_trigger = 0;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let outcome = plant.step(drive, dt).map_err(|e| e.to_string())?;
+        if let SampleOutcome::Escaped { fraction } = outcome {
+            let at = t + fraction * dt;
+            record.escape_time = Some(at);
+            break;
+        }
+        let out = controller
+            .step(&Inputs {
+                time: t + dt,
+                transmission: plant.sample().transmission,
+                rho_true: plant.rho(),
+                rho_dot_true: plant.rho_dot(),
+            })
+            .map_err(|e| e.to_string())?;
+        if out.triggered && record.trigger_time.is_none() {
+            record.trigger_time = Some(out.trigger_time);
+            record.rho_at_trigger = Some(plant.rho());
+            switches_at_trigger = out.switch_count;
+        }
+        if let Some(t0) = record.trigger_time {
+            let since = t + dt - t0;
+            let energy = plant.kinetic_energy()
+                + plant.potential_energy()
+                + plant.parameters().cavity.mass * plant.parameters().gravity * plant.position()[1];
+            if since >= cfg.early_window.0 && since < cfg.early_window.1 {
+                early.add(out.rho_dot_est, energy);
+            } else if since >= cfg.late_window.0 && since < cfg.late_window.1 {
+                late.add(out.rho_dot_est, energy);
+            }
+            record.switches = out.switch_count - switches_at_trigger;
+        }
+        drive = out.drive;
+    }
+    if let Some(t0) = record.trigger_time {
+        match record.escape_time {
+            Some(te) => record.dwell = Some(te - t0),
+            None => {
+                record.dwell = Some(cfg.max_time - t0);
+                record.censored = true;
+            }
+        }
+        let full =
+            |w: &WindowStats, win: (f64, f64)| w.n as f64 >= ((win.1 - win.0) / dt).round() - 0.5;
+        if full(&early, cfg.early_window) && full(&late, cfg.late_window) {
+            record.figure_of_merit = Some(early.variance() / late.variance());
+            record.energy_windows =
+                Some((early.energy / early.n as f64, late.energy / late.n as f64));
+        }
+    }
+    Ok(record)
+}

@@ -1,0 +1,16 @@
+//! Runs the atom-cavity plant and the feedback controller together, one 1 µs information
+//! sample at a time, for single atom drops and for ensembles of thousands of drops, and
+//! reduces them to the paper's statistics (trigger fraction, dwell times, the figure of
+//! merit M).
+//!
+//! This first version couples the two models in process (`cavity_qed::Plant` and
+//! `feedback::Controller`, the code inside the two FMUs); the system language and the FMU
+//! importer will drive the same loop through the FMI interface.
+#![forbid(unsafe_code)]
+
+pub mod closed_loop;
+pub mod ensemble;
+pub mod stats;
+
+pub use closed_loop::{run_drop, DropRecord, LoopConfig};
+pub use ensemble::{run_ensemble, EnsembleSummary};
