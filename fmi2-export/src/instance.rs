@@ -514,18 +514,19 @@ impl<M: Model> Instance<M> {
             self.check_set(*vr, *value, fname)?;
         }
         for (vr, value) in vrs.iter().zip(values) {
-            let (info, sv) = self.lookup(*vr)?;
-            let var = info.var;
-            let name = sv.name.clone();
+            let var = self.lookup(*vr)?.0.var;
             let r = match *value {
                 Value::Real(x) => self.model.set_real(var, x),
                 Value::Integer(x) => self.model.set_integer(var, x),
                 Value::Boolean(x) => self.model.set_boolean(var, x),
                 Value::String(x) => self.model.set_string(var, x),
             };
-            r.map_err(|e| {
-                Failure::rejected(format!("setting \"{name}\" (value reference {vr}): {e}"))
-            })?;
+            if let Err(e) = r {
+                let name = &self.lookup(*vr)?.1.name;
+                return Err(Failure::rejected(format!(
+                    "setting \"{name}\" (value reference {vr}): {e}"
+                )));
+            }
         }
         Ok(Status::Ok)
     }
@@ -533,33 +534,38 @@ impl<M: Model> Instance<M> {
     fn check_set(&self, vr: u32, value: Value, fname: &str) -> Result<(), Failure> {
         let (_, sv) = self.lookup(vr)?;
         let state = self.layer.state;
-        let who = format!("variable \"{}\" (value reference {vr})", sv.name);
+        // Built only on the error paths: a set is on every communication step of a master.
+        let who = || format!("variable \"{}\" (value reference {vr})", sv.name);
         match (sv.causality, sv.variability) {
             (_, Variability::Constant) => {
                 return Err(Failure::rejected(format!(
-                    "{who} is a constant and cannot be set"
+                    "{} is a constant and cannot be set",
+                    who()
                 )))
             }
             (Causality::Parameter, Variability::Fixed) => {
                 if !matches!(state, State::Instantiated | State::InitializationMode) {
                     return Err(Failure::rejected(format!(
-                        "{who} is a fixed parameter: set it before \
+                        "{} is a fixed parameter: set it before \
                          fmi2ExitInitializationMode (the instance is in state {state:?}), or \
-                         fmi2Reset the instance first"
+                         fmi2Reset the instance first",
+                        who()
                     )));
                 }
             }
             (Causality::Parameter, _) | (Causality::Input, _) => {}
             (c, _) => {
                 return Err(Failure::rejected(format!(
-                    "{who} has causality \"{c}\" and cannot be set; only parameters and \
-                     inputs can"
+                    "{} has causality \"{c}\" and cannot be set; only parameters and \
+                     inputs can",
+                    who()
                 )))
             }
         }
         let bad_type = || {
             Failure::rejected(format!(
-                "{who} is of type {}; set it with fmi2Set{} instead of {fname}",
+                "{} is of type {}; set it with fmi2Set{} instead of {fname}",
+                who(),
                 sv.kind.type_name(),
                 getter_suffix(sv.kind.type_name())
             ))
@@ -568,12 +574,14 @@ impl<M: Model> Instance<M> {
             (VarKind::Real { min, max, .. }, Value::Real(x)) => {
                 if !x.is_finite() {
                     return Err(Failure::rejected(format!(
-                        "{who}: the value {x} is not finite; pass a finite number"
+                        "{}: the value {x} is not finite; pass a finite number",
+                        who()
                     )));
                 }
                 if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
                     return Err(Failure::rejected(format!(
-                        "{who}: the value {x} is outside its range [{}, {}]",
+                        "{}: the value {x} is outside its range [{}, {}]",
+                        who(),
                         min.map_or("-inf".into(), |v| v.to_string()),
                         max.map_or("inf".into(), |v| v.to_string())
                     )));
@@ -582,7 +590,8 @@ impl<M: Model> Instance<M> {
             (VarKind::Integer { min, max, .. }, Value::Integer(x)) => {
                 if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
                     return Err(Failure::rejected(format!(
-                        "{who}: the value {x} is outside its range [{}, {}]",
+                        "{}: the value {x} is outside its range [{}, {}]",
+                        who(),
                         min.map_or("-inf".into(), |v| v.to_string()),
                         max.map_or("inf".into(), |v| v.to_string())
                     )));
@@ -600,7 +609,8 @@ impl<M: Model> Instance<M> {
                         .map(|i| format!("{}={}", i.name, i.value))
                         .collect();
                     return Err(Failure::rejected(format!(
-                        "{who}: {x} is not an item of enumeration {type_name} ({})",
+                        "{}: {x} is not an item of enumeration {type_name} ({})",
+                        who(),
                         items.join(", ")
                     )));
                 }
