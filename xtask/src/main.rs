@@ -1,11 +1,13 @@
 //! Project tasks: `cargo xtask test` runs every test (Rust and the cross-tool Python
-//! suite); `cargo xtask fmu` builds and packages the FMUs into `target/fmu/`.
+//! suite); `cargo xtask fmu` builds and packages the FMUs into `target/fmu/`;
+//! `cargo xtask leak-check` cycles every FMU natively and under valgrind (see `leak.rs`).
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod fmu;
+mod leak;
 mod test;
 
 fn main() -> Result<()> {
@@ -14,12 +16,15 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("test") => test::run(&root, &args[1..]),
         Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
+        Some("leak-check") => leak::run(&root, &args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask <task>\n\n\
                  tasks:\n  \
                  test [--rust-only|--python-only] [PYTEST ARGS]   run the whole test suite\n  \
-                 fmu                                              build target/fmu/*.fmu"
+                 fmu                                              build target/fmu/*.fmu\n  \
+                 leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
+                 \x20                                                  cycle every FMU natively and under valgrind: no leak"
             );
             std::process::exit(2);
         }

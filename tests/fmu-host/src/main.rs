@@ -5,6 +5,7 @@
 //! ```text
 //! fmu-host <FMU.fmu> [--cycles N] [--steps S] [--warmup W] [--reloads R]
 //!          [--max-heap-growth BYTES] [--max-rss-growth BYTES] [--no-growth-check]
+//! fmu-host --leak-on-purpose      (leaks 1000 bytes: the leak checker's self-test)
 //! ```
 //!
 //! Each cycle: fmi2Instantiate → fmi2SetDebugLogging → set every parameter to its start →
@@ -49,6 +50,17 @@ struct Args {
     max_heap_growth: u64,
     max_rss_growth: u64,
     growth_check: bool,
+}
+
+/// `--leak-on-purpose`: leak one 1000-byte block and exit, so `cargo xtask leak-check`
+/// can verify that valgrind reports a definite leak and fails with it (a check that
+/// cannot fail proves nothing).
+#[inline(never)]
+fn leak_on_purpose() {
+    let p = Box::into_raw(Box::new([0x5au8; 1000]));
+    // Keep the allocation from being optimised away; the pointer dies with this frame.
+    std::hint::black_box(p);
+    println!("fmu-host: leaked 1000 bytes on purpose");
 }
 
 const USAGE: &str = "usage: fmu-host <FMU.fmu> [--cycles N] [--steps S] [--warmup W] \
@@ -147,6 +159,10 @@ fn mib(b: u64) -> f64 {
 }
 
 fn run() -> Result<()> {
+    if std::env::args().nth(1).as_deref() == Some("--leak-on-purpose") {
+        leak_on_purpose();
+        return Ok(());
+    }
     let args = parse_args()?;
     let (_extracted, info) = unpack::open(&args.fmu)?;
     let name = info.model_name.clone();
@@ -169,8 +185,9 @@ fn run() -> Result<()> {
                 if unloaded {
                     "unloaded"
                 } else {
-                    "still mapped (the loader keeps it: glibc marks a library with \
-                     thread-local destructors NODELETE)"
+                    "still mapped (glibc defers unloading a library that registered \
+                     thread-local destructors, as Rust's std does, until the thread exits; a \
+                     reload reuses it, process-wide caches included)"
                 }
             );
         }
