@@ -5,7 +5,10 @@
 //! 2. the FMUs, packaged by `cargo xtask fmu`;
 //! 3. the project's pinned Python environment in `.venv` (created from
 //!    `tests/requirements.txt` when missing or when the requirements changed);
-//! 4. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest.
+//! 4. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest;
+//! 5. `cargo xtask leak-check --quick` (with the Rust part; skip with `--no-leak-check`):
+//!    every FMU cycled natively and under valgrind, under a minute on two cores (skipped
+//!    with a message where valgrind is not installed: `apt-get install -y valgrind`).
 
 use crate::run_checked;
 use anyhow::{bail, Context, Result};
@@ -40,6 +43,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             .args(pytest_args.iter().map(|s| s.as_str()))
             .env("PROJECT_ROOT", root);
         run_checked(&mut pytest)?;
+    }
+    if rust && !args.iter().any(|a| a == "--no-leak-check") {
+        crate::leak::run(root, &["--quick".to_string()])?;
     }
     Ok(())
 }
