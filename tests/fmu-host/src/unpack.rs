@@ -24,7 +24,7 @@ pub struct FmuInfo {
     pub binary: PathBuf,
     /// `file:` URI of the extracted `resources/` directory.
     pub resource_uri: String,
-    /// The default experiment's step size [s].
+    /// The default experiment's step size \[s\].
     pub step: f64,
     pub can_get_set_state: bool,
     pub can_serialize_state: bool,
