@@ -32,10 +32,100 @@ use crate::geometry::{local_coefficients, Local, Mode};
 use crate::params::{validate_drive, ParameterError, Parameters, HBAR};
 use crate::table::{CoefficientTable, DEFAULT_INTERVALS};
 use num_complex::Complex64 as C64;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use rand::RngCore;
 use rand_distr::{Distribution, StandardNormal};
 use std::sync::Arc;
+
+/// The plant's one random stream: xoshiro256++ (Blackman & Vigna, "Scrambled linear
+/// pseudorandom number generators", ACM TOMS 2021), seeded from the `u64` seed by
+/// SplitMix64. The stream is bit-identical to `rand_xoshiro` 0.6's
+/// `Xoshiro256PlusPlus::seed_from_u64` (the unit tests pin reference outputs), so it is
+/// stable and documented independently of this crate; the generator is written out here
+/// only so that its 256-bit state can be saved and restored verbatim.
+///
+/// Why not ChaCha8: the integrator draws four normal deviates per substep, and ChaCha8's
+/// block function plus the Ziggurat cost ≈ 4 ns per deviate — as much as the rest of the
+/// substep. xoshiro256++ passes BigCrush and PractRand (to the tested 32 TB) and costs
+/// ~1 ns per 64-bit word; the simulation needs statistical quality, not unpredictability.
+/// (ChaCha with fewer rounds would be faster but is not a quality-vetted stream.)
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Xoshiro256PlusPlus {
+    s: [u64; 4],
+}
+
+impl Xoshiro256PlusPlus {
+    /// The state after seeding with `seed`: four outputs of SplitMix64 started at `seed`.
+    fn seed_from_u64(seed: u64) -> Self {
+        let mut x = seed;
+        let s = std::array::from_fn(|_| {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        });
+        Self { s }
+    }
+
+    /// The state as 32 little-endian bytes (the four words in order).
+    fn to_bytes(&self) -> [u8; 32] {
+        let mut out = [0u8; 32];
+        for (chunk, w) in out.chunks_exact_mut(8).zip(self.s) {
+            chunk.copy_from_slice(&w.to_le_bytes());
+        }
+        out
+    }
+
+    /// The generator whose state is `bytes` (as written by [`Self::to_bytes`]); `None` for
+    /// the all-zero state, which xoshiro never reaches and cannot leave.
+    fn from_bytes(bytes: &[u8; 32]) -> Option<Self> {
+        let s: [u64; 4] = std::array::from_fn(|i| {
+            u64::from_le_bytes(bytes[8 * i..8 * i + 8].try_into().unwrap())
+        });
+        (s != [0; 4]).then_some(Self { s })
+    }
+}
+
+impl RngCore for Xoshiro256PlusPlus {
+    /// The upper half of a 64-bit output (as `rand_xoshiro`: the low bits are the weaker).
+    #[inline]
+    fn next_u32(&mut self) -> u32 {
+        (self.next_u64() >> 32) as u32
+    }
+
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        result
+    }
+
+    /// Little-endian 64-bit outputs, the last one truncated (as `rand_core`'s
+    /// `fill_bytes_via_next`).
+    fn fill_bytes(&mut self, dest: &mut [u8]) {
+        let mut chunks = dest.chunks_exact_mut(8);
+        for chunk in &mut chunks {
+            chunk.copy_from_slice(&self.next_u64().to_le_bytes());
+        }
+        let rest = chunks.into_remainder();
+        if !rest.is_empty() {
+            let w = self.next_u64().to_le_bytes();
+            rest.copy_from_slice(&w[..rest.len()]);
+        }
+    }
+
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), rand::Error> {
+        self.fill_bytes(dest);
+        Ok(())
+    }
+}
 
 /// Which degrees of freedom move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -191,12 +281,12 @@ impl PlantParameters {
 /// The mode's position-dependent factors sin(kx), cos(kx) and exp(−ρ²/w0²).
 ///
 /// Within one sample the atom moves by a tiny fraction of a wavelength per substep, so
-/// the factors are advanced by the rotation and the Gaussian ratio of the step (short,
-/// exact-to-rounding series in the small increments) instead of calling sin_cos and exp
-/// anew; this takes the transcendental functions off the substep's critical path. They
-/// are recomputed exactly at the start of every sample, so rounding cannot accumulate
-/// over more than one sample's substeps; increments too large for the series fall back
-/// to the exact functions.
+/// the integrator advances the factors by the rotation and the Gaussian ratio of the step
+/// ([`small_rotation`], [`small_exp_neg`]: short, exact-to-rounding series in the small
+/// increments) instead of calling sin_cos and exp anew; this takes the transcendental
+/// functions off the substep's critical path. They are recomputed exactly at the start of
+/// every sample, so rounding cannot accumulate over more than one sample's substeps;
+/// increments too large for the series fall back to the exact functions.
 #[derive(Clone, Copy, Debug)]
 struct ModePhase {
     sin: f64,
@@ -206,8 +296,9 @@ struct ModePhase {
 
 /// Largest |k Δx| for the rotation series (error < 3e-15 relative at the bound).
 const MAX_PHASE_STEP: f64 = 0.1;
-/// Largest |Δ(ρ²)/w0²| for the exponential series (error < 1e-17 relative at the bound).
-const MAX_GAUSS_STEP: f64 = 0.05;
+/// Largest |Δ(ρ²)/w0²| for the exponential series (error < 3e-17 relative at the bound;
+/// a typical substep has |Δ(ρ²)/w0²| ~ 1e-5, a fast atom at the escape radius ~ 1e-3).
+const MAX_GAUSS_STEP: f64 = 5e-3;
 
 impl ModePhase {
     fn exact(mode: &Mode, r: [f64; 3]) -> Self {
@@ -215,52 +306,33 @@ impl ModePhase {
         let gauss = (-(r[1] * r[1] + r[2] * r[2]) * mode.inv_waist_sq).exp();
         Self { sin, cos, gauss }
     }
+}
 
-    /// Moves the factors from `r` to `r + dr`.
-    #[inline]
-    fn advance(&mut self, mode: &Mode, r: [f64; 3], dr: [f64; 3]) {
-        let d = mode.k * dr[0];
-        if d.abs() <= MAX_PHASE_STEP {
-            // Taylor series of sin and cos to d⁷ and d⁸ (multiplications only: a division
-            // costs as much as the rest of the substep).
-            let d2 = d * d;
-            let sd = d
-                * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
-            let cd = 1.0
-                - d2 * 0.5
-                    * (1.0
-                        - d2 * (1.0 / 12.0)
-                            * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
-            (self.sin, self.cos) = (self.sin * cd + self.cos * sd, self.cos * cd - self.sin * sd);
-        } else {
-            (self.sin, self.cos) = (mode.k * (r[0] + dr[0])).sin_cos();
-        }
-        // Δ(ρ²) without cancellation: (2y + Δy)Δy + (2z + Δz)Δz.
-        let u = ((2.0 * r[1] + dr[1]) * dr[1] + (2.0 * r[2] + dr[2]) * dr[2]) * mode.inv_waist_sq;
-        if u.abs() <= MAX_GAUSS_STEP {
-            // exp(−u) by its Taylor series to u⁸, in Horner form on 1/n! coefficients.
-            const C: [f64; 9] = [
-                1.0,
-                1.0,
-                1.0 / 2.0,
-                1.0 / 6.0,
-                1.0 / 24.0,
-                1.0 / 120.0,
-                1.0 / 720.0,
-                1.0 / 5040.0,
-                1.0 / 40320.0,
-            ];
-            let mu = -u;
-            let mut e = C[8];
-            for c in C[..8].iter().rev() {
-                e = e * mu + c;
-            }
-            self.gauss *= e;
-        } else {
-            let (y, z) = (r[1] + dr[1], r[2] + dr[2]);
-            self.gauss = (-(y * y + z * z) * mode.inv_waist_sq).exp();
-        }
-    }
+/// (sin d, cos d) for |d| ≤ [`MAX_PHASE_STEP`]: Taylor series to d⁷ and d⁸, in Estrin's
+/// form (powers d², d⁴ in parallel) rather than Horner's, because the substep is bound by
+/// the latency of its dependency chain and Estrin halves the depth (multiplications only:
+/// a division costs as much as the rest of the substep).
+#[inline(always)]
+fn small_rotation(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let d4 = d2 * d2;
+    let sd = d * ((1.0 - d2 * (1.0 / 6.0)) + d4 * ((1.0 / 120.0) - d2 * (1.0 / 5040.0)));
+    let cd = (1.0 - d2 * 0.5) + d4 * (((1.0 / 24.0) - d2 * (1.0 / 720.0)) + d4 * (1.0 / 40320.0));
+    (sd, cd)
+}
+
+/// exp(−u) for |u| ≤ [`MAX_GAUSS_STEP`]: Taylor series to u⁵ in Estrin's form (depth
+/// five operations instead of ten for the former degree-8 Horner).
+#[inline(always)]
+fn small_exp_neg(u: f64) -> f64 {
+    let u2 = u * u;
+    let u4 = u2 * u2;
+    ((1.0 - u) + u2 * (0.5 - u * (1.0 / 6.0))) + u4 * ((1.0 / 24.0) - u * (1.0 / 120.0))
+}
+
+#[inline(always)]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// How a sample ended.
@@ -300,7 +372,7 @@ pub struct Plant {
     local: Local,
     escaped: bool,
     last: Sample,
-    rng: ChaCha8Rng,
+    rng: Xoshiro256PlusPlus,
 }
 
 impl Plant {
@@ -311,7 +383,7 @@ impl Plant {
         validate_drive(drive)?;
         let table = shared_table(&p.cavity, drive, p.table_intervals)?;
         let k = p.cavity.wavenumber();
-        let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(p.seed);
         let (mut r, mut v) = match &p.drop {
             Some(d) => d.sample(&mut rng, p.cavity.wavelength, p.cavity.mass, p.gravity),
             None => (p.position, p.velocity),
@@ -436,59 +508,156 @@ impl Plant {
 
     /// Runs the substeps of one sample; returns (Σ⟨a⟩ over substeps, substeps taken, lost).
     /// `PLANAR`: the 2D mode (x and vₓ stay 0).
+    ///
+    /// This is the kick–drift–kick of the module docs, rearranged for speed without
+    /// changing it (only rounding differs). The substep is a serial dependency chain
+    /// (v → r → mode factors → g → table → force → v), so its time is the chain's
+    /// latency, not its operation count; everything here shortens that chain:
+    /// - Force, friction and dipole noise are all along ∇g, so each kick is a scalar S
+    ///   times ∇g: F − βv = ħ(−⟨X⟩ − β̃ ∇g·v) ∇g.
+    /// - The closing kick of one substep and the opening kick of the next act at the
+    ///   same position and are fused: with s = ∇g·v, the opening kick's friction needs
+    ///   ∇g·v after the closing kick, which is s + |∇g|²·(closing scalar) + ∇g·(recoil
+    ///   noise) − (h/2)g ∂_y g, known without first forming that velocity. The velocity
+    ///   at the full step (for the escape test and the sample's end) is formed aside.
+    /// - The square roots of the diffusion coefficients (the slowest operations left)
+    ///   enter last: their factors are multiplied out beforehand.
+    /// - The mode factors advance by short Estrin-form series (see [`ModePhase`]), and the
+    ///   table lookup guesses its interval ([`CoefficientTable::dynamics_near`]).
+    /// - The four normal deviates of a substep come from xoshiro256++ (see
+    ///   [`Xoshiro256PlusPlus`]) and do not depend on the chain, so the processor draws
+    ///   them while the chain waits on latencies. (Drawing a sample's deviates up front
+    ///   into a buffer measured slower: that loop cannot overlap with the chain.)
     fn integrate<const PLANAR: bool>(&mut self, dt: f64) -> (C64, u32, bool) {
         let n = self.p.substeps;
         let h = dt / n as f64;
         let m = self.p.cavity.mass;
         let half_kick = 0.5 * h / m;
         let half_fall = 0.5 * h * self.p.gravity;
-        let noise_scale = (2.0 * h).sqrt() / m;
-        let (half_length, radius_sq) = (0.5 * self.p.cavity_length, self.p.escape_radius.powi(2));
+        // Dissipation off: friction and noise amplitudes are zero (the deviates are still
+        // drawn, so the stream advances the same way in both cases).
+        let on = if self.p.dissipation { 1.0 } else { 0.0 };
+        // Velocity change along ∇g per half kick: k_force ⟨X⟩ − k_fric β̃ (∇g·v).
+        let k_force = -HBAR * half_kick;
+        let k_fric = on * HBAR * half_kick;
+        // Noise: (1/m)√(2h) (√(ħ²D̃) ∇g ξ₀ + √(ħ²k²γ⟨σ†σ⟩) Q^½ ξ).
+        let noise_scale = on * (2.0 * h).sqrt() / m;
+        let k_dipole = noise_scale * HBAR;
+        let k_recoil = noise_scale * self.recoil_rate.sqrt();
         const Q_ROOT: [f64; 3] = [
             0.632_455_532_033_675_9,
             0.547_722_557_505_166_1,
             0.547_722_557_505_166_1,
         ];
-        let (mut r, mut v, mut local) = (self.r, self.v, self.local);
-        // Exact at the start of every sample; updated incrementally within it.
-        let mut phase = ModePhase::exact(&self.mode, r);
-        let mut a_sum = C64::new(0.0, 0.0);
-        let kick = |v: &mut [f64; 3], l: &Local| {
-            let gv = l.grad_g[0] * v[0] + l.grad_g[1] * v[1] + l.grad_g[2] * v[2];
-            let fr = l.friction_scale * gv;
-            for i in 0..3 {
-                v[i] += half_kick * (l.force[i] - fr * l.grad_g[i]);
-            }
-            v[1] -= half_fall;
-        };
+        let q_scale = [
+            if PLANAR { 0.0 } else { k_recoil * Q_ROOT[0] },
+            k_recoil * Q_ROOT[1],
+            k_recoil * Q_ROOT[2],
+        ];
+        let (half_length, radius_sq) = (0.5 * self.p.cavity_length, self.p.escape_radius.powi(2));
+        let mode = self.mode;
+        let (k, inv_w2, g0) = (mode.k, mode.inv_waist_sq, mode.g0);
+
+        // The generator runs on a local copy, so its state stays in registers (through
+        // `&mut self.rng` it is stored back after every deviate).
+        let mut rng = self.rng.clone();
+        let table = &*self.tables[self.current];
+
+        let mut r = self.r;
+        // Exact at the start of every sample; advanced incrementally within it.
+        let phase = ModePhase::exact(&mode, r);
+        let (mut sin, mut cos, mut radial) = (phase.sin, phase.cos, g0 * phase.gauss);
+        let mut interval = 0;
+        // The opening half kick, with the mechanics at the start (exact: see the end).
+        let l = &self.local;
+        let mut vh = self.v;
+        let fr = l.friction_scale * dot(l.grad_g, vh);
+        for i in 0..3 {
+            vh[i] += half_kick * (l.force[i] - fr * l.grad_g[i]);
+        }
+        vh[1] -= half_fall;
+        let mut v_full = self.v;
+        let (mut re_sum, mut im_sum) = (0.0, 0.0);
+        let (mut taken, mut lost) = (n, false);
         for s in 0..n {
-            kick(&mut v, &local);
-            let dr = [if PLANAR { 0.0 } else { h * v[0] }, h * v[1], h * v[2]];
-            phase.advance(&self.mode, r, dr);
+            let xi: [f64; 4] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+            // Drift, and the mode factors at the new position.
+            let dr = [if PLANAR { 0.0 } else { h * vh[0] }, h * vh[1], h * vh[2]];
+            if !PLANAR {
+                let d = k * dr[0];
+                if d.abs() <= MAX_PHASE_STEP {
+                    let (sd, cd) = small_rotation(d);
+                    (sin, cos) = (sin * cd + cos * sd, cos * cd - sin * sd);
+                } else {
+                    (sin, cos) = (k * (r[0] + dr[0])).sin_cos();
+                }
+            }
+            // Δ(ρ²)/w0² without cancellation: ((2y + Δy)Δy + (2z + Δz)Δz)/w0².
+            let u = ((2.0 * r[1] + dr[1]) * dr[1] + (2.0 * r[2] + dr[2]) * dr[2]) * inv_w2;
             for i in 0..3 {
                 r[i] += dr[i];
             }
-            local = self.mechanics_from(r, &phase);
-            kick(&mut v, &local);
-            let xi: [f64; 4] = std::array::from_fn(|_| StandardNormal.sample(&mut self.rng));
-            let dipole = noise_scale * local.dipole_diffusion_scale.sqrt() * xi[0];
-            let recoil = noise_scale * local.recoil_diffusion.sqrt();
+            if u.abs() <= MAX_GAUSS_STEP {
+                radial *= small_exp_neg(u);
+            } else {
+                radial = g0 * (-(r[1] * r[1] + r[2] * r[2]) * inv_w2).exp();
+            }
+            // g = g0 cos(kx) exp(−ρ²/w0²) and ∇g (as Mode::coupling_from).
+            let g = radial * cos;
+            let transverse = -2.0 * inv_w2 * g;
+            let grad = [-k * radial * sin, transverse * r[1], transverse * r[2]];
+            let [x_mean, diffusion, friction, excited, re_a, im_a] =
+                table.dynamics_near(g, &mut interval);
+            re_sum += re_a;
+            im_sum += im_a;
+
+            // The fused kicks. Closing: v₁ = v + S₀∇g + n − (h/2)g ŷ with
+            // S₀ = A − C s + dipole, A = k_force⟨X⟩, C = k_fric β̃, s = ∇g·v,
+            // n = √⟨σ†σ⟩ q (recoil). Opening: v′ = v₁ + (A − C s₁)∇g − (h/2)g ŷ,
+            // s₁ = ∇g·v₁ = s − (h/2)g ∂_y g + |∇g|² S₀ + √⟨σ†σ⟩ ∇g·q. Collected:
+            // v′ = v + n − h g ŷ + ∇g [(A − C s)(1 − C|∇g|²) + A − C s_g
+            //                          + dipole (1 − C|∇g|²) − C (∇g·q) √⟨σ†σ⟩].
+            let a = k_force * x_mean;
+            let c = k_fric * friction;
+            let sv = dot(grad, vh);
+            let s_g = sv - half_fall * grad[1];
+            let one_minus = 1.0 - c * dot(grad, grad);
+            let q = [q_scale[0] * xi[1], q_scale[1] * xi[2], q_scale[2] * xi[3]];
+            let closing = a - c * sv;
+            let deterministic = closing * one_minus + (a - c * s_g);
+            let root_d = diffusion.max(0.0).sqrt();
+            let root_e = excited.max(0.0).sqrt();
+            let dipole_factor = k_dipole * xi[0];
+            let noise = root_d * (dipole_factor * one_minus) - (c * dot(grad, q)) * root_e;
+            let total = deterministic + noise;
+            let closing_total = closing + root_d * dipole_factor;
             for i in 0..3 {
-                v[i] += dipole * local.grad_g[i] + recoil * Q_ROOT[i] * xi[i + 1];
+                let base = vh[i] + root_e * q[i];
+                v_full[i] = base + grad[i] * closing_total;
+                vh[i] = base + grad[i] * total;
             }
+            v_full[1] -= half_fall;
+            vh[1] -= 2.0 * half_fall;
             if PLANAR {
-                v[0] = 0.0;
+                (v_full[0], vh[0]) = (0.0, 0.0);
             }
-            a_sum += C64::new(local.a[0], local.a[1]);
+
             let rho_sq = r[1] * r[1] + r[2] * r[2];
-            let outward = r[1] * v[1] + r[2] * v[2] > 0.0;
-            if r[0].abs() >= half_length || (rho_sq >= radius_sq && outward) {
-                (self.r, self.v, self.local) = (r, v, local);
-                return (a_sum, s + 1, true);
+            if r[0].abs() >= half_length
+                || (rho_sq >= radius_sq && r[1] * v_full[1] + r[2] * v_full[2] > 0.0)
+            {
+                (taken, lost) = (s + 1, true);
+                break;
             }
         }
-        (self.r, self.v, self.local) = (r, v, local);
-        (a_sum, n, false)
+        self.rng = rng;
+        self.r = r;
+        self.v = v_full;
+        // Exact mechanics at the sample's end (not the incrementally advanced factors):
+        // the next sample's opening kick then depends only on (r, v, drive), which is what
+        // save_state/load_state carry, so a restored plant continues bit for bit.
+        self.local = self.mechanics(r);
+        (C64::new(re_sum, im_sum), taken, lost)
     }
 
     /// The tabulated |⟨a⟩|² at the current position.
@@ -562,13 +731,12 @@ impl Plant {
         put(self.last.transmission_ideal);
         put(self.table().drive());
         out.push(self.escaped as u8);
-        out.extend_from_slice(&self.rng.get_seed());
-        out.extend_from_slice(&self.rng.get_stream().to_le_bytes());
-        out.extend_from_slice(&self.rng.get_word_pos().to_le_bytes());
+        out.extend_from_slice(&self.rng.to_bytes());
     }
 
-    /// Size in bytes of what [`Plant::save_state`] writes.
-    pub const STATE_BYTES: usize = 8 * 9 + 1 + 32 + 8 + 16;
+    /// Size in bytes of what [`Plant::save_state`] writes: nine `f64`, the escaped flag
+    /// and the 256-bit generator state.
+    pub const STATE_BYTES: usize = 8 * 9 + 1 + 32;
 
     /// Restores a state written by [`Plant::save_state`] into a plant with the same
     /// parameters.
@@ -597,19 +765,110 @@ impl Plant {
             1 => true,
             b => return Err(format!("plant state: escaped flag is {b}, expected 0 or 1")),
         };
-        let seed: [u8; 32] = bytes[73..105].try_into().unwrap();
-        let stream = u64::from_le_bytes(bytes[105..113].try_into().unwrap());
-        let word_pos = u128::from_le_bytes(bytes[113..129].try_into().unwrap());
+        let rng = Xoshiro256PlusPlus::from_bytes(bytes[73..105].try_into().unwrap())
+            .ok_or("plant state: the random generator state is all zero")?;
         if r.iter().chain(&v).any(|x| !x.is_finite()) {
             return Err("plant state: a position or velocity is not finite".into());
         }
         self.set_drive(drive)
             .map_err(|e| format!("plant state: {e}"))?;
-        let mut rng = ChaCha8Rng::from_seed(seed);
-        rng.set_stream(stream);
-        rng.set_word_pos(word_pos);
         (self.r, self.v, self.last, self.escaped, self.rng) = (r, v, last, escaped, rng);
         self.local = self.mechanics(r);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stream_is_rand_xoshiro_s_xoshiro256_plus_plus() {
+        // Outputs of `rand_xoshiro` 0.6 `Xoshiro256PlusPlus::seed_from_u64(seed)`.
+        let reference: [(u64, [u64; 5], u32); 4] = [
+            (
+                0,
+                [
+                    5987356902031041503,
+                    7051070477665621255,
+                    6633766593972829180,
+                    211316841551650330,
+                    9136120204379184874,
+                ],
+                88327031,
+            ),
+            (
+                1,
+                [
+                    14971601782005023387,
+                    13781649495232077965,
+                    1847458086238483744,
+                    13765271635752736470,
+                    3406718355780431780,
+                ],
+                2536087498,
+            ),
+            (
+                7,
+                [
+                    1021219803524665661,
+                    3174977118032272916,
+                    13236943193235544178,
+                    7880630202246103356,
+                    17776380574336353142,
+                ],
+                2000182114,
+            ),
+            (
+                u64::MAX,
+                [
+                    6254647548650071986,
+                    16610832622747802512,
+                    16422857234328439435,
+                    5048281510058307187,
+                    12093889312535503841,
+                ],
+                1727134506,
+            ),
+        ];
+        for (seed, words, word32) in reference {
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            assert_eq!(words.map(|_| rng.next_u64()), words, "seed {seed}");
+            assert_eq!(rng.next_u32(), word32, "seed {seed}");
+            let back = Xoshiro256PlusPlus::from_bytes(&rng.to_bytes()).unwrap();
+            assert_eq!(back, rng);
+        }
+        assert!(Xoshiro256PlusPlus::from_bytes(&[0; 32]).is_none());
+        let mut bytes = [0u8; 13];
+        Xoshiro256PlusPlus::seed_from_u64(1).fill_bytes(&mut bytes);
+        assert_eq!(bytes[..8], 14971601782005023387u64.to_le_bytes());
+        assert_eq!(bytes[8..], 13781649495232077965u64.to_le_bytes()[..5]);
+    }
+
+    #[test]
+    fn a_restored_state_continues_bit_for_bit_at_a_constant_drive() {
+        let p = PlantParameters {
+            seed: 4,
+            drop: None,
+            position: [20e-9, 2e-6, -1e-6],
+            velocity: [0.05, 0.02, 0.0],
+            ..PlantParameters::default()
+        };
+        let mut original = Plant::new(p, 0.3).unwrap();
+        for _ in 0..30 {
+            original.step(0.3, 1e-6).unwrap();
+        }
+        let mut saved = Vec::new();
+        original.save_state(&mut saved);
+        assert_eq!(saved.len(), Plant::STATE_BYTES);
+        let mut restored = Plant::new(p, 0.3).unwrap();
+        restored.load_state(&saved).unwrap();
+        for _ in 0..30 {
+            original.step(0.3, 1e-6).unwrap();
+            restored.step(0.3, 1e-6).unwrap();
+            assert_eq!(original.position(), restored.position());
+            assert_eq!(original.velocity(), restored.velocity());
+            assert_eq!(original.sample(), restored.sample());
+        }
     }
 }

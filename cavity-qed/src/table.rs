@@ -220,7 +220,7 @@ impl CoefficientTable {
     }
 
     /// Horner's rule on the first `M` quantities at once.
-    #[inline]
+    #[inline(always)]
     fn eval<const M: usize>(c: &[f64; 4 * LANES], t: f64) -> [f64; M] {
         let mut v = [0.0; M];
         for q in 0..M {
@@ -269,6 +269,41 @@ impl CoefficientTable {
         v
     }
 
+    /// [`Self::dynamics_at`] for the integrator, bit for bit, with the interval guessed.
+    ///
+    /// `interval` is the index of the interval used last (any value is allowed). The
+    /// atom moves by a small fraction of an interval per substep, so the guess is almost
+    /// always right, and then the coefficient loads and t = u − k need neither the
+    /// float-to-integer conversion of u nor a load whose address depends on it: they are
+    /// off the substep's serial dependency chain (r → g → coefficients → force → v → r),
+    /// which is what bounds the integrator's speed. The check of the guess is a branch
+    /// that the processor predicts; a wrong guess (the atom crossed a grid node) goes
+    /// through the cold path. The result is computed from the same interval and t as
+    /// [`Self::dynamics_at`], so it is identical.
+    #[inline(always)]
+    pub(crate) fn dynamics_near(&self, g: f64, interval: &mut usize) -> [f64; 6] {
+        let u = g.abs() * self.per_g;
+        let k = (u as usize).min(self.coef.len() - 1);
+        if k != *interval {
+            *interval = Self::relocate(k);
+        }
+        let c = &self.coef[*interval];
+        let mut v = Self::eval::<6>(c, u - *interval as f64);
+        if g < 0.0 {
+            v[0] = -v[0];
+        }
+        v
+    }
+
+    /// The new interval of [`Self::dynamics_near`]: a call the optimiser cannot see
+    /// through, so that it keeps the guessed index (known early) in the fast path instead
+    /// of substituting the freshly converted one (known late).
+    #[cold]
+    #[inline(never)]
+    fn relocate(k: usize) -> usize {
+        std::hint::black_box(k)
+    }
+
     /// Mean-field transmission |⟨a⟩|² at `g` [photons].
     #[inline]
     pub fn transmission_at(&self, g: f64) -> f64 {
@@ -281,5 +316,24 @@ impl CoefficientTable {
     pub fn potential_at(&self, g: f64) -> f64 {
         let (c, t) = self.locate(g);
         Self::poly(c, 8, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_guessed_interval_lookup_is_bit_identical() {
+        let p = Parameters::default();
+        let table = CoefficientTable::with_intervals(&p, 0.3, 32).unwrap();
+        let mut interval = 0;
+        for i in -400..=400 {
+            for g in [p.g0 * i as f64 / 333.0, f64::NAN, 1e300, -0.0] {
+                let exact = table.dynamics_at(g);
+                let near = table.dynamics_near(g, &mut interval);
+                assert_eq!(exact.map(f64::to_bits), near.map(f64::to_bits), "g = {g}");
+            }
+        }
     }
 }

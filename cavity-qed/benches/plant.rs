@@ -1,0 +1,121 @@
+//! Criterion benchmarks of the plant's integrator: one 3D dynamical substep (a trapped
+//! atom, conservative and with friction and diffusion), one 2D substep, one 1 µs
+//! communication step at the default substeps, and `Plant::new` with the table cache
+//! warm and cold.
+//!
+//! `cargo bench -p cavity-qed --bench plant`. The substep benches run one 1 µs sample of
+//! `SUBSTEPS` substeps per iteration and report it as `SUBSTEPS` elements, so criterion's
+//! throughput line gives substeps per second; time per substep = time / `SUBSTEPS`.
+
+use cavity_qed::{MotionMode, Plant, PlantParameters, SampleOutcome};
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+
+const DT: f64 = 1e-6;
+const DRIVE: f64 = 0.3;
+/// Substeps per sample in the per-substep benches (the sample's fixed costs — exact mode
+/// factors, shot noise, bookkeeping — are then < 1 % of an iteration).
+const SUBSTEPS: u32 = 1000;
+
+/// A trapped atom near the axis (the start of the energy-conservation test: it stays
+/// bound indefinitely without dissipation).
+fn trapped(motion: MotionMode, substeps: u32, dissipation: bool) -> PlantParameters {
+    PlantParameters {
+        motion,
+        substeps,
+        dissipation,
+        drop: None,
+        position: [40e-9, 3e-6, 2e-6],
+        velocity: [0.01, 0.03, -0.02],
+        ..PlantParameters::default()
+    }
+}
+
+/// Benches `step` on a plant built from `p`; an atom that escapes (only possible with
+/// dissipation on: heating) is replaced by a fresh copy of the start, outside the timing
+/// of the steps that matter (a rare, cheap clone).
+fn bench_steps(c: &mut Criterion, group: &str, name: &str, p: PlantParameters, elements: u64) {
+    let start = Plant::new(p, DRIVE).unwrap();
+    let mut g = c.benchmark_group(group);
+    g.throughput(Throughput::Elements(elements));
+    let mut plant = start.clone();
+    let mut seed = p.seed;
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            if let SampleOutcome::Escaped { .. } = plant.step(black_box(DRIVE), DT).unwrap() {
+                seed += 1;
+                plant = Plant::new(PlantParameters { seed, ..p }, DRIVE).unwrap();
+            }
+            black_box(plant.position())
+        })
+    });
+    g.finish();
+}
+
+fn substeps(c: &mut Criterion) {
+    bench_steps(
+        c,
+        "substep",
+        "3D trapped, conservative",
+        trapped(MotionMode::ThreeD, SUBSTEPS, false),
+        SUBSTEPS as u64,
+    );
+    bench_steps(
+        c,
+        "substep",
+        "3D trapped, dissipation",
+        trapped(MotionMode::ThreeD, SUBSTEPS, true),
+        SUBSTEPS as u64,
+    );
+    bench_steps(
+        c,
+        "substep",
+        "2D trapped, dissipation",
+        trapped(MotionMode::TwoD, SUBSTEPS, true),
+        SUBSTEPS as u64,
+    );
+}
+
+fn communication_step(c: &mut Criterion) {
+    let d = PlantParameters::default().substeps;
+    bench_steps(
+        c,
+        "1 us step",
+        &format!("3D, default {d} substeps, dissipation"),
+        trapped(MotionMode::ThreeD, d, true),
+        1,
+    );
+    bench_steps(
+        c,
+        "1 us step",
+        &format!("2D, default {d} substeps, dissipation"),
+        trapped(MotionMode::TwoD, d, true),
+        1,
+    );
+}
+
+fn construction(c: &mut Criterion) {
+    let p = PlantParameters::default();
+    let mut g = c.benchmark_group("Plant::new");
+    // Warm: the process-wide table cache already holds the drive's table.
+    Plant::new(p, DRIVE).unwrap();
+    g.bench_function("default parameters, table cached", |b| {
+        b.iter(|| black_box(Plant::new(black_box(p), DRIVE).unwrap()))
+    });
+    // Cold: a drive never seen before each iteration, so the table is built (all cores).
+    g.sample_size(10);
+    let mut k = 0u64;
+    g.bench_function("default parameters, table built", |b| {
+        b.iter_batched(
+            || {
+                k += 1;
+                0.3 + 1e-9 * k as f64
+            },
+            |drive| black_box(Plant::new(p, drive).unwrap()),
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, substeps, communication_step, construction);
+criterion_main!(benches);
