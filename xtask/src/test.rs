@@ -18,22 +18,27 @@ use std::process::Command;
 pub fn run(root: &Path, args: &[String]) -> Result<()> {
     let rust = !args.iter().any(|a| a == "--python-only");
     let python = !args.iter().any(|a| a == "--rust-only");
-    let pytest_args: Vec<&String> = args.iter().filter(|a| !a.starts_with("--") || a.starts_with("--pytest")).collect();
+    let pytest_args: Vec<&String> = args
+        .iter()
+        .filter(|a| !a.starts_with("--") || a.starts_with("--pytest"))
+        .collect();
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     if rust {
-        run_checked(
-            Command::new(&cargo)
-                .current_dir(root)
-                .args(["test", "--workspace", "--release"]),
-        )?;
+        run_checked(Command::new(&cargo).current_dir(root).args([
+            "test",
+            "--workspace",
+            "--release",
+        ]))?;
     }
     if python {
-        run_checked(
-            Command::new(&cargo)
-                .current_dir(root)
-                .args(["build", "--release", "-p", "cavity-qed", "--bins"]),
-        )?;
+        run_checked(Command::new(&cargo).current_dir(root).args([
+            "build",
+            "--release",
+            "-p",
+            "cavity-qed",
+            "--bins",
+        ]))?;
         crate::fmu::run(root, &[])?;
         let py = ensure_venv(root)?;
         let mut pytest = Command::new(&py);
@@ -62,11 +67,16 @@ fn ensure_venv(root: &Path) -> Result<std::path::PathBuf> {
     if python.exists() && installed == wanted {
         return Ok(python);
     }
-    let base = ["python3", "python"]
-        .into_iter()
-        .find(|p| Command::new(p).arg("--version").output().is_ok_and(|o| o.status.success()));
+    let base = ["python3", "python"].into_iter().find(|p| {
+        Command::new(p)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    });
     let Some(base) = base else {
-        bail!("no python3 found: install Python 3.10+ (e.g. `apt-get install python3 python3-venv`)");
+        bail!(
+            "no python3 found: install Python 3.10+ (e.g. `apt-get install python3 python3-venv`)"
+        );
     };
     if !python.exists() {
         eprintln!("xtask: creating the Python test environment in .venv");
@@ -75,7 +85,14 @@ fn ensure_venv(root: &Path) -> Result<std::path::PathBuf> {
     eprintln!("xtask: installing tests/requirements.txt into .venv");
     run_checked(
         Command::new(&python)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "-r",
+            ])
             .arg(&requirements),
     )?;
     std::fs::write(&stamp, wanted)?;
