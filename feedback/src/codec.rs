@@ -19,7 +19,8 @@ use crate::slope::LsqSlope;
 use crate::strategy::{Pending, Switcher};
 
 const MAGIC: &[u8; 6] = b"FBCTRL";
-const VERSION: u8 = 1;
+/// 2: the trigger filter (`trigger_cutoff` and its state).
+const VERSION: u8 = 2;
 
 struct Writer<'a>(&'a mut Vec<u8>);
 
@@ -141,6 +142,7 @@ impl Controller {
             p.lowpass_cutoff,
             p.slope_window,
             p.trigger_threshold,
+            p.trigger_cutoff,
             p.n_exlo,
             p.n_lo,
             p.n_hi,
@@ -170,6 +172,7 @@ impl Controller {
             }
         }
         w.f64(self.lowpass.output());
+        w.f64(self.trigger_lowpass.output());
         let (buf, head, len, s0, s1) = self.slope.raw();
         w.f64s(buf);
         w.u64(head as u64);
@@ -208,7 +211,7 @@ impl Controller {
         if version != VERSION {
             return Err(corrupt(format!("version {version}, expected {VERSION}")));
         }
-        let mut f = [0.0; 14];
+        let mut f = [0.0; 15];
         for v in f.iter_mut() {
             *v = r.f64()?;
         }
@@ -220,16 +223,17 @@ impl Controller {
             lowpass_cutoff: f[1],
             slope_window: f[2],
             trigger_threshold: f[3],
-            n_exlo: f[4],
-            n_lo: f[5],
-            n_hi: f[6],
-            n_exhi: f[7],
-            open_loop_period: f[8],
-            lim: f[9],
-            delta: f[10],
-            box_filter: f[11],
-            initial_switch_delay: f[12],
-            wait_offset: f[13],
+            trigger_cutoff: f[4],
+            n_exlo: f[5],
+            n_lo: f[6],
+            n_hi: f[7],
+            n_exhi: f[8],
+            open_loop_period: f[9],
+            lim: f[10],
+            delta: f[11],
+            box_filter: f[12],
+            initial_switch_delay: f[13],
+            wait_offset: f[14],
             strategy,
             constant_level: r.level()?,
             level_high: r.level()?,
@@ -253,9 +257,22 @@ impl Controller {
         }
         // Validates the parameters and the tables, and derives α, limits, sizes.
         let mut c = Controller::new(params, tables)?;
-        let mut lowpass = RcLowPass::new(params.lowpass_cutoff, params.dt);
-        lowpass.set_output(r.f64()?);
-        c.lowpass = lowpass;
+        // The filter states: finite, as stepping only ever feeds them finite inputs.
+        for (filter, cutoff, name) in [
+            (&mut c.lowpass, params.lowpass_cutoff, "low-pass"),
+            (
+                &mut c.trigger_lowpass,
+                params.trigger_cutoff,
+                "trigger low-pass",
+            ),
+        ] {
+            let y = r.f64()?;
+            if !y.is_finite() {
+                return Err(corrupt(format!("{name} state {y} is not finite")));
+            }
+            *filter = RcLowPass::new(cutoff, params.dt);
+            filter.set_output(y);
+        }
         let buf = r.f64s()?;
         let (head, len) = (r.usize()?, r.usize()?);
         let (s0, s1) = (r.dd()?, r.dd()?);

@@ -5,9 +5,12 @@
 //! 1. check the inputs are finite;
 //! 2. the level that was in force while the sample was taken (the previous step's output)
 //!    selects the lookup table — the transmission was measured under that drive;
-//! 3. T_f = low-pass(T); ρ_est = table(T_f); box filter of ρ̇_true;
-//! 4. before the trigger: if T_f > trigger_threshold, trigger at this sample (k₀ = k,
-//!    trigger_time = t_k) and put the first trapping level in force;
+//! 3. T_f = low-pass(T); ρ_est = table(T_f); box filter of ρ̇_true; T_trig = the trigger's
+//!    own, slower low-pass of T (`trigger_cutoff`; it runs on every sample);
+//! 4. before the trigger: if T_trig > trigger_threshold, trigger at this sample (k₀ = k,
+//!    trigger_time = t_k) and put the first trapping level in force. T_f is not used here:
+//!    at 100 kHz its shot noise (≈ 0.2 photons rms at the plant's default detection
+//!    efficiency) dwarfs the ≈ 0.03 photon rise an atom causes at exlo;
 //! 5. from the trigger sample on (k ≥ k₀, the trigger sample included), ρ_est enters the
 //!    slope window. The window fills from the trigger and is never reset at later switches:
 //!    resetting it at every switch (every ≈ 25–45 µs) would blind the 40 µs estimator almost
@@ -48,6 +51,9 @@ pub struct Outputs {
     pub level: Level,
     /// Low-pass filtered transmission T_f \[photons\].
     pub transmission_filtered: f64,
+    /// The trigger filter's output T_trig \[photons\] (RC low-pass at `trigger_cutoff`),
+    /// the value compared with `trigger_threshold`.
+    pub transmission_trigger: f64,
     /// ρ_est \[m\] from T_f through the table of the level in force during the sample.
     pub rho_est: f64,
     /// ρ̇_est \[m/s\]: least-squares slope of ρ_est over the window (0 before the trigger and
@@ -79,6 +85,7 @@ pub struct Controller {
     pub(crate) samples: Samples,
     pub(crate) tables: LevelTables,
     pub(crate) lowpass: RcLowPass,
+    pub(crate) trigger_lowpass: RcLowPass,
     pub(crate) slope: LsqSlope,
     pub(crate) boxcar: BoxFilter,
     pub(crate) switcher: Switcher,
@@ -91,7 +98,7 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// A controller at exlo, before the trigger, with the filter at rest.
+    /// A controller at exlo, before the trigger, with both filters at rest.
     ///
     /// `tables` must hold a T(ρ) map for every level the configuration can put in force
     /// (exlo, and the strategy's trapping levels), else [`Error::MissingTable`].
@@ -104,6 +111,7 @@ impl Controller {
         }
         Ok(Controller {
             lowpass: RcLowPass::new(params.lowpass_cutoff, params.dt),
+            trigger_lowpass: RcLowPass::new(params.trigger_cutoff, params.dt),
             slope: LsqSlope::new(samples.slope_window as usize, params.dt),
             boxcar: BoxFilter::new(samples.box_filter as usize),
             switcher: Switcher::new(&params),
@@ -138,6 +146,11 @@ impl Controller {
         self.lowpass.alpha()
     }
 
+    /// The trigger filter's gain α = 1 − exp(−2π f_c Δt), f_c = `trigger_cutoff`.
+    pub fn trigger_lowpass_alpha(&self) -> f64 {
+        self.trigger_lowpass.alpha()
+    }
+
     /// The level in force.
     pub fn level(&self) -> Level {
         self.level
@@ -169,6 +182,7 @@ impl Controller {
         let k = self.k;
         let measured_under = self.level;
         let t_f = self.lowpass.push(inputs.transmission);
+        let t_trig = self.trigger_lowpass.push(inputs.transmission);
         let (rho_est, clamp) = self
             .tables
             .get(measured_under)
@@ -180,7 +194,7 @@ impl Controller {
         let rho_dot_box = self.boxcar.push(inputs.rho_dot_true);
 
         let mut level = self.level;
-        if self.trigger.is_none() && t_f > self.params.trigger_threshold {
+        if self.trigger.is_none() && t_trig > self.params.trigger_threshold {
             self.trigger = Some((k, inputs.time));
             level = self.params.first_trapping_level();
             self.switcher.on_trigger(&self.params, &self.samples, k);
@@ -208,6 +222,7 @@ impl Controller {
             drive: self.params.drive(self.level),
             level: self.level,
             transmission_filtered: t_f,
+            transmission_trigger: t_trig,
             rho_est,
             rho_dot_est,
             rho_dot_true_filtered: rho_dot_box,

@@ -3,9 +3,9 @@
 //! [`Controller::step`] per sample of the transmission record (Δt = 1 µs by default).
 //!
 //! ```text
-//! T ──► RC low-pass (100 kHz) ──► T_f ──► table T→ρ (level in force) ──► ρ_est
-//!                                  │                                       │
-//!                                  └─► trigger (exlo → high)   LSQ slope over N samples
+//! T ─┬─► RC low-pass (100 kHz) ──► T_f ──► table T→ρ (level in force) ──► ρ_est
+//!    │                                                                     │
+//!    └─► RC low-pass (10 kHz) ──► T_trig ──► trigger (exlo → high)   LSQ slope over N
 //!                                                                          ▼
 //! ρ̇_true ─► box filter (10 µs) ─────────────► strategy ◄────────────── ρ̇_est
 //!                                                ▼
@@ -39,14 +39,19 @@
 //! # Reproducing the estimators with scipy / numpy
 //!
 //! For a run of inputs `T[k]` (every step's `transmission`) and outputs, with
-//! `dt = params.dt`, `fc = params.lowpass_cutoff`, `N = slope_window / dt`, and `k0` the
-//! trigger sample (the first `k` with `triggered`):
+//! `dt = params.dt`, `fc = params.lowpass_cutoff`, `fc_trig = params.trigger_cutoff`,
+//! `thr = params.trigger_threshold`, `N = slope_window / dt`, and `k0` the trigger sample
+//! (the first `k` with `triggered`):
 //!
 //! ```python
 //! import numpy as np, scipy.signal
-//! alpha = -np.expm1(-2*np.pi*fc*dt)                 # = Controller::lowpass_alpha()
-//! Tf = scipy.signal.lfilter([alpha], [1.0, -np.exp(-2*np.pi*fc*dt)], T)   # zi=None: at rest
-//! # transmission_filtered[k] == Tf[k] for every k (to ~1e-15 relative)
+//! def rc(fc, T):                                     # the RC low-pass from rest
+//!     alpha = -np.expm1(-2*np.pi*fc*dt)              # = Controller::lowpass_alpha()
+//!     return scipy.signal.lfilter([alpha], [1.0, -np.exp(-2*np.pi*fc*dt)], T)  # zi=None
+//! Tf = rc(fc, T)          # transmission_filtered[k] == Tf[k] for every k
+//! Ttrig = rc(fc_trig, T)  # transmission_trigger[k] == Ttrig[k] for every k (it keeps
+//!                         # running after the trigger); alpha = trigger_lowpass_alpha()
+//! k0 = np.argmax(Ttrig > thr)                        # if any(Ttrig > thr), else no trigger
 //! for k in range(k0 + 1, len(T)):                    # ≥ 2 samples since the trigger
 //!     n = min(k - k0 + 1, N)                         # the window fills from the trigger
 //!     y = rho_est[k - n + 1 : k + 1]                 # the controller's own rho_est output
@@ -60,8 +65,8 @@
 //! windows whose slope is ~10³ below typical, where its own rounding floor,
 //! ≈ 1e-16 · max|y| / (N Δt), dominates: compare with
 //! `abs(a - b) <= 1e-12*abs(b) + 1e-14*max|y|/(N*dt)` (see
-//! `tests/python/test_feedback_reference.py`). The lfilter call above reproduces
-//! `transmission_filtered` bit for bit.
+//! `tests/python/test_feedback_reference.py`). The lfilter calls above reproduce
+//! `transmission_filtered` and `transmission_trigger` bit for bit.
 //!
 //! ρ_est itself is the linear interpolation of the filtered transmission on the outer
 //! branch of the table of the level in force during the sample (the previous step's
@@ -70,7 +75,8 @@
 //! # Modules
 //!
 //! - [`params`]: parameters, defaults, validation;
-//! - [`lowpass`]: the RC filter (discretisation, initial condition);
+//! - [`lowpass`]: the RC filter (discretisation, initial condition), used twice: the
+//!   estimator's (`lowpass_cutoff`) and the trigger's (`trigger_cutoff`);
 //! - [`lookup`]: T → ρ tables (branch choice, clamping);
 //! - [`slope`]: the O(1), drift-free least-squares slope;
 //! - [`boxcar`]: the moving average for perfect sensing;

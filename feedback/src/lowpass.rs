@@ -1,5 +1,8 @@
 //! The RC low-pass on the transmission (paper section IV: "an RC low-pass filter on T at
-//! 100 kHz", an IIR filter with a small delay, τ = 1/(2π f_c) ≈ 1.6 µs).
+//! 100 kHz", an IIR filter with a small delay, τ = 1/(2π f_c) ≈ 1.6 µs). The controller
+//! runs two: the estimator's at `lowpass_cutoff` (T_f → ρ_est) and the trigger's at
+//! `trigger_cutoff` (10 kHz, τ ≈ 16 µs; T_trig → the trigger test), discretised and
+//! started alike.
 //!
 //! Discretisation: exact for an input held constant over each sample interval (the
 //! zero-order-hold step-invariant form of dy/dt = (u − y)/τ):
@@ -14,10 +17,10 @@
 //! an ulp or so.
 //!
 //! Initial condition: the filter starts at rest, y₋₁ = 0. Why: before the trigger only the
-//! rise of the output matters, and starting from 0 gives a rising transient towards the
-//! empty-cavity level (≈ 0.0016 photons at exlo), which cannot cross the trigger threshold;
-//! starting from the first input instead would pass that first, unfiltered noisy sample
-//! straight to the trigger comparator. It is also lfilter's default, so the cross-test is
+//! rise of the trigger filter's output matters, and starting from 0 gives a rising
+//! transient towards the empty-cavity level (≈ 0.0016 photons at exlo), which cannot cross
+//! the trigger threshold; starting from the first input instead would pass that first,
+//! unfiltered noisy sample straight to the trigger comparator. It is also lfilter's default, so the cross-test is
 //!
 //! ```python
 //! alpha = -np.expm1(-2*np.pi*fc*dt)

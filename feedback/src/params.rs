@@ -105,15 +105,45 @@ pub struct Params {
     /// Length of the least-squares slope window \[s\], the current sample included
     /// (paper: 30–40 µs; C1/C2 use 40 µs). Must be a whole number ≥ 2 of samples.
     pub slope_window: f64,
-    /// Trigger threshold on the filtered transmission \[photons, transmission units\].
+    /// Trigger threshold on the trigger filter's output T_trig \[photons, transmission
+    /// units\] (see [`Params::trigger_cutoff`]).
     ///
     /// Default 0.02. Why: at exlo (n = 0.05) the empty cavity transmits only
     /// n κ²/(κ² + Δcp²) ≈ 0.0016 photons, and an atom near the antinode on the axis raises
     /// it to a few 0.01 (weak-drive estimate ≈ 0.04 at the peak, g ≈ 0.9 g0). 0.02 sits
-    /// about halfway up that rise (a strongly coupled atom, ρ ≲ 0.5 w0) and some ten times
-    /// the empty-cavity level, so filtered shot noise rarely triggers on an empty cavity.
-    /// The physics owner should tune it against the detection noise model.
+    /// about halfway up that rise (a strongly coupled atom, ρ ≲ 0.5 w0). Against the
+    /// heterodyne shot noise, σ = 1/(2κηΔt) per sample on the empty cavity, times
+    /// √(α/(2 − α)) = 0.177 after the 10 kHz trigger filter: 0.02 − 0.0016 is 7.4 σ at a
+    /// detection efficiency η = 0.4, 5.6 σ at 0.3, 3.7 σ at 0.2 (the noise is one-sided
+    /// heavy, |I|² being exponential, so more σ are needed than for a Gaussian). Measured
+    /// with the closed loop (plant `cavity-qed`, 400 µs of an empty cavity, the exposure of
+    /// an atom that misses the mode): false-trigger probability 0/2000 at η = 0.4, 0.6 % at
+    /// 0.3, 20 % at 0.2; with atom drops (300 seeds), 57 % (η = 0.4) and 64 % (η = 0.3) of
+    /// the passages whose noise-free exlo transmission peaks ≥ 0.025 trigger, with the atom
+    /// at a median 4 µm from the axis. 0.015 would trigger more of them (79 % at η = 0.4)
+    /// but falsely on 6 % of dark passages at η = 0.3; 0.025 triggers only 32 %. At the
+    /// plant's default η = 0.0154 (calibrated to the paper's 20 nm/√Hz) σ ≈ 0.36 per sample
+    /// and 0.064 after this filter, 3 times the threshold: no threshold or first-order
+    /// filter separates an atom (a 0.03 rise for ≲ 100 µs, i.e. SNR ≈ 1 even when averaged
+    /// over the whole transit) from noise there, and every drop triggers on noise.
     pub trigger_threshold: f64,
+    /// Cut-off f_c of the trigger's own RC low-pass on the transmission \[Hz\]: the trigger
+    /// compares this slower filter's output (`transmission_trigger`), not T_f, with
+    /// [`Params::trigger_threshold`]. Same discretisation and initial condition as the
+    /// estimator filter ([`crate::lowpass`]); it runs on every sample but decides only at
+    /// exlo, before the trigger.
+    ///
+    /// Default 10 kHz (τ = 1/(2π f_c) = 15.9 µs, α = 0.0609). Why: the atom falls at
+    /// ≈ 0.15 m/s, so it crosses the strongly coupled centre of the mode (|ρ| ≲ 0.5 w0) in
+    /// ≈ 50–100 µs; a filter a few times faster than that keeps most of the ≈ 0.03 photon
+    /// rise (a step reaches 0.02 of a 0.04 rise 11 µs after it starts), while averaging
+    /// ≈ 2τ/Δt = 32 samples cuts the empty-cavity noise to 0.177 of its per-sample value
+    /// (0.55 for the 100 kHz estimator filter, which triggered on noise within a few µs at
+    /// every η ≤ 0.4). Measured (300 drops, threshold 0.02, η = 0.4 | 0.3): 16 kHz triggers
+    /// 75 % | 81 % of the strong passages but falsely on 0 % | 8 % of the dark ones; 10 kHz
+    /// 57 % | 64 % with 0 % | 0 %; 8 kHz 45 % | 51 % with 0 % | 0 %. 10 kHz is the fastest
+    /// of these with no false triggers down to η = 0.3 (see [`Params::trigger_threshold`]).
+    pub trigger_cutoff: f64,
     /// Drive of level exlo \[photons in the empty cavity on resonance\] (paper: 0.05).
     pub n_exlo: f64,
     /// Drive of level lo \[photons in the empty cavity on resonance\] (paper: 0.15).
@@ -153,6 +183,7 @@ impl Default for Params {
             lowpass_cutoff: 100e3,
             slope_window: 40e-6,
             trigger_threshold: 0.02,
+            trigger_cutoff: 10e3,
             n_exlo: 0.05,
             n_lo: 0.15,
             n_hi: 0.3,
@@ -228,6 +259,7 @@ impl Params {
         positive("dt", self.dt)?;
         positive("lowpass_cutoff", self.lowpass_cutoff)?;
         positive("trigger_threshold", self.trigger_threshold)?;
+        positive("trigger_cutoff", self.trigger_cutoff)?;
         positive("n_exlo", self.n_exlo)?;
         positive("n_lo", self.n_lo)?;
         positive("n_hi", self.n_hi)?;

@@ -40,10 +40,13 @@ fn lowpass_alpha_is_paper_value() {
 }
 
 #[test]
-fn controller_filter_output_is_the_lowpass() {
+fn controller_filter_outputs_are_the_two_lowpasses() {
     let params = Params::default();
     let mut c = Controller::new(params, common::model_tables(&params)).unwrap();
     let mut f = RcLowPass::new(params.lowpass_cutoff, params.dt);
+    let mut g = RcLowPass::new(params.trigger_cutoff, params.dt);
+    assert_eq!(c.lowpass_alpha(), f.alpha());
+    assert_eq!(c.trigger_lowpass_alpha(), g.alpha());
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for k in 0..2000 {
         // Noisy and partly negative: legal.
@@ -57,6 +60,8 @@ fn controller_filter_output_is_the_lowpass() {
             })
             .unwrap();
         assert_eq!(out.transmission_filtered, f.push(t));
+        // The trigger filter runs on every sample, independently of the estimator filter.
+        assert_eq!(out.transmission_trigger, g.push(t));
     }
 }
 

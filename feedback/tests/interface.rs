@@ -30,6 +30,10 @@ fn defaults_are_the_papers_and_valid() {
     );
     assert_eq!((p.n_exlo, p.n_lo, p.n_hi, p.n_exhi), (0.05, 0.15, 0.3, 0.6));
     assert_eq!((p.lim, p.delta), (0.05, 0.03));
+    assert_eq!(
+        (p.lowpass_cutoff, p.trigger_cutoff, p.trigger_threshold),
+        (100e3, 10e3, 0.02)
+    );
 }
 
 #[test]
@@ -63,6 +67,30 @@ fn invalid_parameters_are_named_with_their_value() {
         .0,
         "trigger_threshold"
     );
+    assert_eq!(
+        rejected(Params {
+            trigger_cutoff: 0.0,
+            ..d
+        }),
+        ("trigger_cutoff", 0.0)
+    );
+    assert_eq!(
+        rejected(Params {
+            trigger_cutoff: -1e4,
+            ..d
+        }),
+        ("trigger_cutoff", -1e4)
+    );
+    for bad in [f64::NAN, f64::INFINITY] {
+        assert_eq!(
+            rejected(Params {
+                trigger_cutoff: bad,
+                ..d
+            })
+            .0,
+            "trigger_cutoff"
+        );
+    }
     assert_eq!(
         rejected(Params {
             slope_window: 1e-6,
@@ -350,5 +378,87 @@ fn truncated_or_corrupt_state_is_an_error_not_a_panic() {
         let mut b = bytes.clone();
         b[i] ^= 0xff;
         let _ = Controller::load(&b);
+    }
+}
+
+#[test]
+fn trigger_filter_state_is_saved_and_restored() {
+    // Saved mid-rise of the trigger filter, before the trigger: the restored controller
+    // has the same T_trig and triggers at the same sample.
+    let p = Params::default();
+    let mut c = Controller::new(p, model_tables(&p)).unwrap();
+    let input = |k: u64, t: f64| Inputs {
+        time: k as f64 * 1e-6,
+        transmission: t,
+        rho_true: 5e-6,
+        rho_dot_true: 0.0,
+    };
+    for k in 0..105 {
+        let out = c
+            .step(&input(k, if k < 100 { 0.0016 } else { 0.04 }))
+            .unwrap();
+        assert!(!out.triggered);
+    }
+    let mut bytes = Vec::new();
+    c.save(&mut bytes);
+    let mut restored = Controller::load(&bytes).unwrap();
+    assert_eq!(restored, c);
+    let mut fresh = Controller::new(p, model_tables(&p)).unwrap();
+    fresh.step(&input(0, 0.0)).unwrap();
+    let mut fresh_bytes = Vec::new();
+    fresh.save(&mut fresh_bytes);
+    assert_ne!(bytes, fresh_bytes);
+    for k in 105..200 {
+        let (a, b) = (
+            c.step(&input(k, 0.04)).unwrap(),
+            restored.step(&input(k, 0.04)).unwrap(),
+        );
+        assert_eq!(
+            a.transmission_trigger.to_bits(),
+            b.transmission_trigger.to_bits()
+        );
+        assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    }
+    assert_eq!(c.trigger_index(), Some(110));
+    assert_eq!(restored.trigger_index(), Some(110));
+}
+
+#[test]
+fn old_version_and_non_finite_filter_states_are_corrupt() {
+    let p = Params {
+        trigger_threshold: 0.004,
+        ..Params::default()
+    };
+    let mut c = Controller::new(p, common::model_tables_n(&p, 101)).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let out = noisy_run(300, &mut c, &mut rng, 0).pop().unwrap();
+    let mut bytes = Vec::new();
+    c.save(&mut bytes);
+    // Version byte after the 6-byte magic: 2 since the trigger filter.
+    assert_eq!(bytes[6], 2);
+    let mut v1 = bytes.clone();
+    v1[6] = 1;
+    match Controller::load(&v1) {
+        Err(Error::Corrupt { reason }) => assert!(reason.contains("version 1"), "{reason}"),
+        other => panic!("expected Corrupt, got {other:?}"),
+    }
+    // The two filter states follow each other: T_f, then T_trig (the last outputs).
+    let mut states = out.transmission_filtered.to_le_bytes().to_vec();
+    states.extend_from_slice(&out.transmission_trigger.to_le_bytes());
+    let at = bytes
+        .windows(16)
+        .position(|w| w == states.as_slice())
+        .expect("the filter states are in the buffer");
+    for (offset, name) in [(0, "low-pass"), (8, "trigger low-pass")] {
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut b = bytes.clone();
+            b[at + offset..at + offset + 8].copy_from_slice(&bad.to_le_bytes());
+            match Controller::load(&b) {
+                Err(Error::Corrupt { reason }) => {
+                    assert!(reason.starts_with(&format!("{name} state")), "{reason}")
+                }
+                other => panic!("expected Corrupt, got {other:?}"),
+            }
+        }
     }
 }

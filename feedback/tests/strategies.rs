@@ -126,20 +126,36 @@ fn controller(params: Params) -> Controller {
 }
 
 #[test]
-fn trigger_fires_at_the_first_filtered_sample_above_threshold() {
+fn trigger_fires_at_the_sample_the_trigger_filter_step_response_predicts() {
     // Empty cavity at exlo (0.0016 photons), then an atom brings T to u = 0.04 at k = 100.
-    // Filter from rest: y_k = e (1 − β^{k+1}) for k < 100, then y_k = u + (y_99 − u) β^{k−99}.
+    // Either filter from rest: y_k = e (1 − β^{k+1}) for k < 100, then
+    // y_k = u + (y_99 − u) β^{k−99}, β = exp(−2π f_c Δt). The trigger uses the trigger
+    // filter (trigger_cutoff), not the estimator's.
     let params = Params::default();
-    let beta = (-2.0 * PI * params.lowpass_cutoff * params.dt).exp();
     let (e, u) = (0.0016, 0.04);
-    let y99 = e * (1.0 - beta.powi(100));
-    let expected = (100..)
-        .find(|&k| u + (y99 - u) * beta.powi(k - 99) > params.trigger_threshold)
-        .unwrap() as u64;
+    let step_response = |fc: f64| {
+        let beta = (-2.0 * PI * fc * params.dt).exp();
+        move |k: i32| {
+            let y99 = e * (1.0 - beta.powi(100));
+            if k < 100 {
+                e * (1.0 - beta.powi(k + 1))
+            } else {
+                u + (y99 - u) * beta.powi(k - 99)
+            }
+        }
+    };
+    let slow = step_response(params.trigger_cutoff);
+    let fast = step_response(params.lowpass_cutoff);
+    let first_above =
+        |y: &dyn Fn(i32) -> f64| (0..).find(|&k| y(k) > params.trigger_threshold).unwrap() as u64;
+    let expected = first_above(&slow);
+    // τ = 15.9 µs: 0.02 of the 0.04 rise (from 0.0016) is reached after τ ln(0.0384/0.02)
+    // ≈ 10.4 µs, on the 11th sample of the rise; T_f would have crossed on the second.
     assert_eq!(
-        expected, 101,
-        "0.02 is reached on the second sample of the rise"
+        expected, 110,
+        "the 10 kHz trigger filter crosses 0.02 at k = 110"
     );
+    assert_eq!(first_above(&fast), 101);
     let mut c = controller(params);
     let mut prev_level = Level::ExLo;
     for k in 0..300u64 {
@@ -152,6 +168,13 @@ fn trigger_fires_at_the_first_filtered_sample_above_threshold() {
                 rho_dot_true: 0.0,
             })
             .unwrap();
+        let y = slow(k as i32);
+        assert!(
+            (out.transmission_trigger - y).abs() <= 1e-15,
+            "k = {k}: T_trig {} vs closed form {y}",
+            out.transmission_trigger
+        );
+        assert!((out.transmission_filtered - fast(k as i32)).abs() <= 1e-15);
         if k < expected {
             assert!(!out.triggered && out.trigger_time.is_nan(), "k = {k}");
             assert_eq!(

@@ -96,12 +96,13 @@ pub fn switches(records: &[Record]) -> Vec<(u64, Level)> {
     out
 }
 
-/// Parameters with a transparent low-pass (α = 1 exactly), so T_f = T and the tests see
-/// the lookup, slope and strategy alone.
+/// Parameters with transparent low-passes (α = 1 exactly), so T_f = T_trig = T and the
+/// tests see the lookup, slope and strategy alone.
 pub fn transparent(strategy: feedback::Strategy) -> Params {
     Params {
         strategy,
         lowpass_cutoff: 1e12,
+        trigger_cutoff: 1e12,
         trigger_threshold: 1e-4,
         ..Params::default()
     }
