@@ -330,6 +330,22 @@ fn small_exp_neg(u: f64) -> f64 {
     ((1.0 - u) + u2 * (0.5 - u * (1.0 / 6.0))) + u4 * ((1.0 / 24.0) - u * (1.0 / 120.0))
 }
 
+/// sin_cos for the integrator's rare large steps, out of line: a call in the loop body
+/// clobbers every vector register, and keeping it out of line keeps the spills it forces
+/// out of the hot path.
+#[cold]
+#[inline(never)]
+fn exact_sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+/// exp for the integrator's rare large steps, out of line (see [`exact_sin_cos`]).
+#[cold]
+#[inline(never)]
+fn exact_exp(x: f64) -> f64 {
+    x.exp()
+}
+
 #[inline(always)]
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -589,7 +605,7 @@ impl Plant {
                     let (sd, cd) = small_rotation(d);
                     (sin, cos) = (sin * cd + cos * sd, cos * cd - sin * sd);
                 } else {
-                    (sin, cos) = (k * (r[0] + dr[0])).sin_cos();
+                    (sin, cos) = exact_sin_cos(k * (r[0] + dr[0]));
                 }
             }
             // Δ(ρ²)/w0² without cancellation: ((2y + Δy)Δy + (2z + Δz)Δz)/w0².
@@ -600,7 +616,7 @@ impl Plant {
             if u.abs() <= MAX_GAUSS_STEP {
                 radial *= small_exp_neg(u);
             } else {
-                radial = g0 * (-(r[1] * r[1] + r[2] * r[2]) * inv_w2).exp();
+                radial = g0 * exact_exp(-(r[1] * r[1] + r[2] * r[2]) * inv_w2);
             }
             // g = g0 cos(kx) exp(−ρ²/w0²) and ∇g (as Mode::coupling_from).
             let g = radial * cos;
@@ -616,7 +632,9 @@ impl Plant {
             // n = √⟨σ†σ⟩ q (recoil). Opening: v′ = v₁ + (A − C s₁)∇g − (h/2)g ŷ,
             // s₁ = ∇g·v₁ = s − (h/2)g ∂_y g + |∇g|² S₀ + √⟨σ†σ⟩ ∇g·q. Collected:
             // v′ = v + n − h g ŷ + ∇g [(A − C s)(1 − C|∇g|²) + A − C s_g
-            //                          + dipole (1 − C|∇g|²) − C (∇g·q) √⟨σ†σ⟩].
+            //                          + dipole (1 − C|∇g|²) − C (∇g·q) √⟨σ†σ⟩]
+            // (s_g = s − (h/2)g ∂_y g). (Moving the square roots further down the
+            // expression tree measured no faster.)
             let a = k_force * x_mean;
             let c = k_fric * friction;
             let sv = dot(grad, vh);
