@@ -41,7 +41,8 @@
 //!
 //! FMI outputs must be finite for many importers, so: `trigger_time` and `cycle_length`
 //! read [`NOT_YET`] = −1 s until there is one (`triggered` is the authoritative flag);
-//! before the first step `transmission_filtered` = 0 (the filter at rest), `rho_est` = the
+//! before the first step `transmission_filtered` = `transmission_trigger` = 0 (both filters
+//! at rest), `rho_est` = the
 //! exlo table's ρ_max (what T_f = 0 reads), `rho_dot_est` = 0, `drive` = `n_exlo`.
 //! `switch_count` and `clamp_count` saturate at `i32::MAX`.
 //!
@@ -69,7 +70,8 @@ pub use feedback::cavity::{TABLE_RHO_MAX_WAISTS, TABLE_SAMPLES};
 const STEP_TOLERANCE: f64 = 1e-9;
 
 /// Version of this model's part of the FMU state.
-const STATE_VERSION: u8 = 1;
+/// 2: `trigger_cutoff` and `transmission_trigger` (the trigger's own low-pass).
+const STATE_VERSION: u8 = 2;
 
 /// The FeedbackController model: parameters as set, held inputs, and after
 /// initialisation the controller and its last outputs.
@@ -193,6 +195,7 @@ impl FeedbackController {
             drive: self.params.n_exlo,
             level: Level::ExLo,
             transmission_filtered: 0.0,
+            transmission_trigger: 0.0,
             rho_est,
             rho_dot_est: 0.0,
             rho_dot_true_filtered: 0.0,
@@ -222,6 +225,7 @@ impl FeedbackController {
             Var::LowpassCutoff => p.lowpass_cutoff,
             Var::SlopeWindow => p.slope_window,
             Var::TriggerThreshold => p.trigger_threshold,
+            Var::TriggerCutoff => p.trigger_cutoff,
             Var::NExlo => p.n_exlo,
             Var::NLo => p.n_lo,
             Var::NHi => p.n_hi,
@@ -251,6 +255,7 @@ impl FeedbackController {
             Var::LowpassCutoff => &mut p.lowpass_cutoff,
             Var::SlopeWindow => &mut p.slope_window,
             Var::TriggerThreshold => &mut p.trigger_threshold,
+            Var::TriggerCutoff => &mut p.trigger_cutoff,
             Var::NExlo => &mut p.n_exlo,
             Var::NLo => &mut p.n_lo,
             Var::NHi => &mut p.n_hi,
@@ -303,6 +308,7 @@ impl Model for FeedbackController {
             Var::RhoDotTrue => self.rho_dot_true,
             Var::Drive => o.drive,
             Var::TransmissionFiltered => o.transmission_filtered,
+            Var::TransmissionTrigger => o.transmission_trigger,
             Var::RhoEst => o.rho_est,
             Var::RhoDotEst => o.rho_dot_est,
             Var::TriggerTime => {
@@ -400,11 +406,13 @@ impl Model for FeedbackController {
         let controller = Controller::new(self.params, tables).map_err(param_error)?;
         log.event(&format!(
             "strategy {:?}: {} samples per slope window, low-pass alpha = {:e}, trigger at \
-             T_f > {} photons",
+             T_trig > {} photons (trigger low-pass at {} Hz, alpha = {:e})",
             self.params.strategy,
             controller.samples().slope_window,
             controller.lowpass_alpha(),
-            self.params.trigger_threshold
+            self.params.trigger_threshold,
+            self.params.trigger_cutoff,
+            controller.trigger_lowpass_alpha()
         ));
         self.run = Some(Run { controller, last });
         Ok(())
@@ -437,10 +445,10 @@ impl Model for FeedbackController {
                 .map_err(|e| ModelError::new(format!("{e}; pass a finite value")))?;
             if !was_triggered && run.last.triggered {
                 log.event(&format!(
-                    "trigger at t = {:e} s: T_f = {:e} photons > trigger_threshold = {} \
+                    "trigger at t = {:e} s: T_trig = {:e} photons > trigger_threshold = {} \
                      photons; level {} (drive {} photons) in force",
                     inputs.time,
-                    run.last.transmission_filtered,
+                    run.last.transmission_trigger,
                     self.params.trigger_threshold,
                     run.last.level,
                     run.last.drive
@@ -476,6 +484,7 @@ impl Model for FeedbackController {
                 w.f64(o.drive)
                     .u8(o.level.index() as u8)
                     .f64(o.transmission_filtered)
+                    .f64(o.transmission_trigger)
                     .f64(o.rho_est)
                     .f64(o.rho_dot_est)
                     .f64(o.rho_dot_true_filtered)
@@ -534,6 +543,7 @@ impl Model for FeedbackController {
                 drive,
                 level: level(&mut r, "level")?,
                 transmission_filtered: r.f64("transmission_filtered")?,
+                transmission_trigger: r.f64("transmission_trigger")?,
                 rho_est: r.f64("rho_est")?,
                 rho_dot_est: r.f64("rho_dot_est")?,
                 rho_dot_true_filtered: r.f64("rho_dot_true_filtered")?,
@@ -563,11 +573,12 @@ impl Model for FeedbackController {
 }
 
 /// Every Real parameter, in the order of the FMU state.
-const REAL_PARAMETERS: [Var; 21] = [
+const REAL_PARAMETERS: [Var; 22] = [
     Var::Dt,
     Var::LowpassCutoff,
     Var::SlopeWindow,
     Var::TriggerThreshold,
+    Var::TriggerCutoff,
     Var::NExlo,
     Var::NLo,
     Var::NHi,

@@ -23,6 +23,7 @@ fn read_outputs(f: &Fmu) -> Outputs {
         drive: f.real(Var::Drive),
         level: Level::from_index(f.int(Var::Level) as usize).unwrap(),
         transmission_filtered: f.real(Var::TransmissionFiltered),
+        transmission_trigger: f.real(Var::TransmissionTrigger),
         rho_est: f.real(Var::RhoEst),
         rho_dot_est: f.real(Var::RhoDotEst),
         rho_dot_true_filtered: f.real(Var::RhoDotTrueFiltered),
@@ -42,6 +43,7 @@ fn same(a: &Outputs, b: &Outputs) -> bool {
     a.drive.to_bits() == b.drive.to_bits()
         && a.level == b.level
         && a.transmission_filtered.to_bits() == b.transmission_filtered.to_bits()
+        && a.transmission_trigger.to_bits() == b.transmission_trigger.to_bits()
         && a.rho_est.to_bits() == b.rho_est.to_bits()
         && a.rho_dot_est.to_bits() == b.rho_dot_est.to_bits()
         && a.rho_dot_true_filtered.to_bits() == b.rho_dot_true_filtered.to_bits()
@@ -54,7 +56,10 @@ fn same(a: &Outputs, b: &Outputs) -> bool {
 }
 
 /// A synthetic atom: far from the mode for 100 µs, then oscillating radially about
-/// 0.9 w0 with amplitude 0.5 w0 and a 60 µs period. Returns (ρ [m], ρ̇ [m/s]) at sample k.
+/// 0.6 w0 with amplitude 0.4 w0 and a 60 µs period. Returns (ρ [m], ρ̇ [m/s]) at sample k.
+/// It spends ≈ 22 µs of each period inside ρ < 0.45 w0, where the exlo transmission
+/// exceeds 0.02: long enough for the 10 kHz trigger filter (τ ≈ 16 µs) to cross the
+/// threshold during its first approach to the axis.
 fn atom(k: usize) -> (f64, f64) {
     let w0 = Parameters::default().waist;
     if k < 100 {
@@ -63,8 +68,8 @@ fn atom(k: usize) -> (f64, f64) {
     let omega = 2.0 * std::f64::consts::PI / 60e-6;
     let t = (k - 100) as f64 * DT;
     (
-        w0 * (0.9 + 0.5 * (omega * t).sin()),
-        w0 * 0.5 * omega * (omega * t).cos(),
+        w0 * (0.6 + 0.4 * (omega * t).sin()),
+        w0 * 0.4 * omega * (omega * t).cos(),
     )
 }
 
@@ -131,6 +136,7 @@ fn table_defaults_are_the_controllers_and_the_plants() {
         (Var::LowpassCutoff, p.lowpass_cutoff),
         (Var::SlopeWindow, p.slope_window),
         (Var::TriggerThreshold, p.trigger_threshold),
+        (Var::TriggerCutoff, p.trigger_cutoff),
         (Var::NExlo, p.n_exlo),
         (Var::NLo, p.n_lo),
         (Var::NHi, p.n_hi),
@@ -175,6 +181,8 @@ fn start_values_reach_the_controller_and_initial_outputs_are_finite() {
     assert_eq!(f.real(Var::TriggerTime), NOT_YET);
     assert_eq!(f.real(Var::CycleLength), NOT_YET);
     assert_eq!(f.real(Var::TransmissionFiltered), 0.0);
+    assert_eq!(f.real(Var::TransmissionTrigger), 0.0);
+    assert_eq!(f.real(Var::TriggerCutoff), 10e3);
     assert_eq!(
         f.real(Var::RhoEst),
         TABLE_RHO_MAX_WAISTS * Parameters::default().waist
@@ -206,6 +214,33 @@ fn constant_holds_its_level_after_the_trigger() {
         .iter()
         .all(|o| o.level == Level::ExHi && o.drive == 0.6 && o.switch_count == 1));
     assert_eq!(out[k0].trigger_time, k0 as f64 * DT);
+}
+
+#[test]
+fn trigger_cutoff_reaches_the_controller_and_sets_the_trigger_sample() {
+    // The synthetic atom appears at k = 100; a faster trigger filter crosses the threshold
+    // sooner. Each run is compared sample by sample with a reference controller with the
+    // same trigger_cutoff (transmission_trigger included).
+    let mut k0s = Vec::new();
+    for fc in [5e3, 10e3, 40e3] {
+        let params = Params {
+            trigger_cutoff: fc,
+            ..Params::default()
+        };
+        let out = closed_loop(
+            |f| assert_eq!(f.set_real(Var::TriggerCutoff, fc), OK),
+            params,
+            300,
+        );
+        let k0 = trigger_index(&out);
+        assert!(out[k0].transmission_trigger > params.trigger_threshold);
+        assert!(out[k0 - 1].transmission_trigger <= params.trigger_threshold);
+        k0s.push(k0);
+    }
+    assert!(
+        k0s[0] > k0s[1] && k0s[1] > k0s[2] && k0s[2] > 100,
+        "{k0s:?}"
+    );
 }
 
 #[test]
@@ -381,12 +416,18 @@ fn bad_parameters_name_themselves() {
         &|f| assert_eq!(f.set_real(Var::Kappa, 0.0), OK),
         &["kappa", "> 0"],
     );
+    case(
+        &|f| assert_eq!(f.set_real(Var::TriggerCutoff, 0.0), OK),
+        &["trigger_cutoff", "finite value > 0"],
+    );
     // Out of the declared range: rejected by the layer at the set, naming the variable.
     let f = Fmu::new();
     assert_eq!(f.set_real(Var::NHi, 7.0), ERROR);
     assert!(f.last().contains("n_hi"), "{}", f.last());
     assert_eq!(f.set_real(Var::Dt, -1e-6), ERROR);
     assert!(f.last().contains("dt"), "{}", f.last());
+    assert_eq!(f.set_real(Var::TriggerCutoff, -1e4), ERROR);
+    assert!(f.last().contains("trigger_cutoff"), "{}", f.last());
     assert_eq!(f.set_int(Var::Strategy, 9), ERROR);
     assert!(f.last().contains("strategy"), "{}", f.last());
 }

@@ -51,6 +51,8 @@ crate::var_enum! {
         CycleLength = 21,
         /// box-filtered true ρ̇ \[m/s\] (the perfect-sensing signal)
         RhoDotTrueFiltered = 22,
+        /// the trigger filter's output T_trig \[photons\] (RC low-pass at trigger_cutoff)
+        TransmissionTrigger = 23,
         /// switching strategy (enumeration `Strategy`)
         Strategy = 30,
         /// sampling interval Δt \[s\]
@@ -59,7 +61,7 @@ crate::var_enum! {
         LowpassCutoff = 32,
         /// least-squares slope window \[s\]
         SlopeWindow = 33,
-        /// trigger threshold on T_f \[photons\]
+        /// trigger threshold on T_trig \[photons\]
         TriggerThreshold = 34,
         /// drive of exlo \[photons\]
         NExlo = 35,
@@ -87,6 +89,8 @@ crate::var_enum! {
         InitialSwitchDelay = 46,
         /// wait-cycle offset \[s\]
         WaitOffset = 47,
+        /// cut-off of the trigger's RC low-pass \[Hz\]
+        TriggerCutoff = 48,
         /// peak coupling g0 \[rad/s\]
         G0 = 50,
         /// cavity field decay rate κ \[rad/s\]
@@ -148,8 +152,8 @@ pub fn model_description() -> ModelDescription {
         "FeedbackController",
         "FeedbackController",
         "Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum & Kimble 2005, \
-         sections III-IV): RC low-pass, T -> rho lookup, least-squares slope, switching \
-         strategies; one sample per dt",
+         sections III-IV): RC low-pass, T -> rho lookup, least-squares slope, a slower RC \
+         low-pass for the trigger, switching strategies; one sample per dt",
     );
     let si = |name: &str, base: BaseUnit| UnitDefinition::si(name, base);
     md.units = vec![
@@ -303,9 +307,17 @@ pub fn model_description() -> ModelDescription {
                 "rho_dot_est: least-squares slope of rho_est over the window (0 before two \
                  samples since the trigger)",
             ),
+        real(Var::TransmissionTrigger, "transmission_trigger")
+            .output()
+            .variability(Variability::Discrete)
+            .describe(
+                "Trigger filter output T_trig [photons]: T through the RC low-pass at \
+                 trigger_cutoff, compared with trigger_threshold at exlo; 0 before the first \
+                 step",
+            ),
         boolean(Var::Triggered, "triggered")
             .output()
-            .describe("The trigger has fired (T_f exceeded trigger_threshold)"),
+            .describe("The trigger has fired (T_trig exceeded trigger_threshold)"),
         real(Var::TriggerTime, "trigger_time")
             .output()
             .variability(Variability::Discrete)
@@ -366,7 +378,20 @@ pub fn model_description() -> ModelDescription {
             .parameter()
             .range(Some(0.0), None)
             .start(d.trigger_threshold)
-            .describe("Trigger threshold on the filtered transmission [photons]"),
+            .describe(
+                "Trigger threshold on transmission_trigger [photons] (0.02: 7.4 sigma of its \
+                 empty-cavity shot noise at detection efficiency 0.4, 5.6 at 0.3)",
+            ),
+        real(Var::TriggerCutoff, "trigger_cutoff")
+            .parameter()
+            .unit("Hz")
+            .range(Some(0.0), None)
+            .start(d.trigger_cutoff)
+            .describe(
+                "Cut-off of the trigger's own RC low-pass on the transmission (10 kHz, tau = \
+                 16 us: a few times faster than an atom's transit of the mode centre, shot \
+                 noise 0.18 of its per-sample value)",
+            ),
         photons(
             Var::NExlo,
             "n_exlo",
@@ -459,6 +484,7 @@ struct Defaults {
     lowpass_cutoff: f64,
     slope_window: f64,
     trigger_threshold: f64,
+    trigger_cutoff: f64,
     n_exlo: f64,
     n_lo: f64,
     n_hi: f64,
@@ -477,6 +503,7 @@ fn feedback_defaults() -> Defaults {
         lowpass_cutoff: 100e3,
         slope_window: 40e-6,
         trigger_threshold: 0.02,
+        trigger_cutoff: 10e3,
         n_exlo: 0.05,
         n_lo: 0.15,
         n_hi: 0.3,
