@@ -2,7 +2,9 @@
 2005, sections III-IV), built by `cargo xtask fmu`.
 
 What an independent importer sees: a valid archive; the estimators through the FMI
-interface, one 1 us step at a time, agree with scipy.signal.lfilter and numpy.polyfit;
+interface, one 1 us step at a time, agree with scipy.signal.lfilter and numpy.polyfit (the
+trigger's own low-pass too, and the trigger fires at the first sample its lfilter output
+exceeds trigger_threshold);
 open loop switches exactly every open_loop_period after the trigger (low-level API and
 simulate_fmu); misuse is an error, never a crash; FMU states reproduce the run exactly.
 """
@@ -57,7 +59,8 @@ class Instance(fmi_helpers.Instance):
         super().__init__(md, unzipdir, name=name)
 
 
-REAL_OUTPUTS = ["drive", "transmission_filtered", "rho_est", "rho_dot_est", "trigger_time", "cycle_length"]
+REAL_OUTPUTS = ["drive", "transmission_filtered", "transmission_trigger", "rho_est", "rho_dot_est",
+                "trigger_time", "cycle_length"]
 INT_OUTPUTS = ["level", "switch_count", "clamp_count"]
 BOOL_OUTPUTS = ["triggered", "window_ready", "clamped"]
 
@@ -98,7 +101,10 @@ def test_model_description_as_fmpy_reads_it(md):
     assert [i.name for i in by_name["level"].declaredType.items] == ["exlo", "lo", "hi", "exhi"]
     assert by_name["rho_est"].unit == "m" and by_name["rho_dot_est"].unit == "m/s"
     assert by_name["lowpass_cutoff"].unit == "Hz" and by_name["slope_window"].unit == "s"
+    assert by_name["trigger_cutoff"].unit == "Hz"
+    assert by_name["transmission_trigger"].causality == "output"
     for name, start in [("dt", 1e-6), ("lowpass_cutoff", 100e3), ("slope_window", 40e-6),
+                        ("trigger_cutoff", 10e3), ("trigger_threshold", 0.02),
                         ("n_exlo", 0.05), ("n_lo", 0.15), ("n_hi", 0.3), ("n_exhi", 0.6),
                         ("open_loop_period", 45e-6), ("lim", 0.05), ("delta", 0.03),
                         ("box_filter", 10e-6), ("initial_switch_delay", 45e-6), ("wait_offset", 20e-6),
@@ -122,9 +128,13 @@ def random_run(md, unzipdir, vr):
         inst.init()
         out = run(inst, vr, T)
         fc = inst.fmu.getReal([vr["lowpass_cutoff"]])[0]
+        fc_trig = inst.fmu.getReal([vr["trigger_cutoff"]])[0]
+        threshold = inst.fmu.getReal([vr["trigger_threshold"]])[0]
         window = inst.fmu.getReal([vr["slope_window"]])[0]
     out["T"] = T
     out["fc"] = fc
+    out["fc_trig"] = fc_trig
+    out["threshold"] = threshold
     out["n"] = int(round(window / DT))
     return out
 
@@ -137,6 +147,22 @@ def test_lowpass_is_lfilter_at_rest(random_run):
     assert np.max(np.abs(got - want)) <= 1e-12 * np.abs(want).max()
     big = np.abs(want) > 1e-3 * np.abs(want).max()
     assert np.max(np.abs(got[big] / want[big] - 1)) <= 1e-12
+
+
+def test_trigger_lowpass_is_lfilter_at_rest_and_decides_the_trigger(random_run):
+    # The trigger's own filter (trigger_cutoff, 10 kHz), from rest, on every sample (it
+    # keeps running after the trigger); the trigger is its first sample above the threshold.
+    want = rc(random_run["fc_trig"], random_run["T"])
+    got = random_run["transmission_trigger"]
+    assert np.max(np.abs(got - want)) <= 1e-12 * np.abs(want).max()
+    big = np.abs(want) > 1e-3 * np.abs(want).max()
+    assert np.max(np.abs(got[big] / want[big] - 1)) <= 1e-12
+    above = want > random_run["threshold"]
+    k0 = int(np.argmax(above))
+    assert above[k0] and k0 > 3000
+    assert int(np.argmax(random_run["triggered"])) == k0
+    # The 100 kHz estimator filter crossed the threshold earlier: the trigger does not use it.
+    assert int(np.argmax(rc(random_run["fc"], random_run["T"]) > random_run["threshold"])) < k0
 
 
 def test_slope_is_polyfit_of_rho_est_over_the_window(random_run):
@@ -197,6 +223,12 @@ def test_random_run_switches_and_clamps(random_run):
     assert random_run["clamp_count"][-1] == random_run["clamped"].sum()
 
 
+def rc(fc, T):
+    """The controller's RC low-pass from rest: lfilter with alpha = -expm1(-2 pi fc dt)."""
+    alpha = -np.expm1(-2 * np.pi * fc * DT)
+    return scipy.signal.lfilter([alpha], [1.0, -np.exp(-2 * np.pi * fc * DT)], T)
+
+
 def trigger_input(n_quiet=100, n=700, level=0.05):
     T = np.zeros(n)
     T[n_quiet:] = level
@@ -220,7 +252,9 @@ def test_open_loop_switches_exactly_every_period(md, unzipdir, vr):
         inst.init()
         out = run(inst, vr, trigger_input(n=800))
     k0 = int(np.argmax(out["triggered"]))
-    assert 100 <= k0 < 110
+    # The step to 0.05 at k = 100 through the 10 kHz trigger filter from rest crosses 0.02
+    # after tau ln(0.05/0.03) = 8.1 us: on the 9th sample of the step.
+    assert k0 == int(np.argmax(rc(10e3, trigger_input(n=800)) > 0.02)) == 108
     assert np.all(out["level"][:k0] == EXLO) and np.all(out["drive"][:k0] == 0.05)
     check_open_loop(out["level"], out["drive"], k0, 45, 0.15, 0.3)
 

@@ -5,6 +5,8 @@ samples of random transmission and writes inputs and outputs; this test recomput
 
 - transmission_filtered with scipy.signal.lfilter([alpha], [1, -(1 - alpha)], T), filter at
   rest (zi=None), alpha = -expm1(-2 pi fc dt);
+- transmission_trigger the same way with fc = trigger_cutoff, and the trigger sample k0 as
+  the first sample where it exceeds trigger_threshold;
 - rho_dot_est with numpy.polyfit over the last min(k - k0 + 1, N) samples of rho_est (the
   window fills from the trigger sample k0; 0 with fewer than 2 samples),
 
@@ -37,20 +39,36 @@ def run(tmp_path_factory):
         env=os.environ.copy(),
     )
     raw = np.fromfile(out, dtype="<f8")
-    dt, fc, n, k0 = raw[:4]
-    rows = raw[4:].reshape(-1, 5)
-    return dict(dt=dt, fc=fc, n=int(n), k0=int(k0), T=rows[:, 0], Tf=rows[:, 1],
-                rho_est=rows[:, 2], rho_dot_est=rows[:, 3], ready=rows[:, 4] == 1.0)
+    dt, fc, fc_trig, threshold, n, k0 = raw[:6]
+    rows = raw[6:].reshape(-1, 6)
+    return dict(dt=dt, fc=fc, fc_trig=fc_trig, threshold=threshold, n=int(n), k0=int(k0),
+                T=rows[:, 0], Tf=rows[:, 1], Ttrig=rows[:, 2], rho_est=rows[:, 3],
+                rho_dot_est=rows[:, 4], ready=rows[:, 5] == 1.0)
+
+
+def rc(fc, dt, T):
+    alpha = -np.expm1(-2 * np.pi * fc * dt)
+    return scipy.signal.lfilter([alpha], [1.0, -np.exp(-2 * np.pi * fc * dt)], T)
+
+
+def check_lfilter(got, expected):
+    scale = np.abs(expected).max()
+    assert np.max(np.abs(got - expected)) <= 1e-12 * scale
+    # Pointwise relative as well, where the signal is not near zero.
+    big = np.abs(expected) > 1e-3 * scale
+    assert np.max(np.abs(got[big] / expected[big] - 1)) <= 1e-12
 
 
 def test_lowpass_is_lfilter_at_rest(run):
-    alpha = -np.expm1(-2 * np.pi * run["fc"] * run["dt"])
-    expected = scipy.signal.lfilter([alpha], [1.0, -np.exp(-2 * np.pi * run["fc"] * run["dt"])], run["T"])
-    scale = np.abs(expected).max()
-    assert np.max(np.abs(run["Tf"] - expected)) <= 1e-12 * scale
-    # Pointwise relative as well, where the signal is not near zero.
-    big = np.abs(expected) > 1e-3 * scale
-    assert np.max(np.abs(run["Tf"][big] / expected[big] - 1)) <= 1e-12
+    check_lfilter(run["Tf"], rc(run["fc"], run["dt"], run["T"]))
+
+
+def test_trigger_lowpass_is_lfilter_at_rest_and_fires_the_trigger(run):
+    assert run["fc_trig"] != run["fc"]
+    expected = rc(run["fc_trig"], run["dt"], run["T"])
+    check_lfilter(run["Ttrig"], expected)
+    above = expected > run["threshold"]
+    assert above.any() and int(np.argmax(above)) == run["k0"]
 
 
 def test_slope_is_polyfit_over_the_window(run):
