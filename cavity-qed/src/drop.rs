@@ -29,7 +29,7 @@ impl Default for DropDistribution {
             mot_height: 1.2e-3,
             temperature: 10e-6,
             start_height: 28e-6,
-            aperture: 50e-6,
+            aperture: 20e-6,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The atom-cavity plant: classical centre-of-mass motion in the mean dipole force with
 //! friction, momentum diffusion and gravity, atom drops, heterodyne detection and escape
-//! (physics.md §2–§5). One [`Plant::step`] is one information sample (1 µs in the paper);
+//! (the paper, sections II and IV). One [`Plant::step`] is one information sample (1 µs in the paper);
 //! inside it the motion takes `substeps` dynamical steps.
 //!
 //! ## The integrator
@@ -198,9 +198,13 @@ impl Default for PlantParameters {
 /// Default dynamical substeps per 1 µs sample (see the module docs and the README).
 pub const DEFAULT_SUBSTEPS: u32 = 200;
 
-/// Default overall detection efficiency η, calibrated to the paper's ≈ 20 nm/√Hz position
-/// sensitivity on the side of the mode (see the README and [`crate::detection`]).
-pub const DEFAULT_DETECTION_EFFICIENCY: f64 = 0.0154;
+/// Default overall detection efficiency η. The paper's ≈ 20 nm/√Hz position sensitivity
+/// on the side of the mode would give η ≈ 0.0154 here ([`crate::detection`]), but then a
+/// drop at the exlo drive delivers about one detected photon per 10 µs and no trigger can
+/// tell an atom from shot noise; η = 0.3 (a realistic overall heterodyne efficiency) is
+/// the value at which the exlo trigger becomes reliable, and with it the simulated
+/// trigger fraction matches the paper's (see the README's calibration section).
+pub const DEFAULT_DETECTION_EFFICIENCY: f64 = 0.3;
 
 fn bad(name: &'static str, value: f64, allowed: &str) -> ParameterError {
     ParameterError {

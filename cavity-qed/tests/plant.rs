@@ -256,29 +256,37 @@ fn halving_the_substep_leaves_the_mean_dwell_time_unchanged() {
 }
 
 #[test]
-fn default_detection_efficiency_gives_the_papers_20_nm_per_root_hz() {
+fn the_papers_20_nm_per_root_hz_calibrates_to_the_documented_efficiency() {
+    // The README documents η ≈ 0.0154 as the efficiency that gives the paper's sensitivity,
+    // and why the default is higher; this pins that number and the calibration's place.
     use cavity_qed::detection::{calibrate_efficiency, position_sensitivity};
     use cavity_qed::plant::DEFAULT_DETECTION_EFFICIENCY;
     let p = PlantParameters::default().cavity;
     let table = CoefficientTable::new(&p, 0.3).unwrap();
     let cal = calibrate_efficiency(&table, &p, DT, 20e-9);
     assert!(
-        (cal.efficiency / DEFAULT_DETECTION_EFFICIENCY - 1.0).abs() < 0.01,
+        (cal.efficiency / 0.01535 - 1.0).abs() < 0.01,
         "calibrated η = {}",
         cal.efficiency
     );
-    let s = position_sensitivity(
+    let s = position_sensitivity(cal.transmission, cal.slope, p.kappa, cal.efficiency, DT);
+    assert!((s / 20e-9 - 1.0).abs() < 1e-9, "sensitivity {s:e} m/√Hz");
+    // On the side of the mode: outside the transmission peak, inside the waist.
+    assert!(
+        cal.rho > 0.3 * p.waist && cal.rho < p.waist,
+        "ρ = {}",
+        cal.rho
+    );
+    // The default η is better than that calibration (see DEFAULT_DETECTION_EFFICIENCY).
+    let default = position_sensitivity(
         cal.transmission,
         cal.slope,
         p.kappa,
         DEFAULT_DETECTION_EFFICIENCY,
         DT,
     );
-    assert!((s / 20e-9 - 1.0).abs() < 0.01, "sensitivity {s:e} m/√Hz");
-    // On the side of the mode: outside the transmission peak, inside the waist.
     assert!(
-        cal.rho > 0.3 * p.waist && cal.rho < p.waist,
-        "ρ = {}",
-        cal.rho
+        default < 20e-9 / 3.0,
+        "default sensitivity {default:e} m/√Hz"
     );
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{051e8851-21c8-6b92-9547-5d3e0a8853c0}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{ef601c94-b9d9-9acf-0e11-85c06e21fcae}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AtomCavity" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad/s">
@@ -102,8 +102,8 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 14 -->
-    <ScalarVariable name="detection_efficiency" valueReference="13" description="Overall detection efficiency eta (calibrated to 20 nm/sqrt(Hz) on the side of the mode at drive 0.3)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1" start="0.0154"/>
+    <ScalarVariable name="detection_efficiency" valueReference="13" description="Overall detection efficiency eta (0.3: the exlo trigger is reliable and 27 % of drops trigger; the paper&apos;s 20 nm/sqrt(Hz) would be 0.0154, see cavity-qed detection)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="1" start="0.3"/>
     </ScalarVariable>
     <!-- 15 -->
     <ScalarVariable name="drop" valueReference="14" description="Sample the start from the drop distribution (else use x0..vz0)" causality="parameter" variability="fixed" initial="exact">
@@ -147,7 +147,7 @@
     </ScalarVariable>
     <!-- 25 -->
     <ScalarVariable name="drop_aperture" valueReference="24" description="Full width in z of the aperture between the mirror substrates (z uniform over it)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="5e-5"/>
+      <Real unit="m" min="0" start="2e-5"/>
     </ScalarVariable>
     <!-- 26 -->
     <ScalarVariable name="escape_radius" valueReference="25" description="Distance from the axis beyond which an outward-moving atom is lost" causality="parameter" variability="fixed" initial="exact">

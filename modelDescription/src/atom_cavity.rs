@@ -206,7 +206,7 @@ pub fn model_description() -> ModelDescription {
             .describe("Dynamical substeps per communication step (stochastic velocity Verlet; the paper's Euler scheme used 3000 per us)"),
         boolean(Var::ShotNoise, "shot_noise").parameter().start_bool(p.shot_noise).describe("Add heterodyne shot noise to the detected transmission"),
         real(Var::DetectionEfficiency, "detection_efficiency").parameter().range(Some(0.0), Some(1.0)).start(p.detection_efficiency)
-            .describe("Overall detection efficiency eta (calibrated to 20 nm/sqrt(Hz) on the side of the mode at drive 0.3)"),
+            .describe("Overall detection efficiency eta (0.3: the exlo trigger is reliable and 27 % of drops trigger; the paper's 20 nm/sqrt(Hz) would be 0.0154, see cavity-qed detection)"),
         boolean(Var::Drop, "drop").parameter().start_bool(true)
             .describe("Sample the start from the drop distribution (else use x0..vz0)"),
         length(Var::X0, "x0", 0.0, "Start position along the cavity axis (drop = false)"),
