@@ -13,7 +13,8 @@ const USAGE: &str = "\
 usage: composer ensemble [--drops N] [--seed S] [--threads T] [--strategy NAME] [--motion MODE]
                          [--open-loop-period-us P] [--max-time-ms M] [--substeps K]
                          [--mot-height-mm H] [--temperature-uk T] [--aperture-um A]
-                         [--trigger-threshold T] [--detection-efficiency E] [--records FILE.csv]
+                         [--trigger-threshold T] [--trigger-cutoff-khz F] [--detection-efficiency E]
+                         [--constant-level lo|hi|exhi] [--records FILE.csv]
 
 Runs N atom drops (seeds S, S+1, ...) of the plant with the controller in the loop, 1 us
 information steps, and prints the trigger fraction, the dwell statistics and the figure of
@@ -67,6 +68,7 @@ fn run() -> Result<(), UsageError> {
     let mut max_time: Option<f64> = None;
     let mut substeps: Option<u32> = None;
     let mut records_file: Option<String> = None;
+    let mut constant_level: Option<Level> = None;
     let mut drop = plant.drop.expect("the default plant drops atoms");
     while let Some(flag) = it.next() {
         let v = it.next();
@@ -99,6 +101,15 @@ fn run() -> Result<(), UsageError> {
             "--aperture-um" => drop.aperture = value::<f64>(flag, v)? * 1e-6,
             "--trigger-threshold" => ctrl.trigger_threshold = value(flag, v)?,
             "--detection-efficiency" => plant.detection_efficiency = value(flag, v)?,
+            "--trigger-cutoff-khz" => ctrl.trigger_cutoff = value::<f64>(flag, v)? * 1e3,
+            "--constant-level" => {
+                constant_level = Some(match value::<String>(flag, v)?.as_str() {
+                    "lo" => Level::Lo,
+                    "hi" => Level::Hi,
+                    "exhi" => Level::ExHi,
+                    other => return Err(UsageError(format!("--constant-level: `{other}` is not lo, hi or exhi"))),
+                })
+            }
             "--records" => records_file = Some(value(flag, v)?),
             "-h" | "--help" => return Err(UsageError(String::new())),
             other => return Err(UsageError(format!("unknown flag `{other}` (see --help)"))),
@@ -110,6 +121,9 @@ fn run() -> Result<(), UsageError> {
         plant.substeps = 30;
         (ctrl.level_high, ctrl.level_low, ctrl.constant_level) =
             (Level::ExHi, Level::Hi, Level::ExHi);
+    }
+    if let Some(level) = constant_level {
+        ctrl.constant_level = level;
     }
     if let Some(s) = substeps {
         plant.substeps = s;

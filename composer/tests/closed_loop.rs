@@ -68,8 +68,20 @@ fn at_the_defaults_drops_trigger_on_atoms_not_on_noise_at_the_papers_rate() {
     // Table I: 534 of 2000), and a trigger means an atom near the axis, not shot noise.
     let s = run_ensemble(&config(), 1, 400, 2).unwrap();
     let f = s.trigger_fraction;
-    assert!((f.mean - 0.27).abs() < 4.0 * f.standard_error, "trigger fraction {:.3} ± {:.3}", f.mean, f.standard_error);
+    assert!(
+        (f.mean - 0.27).abs() < 4.0 * f.standard_error,
+        "trigger fraction {:.3} ± {:.3}",
+        f.mean,
+        f.standard_error
+    );
     let rho: Vec<f64> = s.records.iter().filter_map(|r| r.rho_at_trigger).collect();
-    let near = rho.iter().filter(|&&r| r < PlantParameters::default().cavity.waist).count();
-    assert!(near as f64 >= 0.95 * rho.len() as f64, "{near} of {} triggers within w0", rho.len());
+    let near = rho
+        .iter()
+        .filter(|&&r| r < PlantParameters::default().cavity.waist)
+        .count();
+    assert!(
+        near as f64 >= 0.95 * rho.len() as f64,
+        "{near} of {} triggers within w0",
+        rho.len()
+    );
 }
