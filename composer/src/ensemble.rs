@@ -21,8 +21,12 @@ pub struct EnsembleSummary {
     pub lifetime: Estimate,
     /// The figure of merit M = σ²(early)/σ²(late) of ρ̇_est.
     pub figure_of_merit: Estimate,
-    /// Relative energy change (E_late − E_early)/|E_early| of the atoms with an M.
+    /// Energy change E_late − E_early of the atoms with an M [J] (window means of kinetic +
+    /// dipole + gravitational energy). Absolute, because the total energy of a trapped
+    /// atom can be near zero, which makes relative changes meaningless.
     pub energy_change: Estimate,
+    /// The early-window energy E_early of the same atoms [J], for scale.
+    pub early_energy: Estimate,
 }
 
 /// Runs drops with seeds `first_seed .. first_seed + drops` on `threads` threads.
@@ -73,10 +77,15 @@ pub fn summarise(records: Vec<DropRecord>) -> EnsembleSummary {
         .collect();
     let dwell: Vec<f64> = triggered.iter().filter_map(|r| r.dwell).collect();
     let m: Vec<f64> = with_m.iter().filter_map(|r| r.figure_of_merit).collect();
+    let e0: Vec<f64> = with_m
+        .iter()
+        .filter_map(|r| r.energy_windows)
+        .map(|(a, _)| a)
+        .collect();
     let de: Vec<f64> = with_m
         .iter()
         .filter_map(|r| r.energy_windows)
-        .map(|(a, b)| (b - a) / a.abs())
+        .map(|(a, b)| b - a)
         .collect();
     EnsembleSummary {
         trigger_fraction: fraction(triggered.len(), records.len()),
@@ -85,6 +94,7 @@ pub fn summarise(records: Vec<DropRecord>) -> EnsembleSummary {
         lifetime: exponential_lifetime(&records),
         figure_of_merit: estimate(&m),
         energy_change: estimate(&de),
+        early_energy: estimate(&e0),
         records,
     }
 }

@@ -195,10 +195,17 @@ fn run() -> Result<(), UsageError> {
         composer::stats::estimate(&rho_trig).standard_error * 1e6,
         rho_trig.len()
     );
+    let uk = |e: composer::stats::Estimate| {
+        format!(
+            "{:.1} ± {:.1} uK",
+            e.mean / cavity_qed::K_B * 1e6,
+            e.standard_error / cavity_qed::K_B * 1e6
+        )
+    };
     println!(
-        "energy change:        {:+.2} ± {:.2} % (late vs early window)",
-        100.0 * s.energy_change.mean,
-        100.0 * s.energy_change.standard_error
+        "energy change:        {} x k_B (late − early window; early-window energy {} x k_B)",
+        uk(s.energy_change),
+        uk(s.early_energy)
     );
     if let Some(file) = records_file {
         let mut csv = String::from(
