@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{ef601c94-b9d9-9acf-0e11-85c06e21fcae}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{a1c33569-e664-7293-0633-48f20f7699d0}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AtomCavity" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad/s">
@@ -90,7 +90,7 @@
       <Enumeration declaredType="Motion" start="3"/>
     </ScalarVariable>
     <!-- 11 -->
-    <ScalarVariable name="seed" valueReference="10" description="Seed of the plant&apos;s one ChaCha8 random stream (drop, motion noise, shot noise)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="seed" valueReference="10" description="Seed of the plant&apos;s one random stream (xoshiro256++ seeded by SplitMix64): drop, motion noise, shot noise" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" start="1"/>
     </ScalarVariable>
     <!-- 12 -->

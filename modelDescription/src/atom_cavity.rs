@@ -201,7 +201,7 @@ pub fn model_description() -> ModelDescription {
         real(Var::Mass, "mass").parameter().unit("kg").range(Some(0.0), None).start(p.cavity.mass).describe("Atomic mass m (133Cs: 132.905 u)"),
         enumeration(Var::Motion, "motion", "Motion").parameter().start_int(MOTION_THREE_D).describe("Which degrees of freedom move"),
         integer(Var::Seed, "seed").parameter().range_int(Some(0), None).start_int(p.seed as i32)
-            .describe("Seed of the plant's one ChaCha8 random stream (drop, motion noise, shot noise)"),
+            .describe("Seed of the plant's one random stream (xoshiro256++ seeded by SplitMix64): drop, motion noise, shot noise"),
         integer(Var::Substeps, "substeps").parameter().range_int(Some(1), Some(1_000_000)).start_int(p.substeps as i32)
             .describe("Dynamical substeps per communication step (stochastic velocity Verlet; the paper's Euler scheme used 3000 per us)"),
         boolean(Var::ShotNoise, "shot_noise").parameter().start_bool(p.shot_noise).describe("Add heterodyne shot noise to the detected transmission"),
