@@ -43,6 +43,17 @@ fn lookups(c: &mut Criterion) {
             black_box(table.at(black_box(gs[i])))
         })
     });
+    // Successive g along a path, as the integrator meets them (the table stays in L1).
+    let path: Vec<f64> = (0..1024)
+        .map(|i| p.g0 * (0.5 + 0.4 * (i as f64 / 1024.0 * 6.283).sin()))
+        .collect();
+    c.bench_function("all coefficients at g (table), successive g", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(table.at(black_box(path[i])))
+        })
+    });
     let mech = Mechanics::new(&p, &table);
     let rs: Vec<[f64; 3]> = (0..1024)
         .map(|i| {

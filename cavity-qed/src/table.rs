@@ -22,7 +22,7 @@ pub const DEFAULT_INTERVALS: usize = 300;
 /// Number of tabulated quantities.
 const NQ: usize = 9;
 /// Lanes per power of t in the coefficient layout (NQ padded to whole SIMD vectors, so
-/// Horner's rule runs on vectors of quantities at once).
+/// the cubics run on vectors of quantities at once).
 const LANES: usize = 10;
 /// Extra intervals beyond g0.
 const PAST_END: usize = 2;
@@ -219,31 +219,33 @@ impl CoefficientTable {
         (&self.coef[k], u - k as f64)
     }
 
-    /// Horner's rule on the first `M` quantities at once.
+    /// The cubic of the first `M` quantities at once.
     #[inline(always)]
     fn eval<const M: usize>(c: &[f64; 4 * LANES], t: f64) -> [f64; M] {
+        // Estrin's scheme, (c0 + c1 t) + (c2 + c3 t) t²: two independent halves and one
+        // multiply-add to join them, a shorter dependency chain than Horner's rule.
+        let t2 = t * t;
         let mut v = [0.0; M];
         for q in 0..M {
-            v[q] = c[3 * LANES + q];
-        }
-        for power in (0..3).rev() {
-            for q in 0..M {
-                v[q] = v[q] * t + c[power * LANES + q];
-            }
+            let low = c[q] + c[LANES + q] * t;
+            let high = c[2 * LANES + q] + c[3 * LANES + q] * t;
+            v[q] = low + high * t2;
         }
         v
     }
 
+    /// One quantity, evaluated exactly as [`Self::eval`] does.
     #[inline]
     fn poly(c: &[f64; 4 * LANES], q: usize, t: f64) -> f64 {
-        c[q] + t * (c[LANES + q] + t * (c[2 * LANES + q] + t * c[3 * LANES + q]))
+        let t2 = t * t;
+        (c[q] + c[LANES + q] * t) + (c[2 * LANES + q] + c[3 * LANES + q] * t) * t2
     }
 
     /// Every coefficient at coupling `g` [rad/s] (signed; |g| ≤ g0 in the cavity).
     #[inline]
     pub fn at(&self, g: f64) -> Coefficients {
         let (c, t) = self.locate(g);
-        let v = Self::eval::<LANES>(c, t);
+        let v = Self::eval::<NQ>(c, t);
         let sign = if g < 0.0 { -1.0 } else { 1.0 };
         Coefficients {
             x_mean: sign * v[0],
