@@ -234,7 +234,8 @@ pub fn model_description() -> ModelDescription {
         ),
     ];
 
-    let d = feedback_defaults();
+    // Start values are the controller's own defaults (the paper's), so they cannot drift.
+    let d = feedback::Params::default();
     let duration = |var: Var, name: &str, start: f64, what: &str| {
         real(var, name)
             .parameter()
@@ -475,46 +476,6 @@ pub fn model_description() -> ModelDescription {
     ];
     md.variables.extend(cavity_parameters(&CAVITY));
     md
-}
-
-/// The paper's defaults, restated here so that this crate does not depend on `feedback`;
-/// `fmu-controller`'s tests check they equal `feedback::Params::default()`.
-struct Defaults {
-    dt: f64,
-    lowpass_cutoff: f64,
-    slope_window: f64,
-    trigger_threshold: f64,
-    trigger_cutoff: f64,
-    n_exlo: f64,
-    n_lo: f64,
-    n_hi: f64,
-    n_exhi: f64,
-    open_loop_period: f64,
-    lim: f64,
-    delta: f64,
-    box_filter: f64,
-    initial_switch_delay: f64,
-    wait_offset: f64,
-}
-
-fn feedback_defaults() -> Defaults {
-    Defaults {
-        dt: 1e-6,
-        lowpass_cutoff: 100e3,
-        slope_window: 40e-6,
-        trigger_threshold: 0.02,
-        trigger_cutoff: 10e3,
-        n_exlo: 0.05,
-        n_lo: 0.15,
-        n_hi: 0.3,
-        n_exhi: 0.6,
-        open_loop_period: 45e-6,
-        lim: 0.05,
-        delta: 0.03,
-        box_filter: 10e-6,
-        initial_switch_delay: 45e-6,
-        wait_offset: 20e-6,
-    }
 }
 
 #[cfg(test)]
