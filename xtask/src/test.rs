@@ -3,12 +3,12 @@
 //! 1. `cargo test --workspace --release` (release: the statistical and time-integration
 //!    tests are heavy, and the FMUs are built in the same profile, so nothing compiles twice);
 //! 2. the FMUs, packaged by `cargo xtask fmu`;
-//! 3. the project's pinned Python environment in `.venv` (created from
-//!    `tests/requirements.txt` when missing or when the requirements changed);
-//! 4. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest;
-//! 5. `cargo xtask leak-check --quick` (with the Rust part; skip with `--no-leak-check`):
+//! 3. `cargo xtask leak-check --quick` (with the Rust part; skip with `--no-leak-check`):
 //!    every FMU cycled natively and under valgrind, under a minute on two cores (skipped
-//!    with a message where valgrind is not installed: `apt-get install -y valgrind`).
+//!    with a message where valgrind is not installed: `apt-get install -y valgrind`);
+//! 4. the project's pinned Python environment in `.venv` (created from
+//!    `tests/requirements.txt` when missing or when the requirements changed);
+//! 5. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest.
 
 use crate::run_checked;
 use anyhow::{bail, Context, Result};
@@ -31,6 +31,12 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             "--release",
         ]))?;
     }
+    // The FMUs, once, for the leak check and the cross-tool tests.
+    crate::fmu::run(root, &[])?;
+    if rust && !args.iter().any(|a| a == "--no-leak-check") {
+        crate::leak::run(root, &["--quick".to_string(), "--no-build".to_string()])?;
+    }
+    // The cross-tool tests last, so the run ends on pytest's summary line.
     if python {
         run_checked(Command::new(&cargo).current_dir(root).args([
             "build",
@@ -39,7 +45,6 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             "cavity-qed",
             "--bins",
         ]))?;
-        crate::fmu::run(root, &[])?;
         let py = ensure_venv(root)?;
         let mut pytest = Command::new(&py);
         pytest
@@ -48,9 +53,6 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             .args(pytest_args.iter().map(|s| s.as_str()))
             .env("PROJECT_ROOT", root);
         run_checked(&mut pytest)?;
-    }
-    if rust && !args.iter().any(|a| a == "--no-leak-check") {
-        crate::leak::run(root, &["--quick".to_string()])?;
     }
     Ok(())
 }
