@@ -45,7 +45,7 @@ fn lookups(c: &mut Criterion) {
     });
     // Successive g along a path, as the integrator meets them (the table stays in L1).
     let path: Vec<f64> = (0..1024)
-        .map(|i| p.g0 * (0.5 + 0.4 * (i as f64 / 1024.0 * 6.283).sin()))
+        .map(|i| p.g0 * (0.5 + 0.4 * (i as f64 / 1024.0 * std::f64::consts::TAU).sin()))
         .collect();
     c.bench_function("all coefficients at g (table), successive g", |b| {
         let mut i = 0;

@@ -5,8 +5,8 @@
 //! system,
 //!
 //! ```text
-//!     [ L    e_r ] [ x ]   [ y ]
-//!     [ 1ᵀ   0   ] [ λ ] = [ c ]
+//!     \[ L    e_r \] \[ x \]   \[ y \]
+//!     \[ 1ᵀ   0   \] \[ λ \] = \[ c \]
 //! ```
 //!
 //! where `1ᵀ` is the trace functional and `e_r` the unit vector of one diagonal element
@@ -39,7 +39,7 @@ pub struct BorderedBand {
     ext: Vec<usize>,
     /// The border column (the coefficient of λ in each band row).
     col: Vec<C64>,
-    /// The border row over columns `0..n` of `L`, then `row[n]` for λ.
+    /// The border row over columns `0..n` of `L`, then `row\[n\]` for λ.
     row: Vec<C64>,
     /// Gauss multipliers of column j, for rows j+1 ..= j+kl.
     mult: Vec<C64>,

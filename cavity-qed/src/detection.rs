@@ -10,8 +10,8 @@ use num_complex::Complex64 as C64;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// One detected sample T [photons] of the mean amplitude `a_mean` over `dt` [s], with
-/// cavity decay rate `kappa` [rad/s] and overall detection efficiency `eta`.
+/// One detected sample T \[photons\] of the mean amplitude `a_mean` over `dt` \[s\], with
+/// cavity decay rate `kappa` \[rad/s\] and overall detection efficiency `eta`.
 pub fn heterodyne_sample(a_mean: C64, kappa: f64, eta: f64, dt: f64, rng: &mut impl Rng) -> f64 {
     let scale = (2.0 * kappa * eta).sqrt();
     let x1: f64 = StandardNormal.sample(rng);
@@ -26,14 +26,14 @@ pub fn heterodyne_variance(t: f64, kappa: f64, eta: f64, dt: f64) -> f64 {
     t / (kappa * eta * dt) + 1.0 / (2.0 * kappa * eta * dt).powi(2)
 }
 
-/// Position sensitivity [m/√Hz] (one-sided spectral density of the ρ estimate from one
-/// sample) at a point where the transmission is `t` with slope `dt_drho` [photons/m]:
+/// Position sensitivity \[m/√Hz\] (one-sided spectral density of the ρ estimate from one
+/// sample) at a point where the transmission is `t` with slope `dt_drho` \[photons/m\]:
 /// √(2 Var(T) Δt) / |dT/dρ|.
 pub fn position_sensitivity(t: f64, dt_drho: f64, kappa: f64, eta: f64, dt: f64) -> f64 {
     (2.0 * heterodyne_variance(t, kappa, eta, dt) * dt).sqrt() / dt_drho.abs()
 }
 
-/// The efficiency η at which [`position_sensitivity`] equals `target` [m/√Hz]: the root
+/// The efficiency η at which [`position_sensitivity`] equals `target` \[m/√Hz\]: the root
 /// of Var(T) = a/η + b/η² with a = T/(κΔt), b = 1/(2κΔt)².
 pub fn efficiency_for_sensitivity(t: f64, dt_drho: f64, kappa: f64, dt: f64, target: f64) -> f64 {
     let var = (target * dt_drho).powi(2) / (2.0 * dt);
@@ -88,19 +88,19 @@ mod tests {
 /// sensitivity is quoted, and the η that gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EfficiencyCalibration {
-    /// Distance from the axis where |dT/dρ| is largest on the outer branch [m].
+    /// Distance from the axis where |dT/dρ| is largest on the outer branch \[m\].
     pub rho: f64,
-    /// Transmission there [photons].
+    /// Transmission there \[photons\].
     pub transmission: f64,
-    /// |dT/dρ| there [photons/m].
+    /// |dT/dρ| there \[photons/m\].
     pub slope: f64,
     /// The efficiency η that gives the target sensitivity there.
     pub efficiency: f64,
 }
 
 /// Calibrates η so that the position sensitivity on the side of the mode (where the
-/// transmission falls fastest with ρ, at an antinode) is `target` [m/√Hz] for samples
-/// of length `dt` [s] at `drive`. The paper quotes ≈ 20 nm/√Hz (section VI).
+/// transmission falls fastest with ρ, at an antinode) is `target` \[m/√Hz\] for samples
+/// of length `dt` \[s\] at `drive`. The paper quotes ≈ 20 nm/√Hz (section VI).
 pub fn calibrate_efficiency(
     table: &crate::CoefficientTable,
     p: &crate::Parameters,

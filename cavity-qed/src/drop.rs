@@ -9,16 +9,16 @@ use rand_distr::{Distribution, StandardNormal};
 /// numbers; they are the model's free parameters (see the README on their calibration).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DropDistribution {
-    /// Height of the MOT above the cavity axis H [m]: free fall from rest sets the mean
+    /// Height of the MOT above the cavity axis H \[m\]: free fall from rest sets the mean
     /// vertical speed √(2 g (H − y_start)) at the start of the simulation.
     pub mot_height: f64,
-    /// Temperature of the released atoms T [K]: each velocity component gets a thermal
+    /// Temperature of the released atoms T \[K\]: each velocity component gets a thermal
     /// spread √(k_B T / m).
     pub temperature: f64,
-    /// Height above the axis where the simulation starts y_start [m] (several waists,
+    /// Height above the axis where the simulation starts y_start \[m\] (several waists,
     /// where the coupling is negligible).
     pub start_height: f64,
-    /// Full width of the aperture in z that the mirror substrates leave open [m]; z is
+    /// Full width of the aperture in z that the mirror substrates leave open \[m\]; z is
     /// uniform over it.
     pub aperture: f64,
 }

@@ -8,11 +8,11 @@ use crate::table::CoefficientTable;
 /// The mode geometry, precomputed from [`Parameters`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mode {
-    /// Peak coupling g0 [rad/s].
+    /// Peak coupling g0 \[rad/s\].
     pub g0: f64,
-    /// Wavenumber k [1/m].
+    /// Wavenumber k \[1/m\].
     pub k: f64,
-    /// 1/w0² [1/m²].
+    /// 1/w0² \[1/m²\].
     pub inv_waist_sq: f64,
 }
 
@@ -26,7 +26,7 @@ impl Mode {
         }
     }
 
-    /// Coupling g at `r` = (x, y, z) [m] → [rad/s], and its gradient ∇g [rad/(s m)].
+    /// Coupling g at `r` = (x, y, z) \[m\] → \[rad/s\], and its gradient ∇g \[rad/(s m)\].
     #[inline]
     pub fn coupling(&self, r: [f64; 3]) -> (f64, [f64; 3]) {
         let (sin, cos) = (self.k * r[0]).sin_cos();
@@ -47,7 +47,7 @@ impl Mode {
         )
     }
 
-    /// Coupling at an antinode (x = 0) at distance ρ from the axis [rad/s].
+    /// Coupling at an antinode (x = 0) at distance ρ from the axis \[rad/s\].
     pub fn coupling_at_rho(&self, rho: f64) -> f64 {
         self.g0 * (-rho * rho * self.inv_waist_sq).exp()
     }
@@ -56,30 +56,30 @@ impl Mode {
 /// The mechanical coefficients at one position, in the rank-one form the integrator uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Local {
-    /// Coupling g [rad/s].
+    /// Coupling g \[rad/s\].
     pub g: f64,
-    /// ∇g [rad/(s m)].
+    /// ∇g \[rad/(s m)\].
     pub grad_g: [f64; 3],
-    /// Mean dipole force F = −ħ ∇g ⟨X⟩ [N].
+    /// Mean dipole force F = −ħ ∇g ⟨X⟩ \[N\].
     pub force: [f64; 3],
-    /// ħβ̃ [J s]: the friction tensor is β = ħβ̃ ∇g∇gᵀ [kg/s].
+    /// ħβ̃ \[J s\]: the friction tensor is β = ħβ̃ ∇g∇gᵀ \[kg/s\].
     pub friction_scale: f64,
-    /// ħ²D̃ [J² s]: the dipole diffusion tensor is ħ²D̃ ∇g∇gᵀ [kg² m²/s³].
+    /// ħ²D̃ \[J² s\]: the dipole diffusion tensor is ħ²D̃ ∇g∇gᵀ \[kg² m²/s³\].
     pub dipole_diffusion_scale: f64,
-    /// ħ²k²γ⟨σ†σ⟩ [kg² m²/s³]: the recoil diffusion tensor is this times Q = (3𝟙 + x̂x̂)/10.
+    /// ħ²k²γ⟨σ†σ⟩ \[kg² m²/s³\]: the recoil diffusion tensor is this times Q = (3𝟙 + x̂x̂)/10.
     pub recoil_diffusion: f64,
-    /// Field amplitude ⟨a⟩ as (Re, Im) [√photons], for the heterodyne detection.
+    /// Field amplitude ⟨a⟩ as (Re, Im) \[√photons\], for the heterodyne detection.
     pub a: [f64; 2],
 }
 
 impl Local {
-    /// The friction tensor β_ij = ħ ∂ᵢg ∂ⱼg β̃ [kg/s].
+    /// The friction tensor β_ij = ħ ∂ᵢg ∂ⱼg β̃ \[kg/s\].
     pub fn friction_tensor(&self) -> [[f64; 3]; 3] {
         let gg = self.grad_g;
         std::array::from_fn(|i| std::array::from_fn(|j| self.friction_scale * gg[i] * gg[j]))
     }
 
-    /// The diffusion tensor D_ij = ħ² ∂ᵢg ∂ⱼg D̃ + ħ²k²γ⟨σ†σ⟩ Q_ij [kg² m²/s³], with
+    /// The diffusion tensor D_ij = ħ² ∂ᵢg ∂ⱼg D̃ + ħ²k²γ⟨σ†σ⟩ Q_ij \[kg² m²/s³\], with
     /// d⟨pᵢpⱼ⟩/dt ⊃ 2Dᵢⱼ.
     pub fn diffusion_tensor(&self) -> [[f64; 3]; 3] {
         let gg = self.grad_g;
@@ -100,7 +100,7 @@ pub struct Mechanics<'a> {
     pub mode: Mode,
     /// The table of the drive level in force.
     pub table: &'a CoefficientTable,
-    /// ħ²k²γ [kg² m²/s³].
+    /// ħ²k²γ \[kg² m²/s³\].
     pub recoil_rate: f64,
 }
 
@@ -115,7 +115,7 @@ impl<'a> Mechanics<'a> {
         }
     }
 
-    /// Force, friction and diffusion at `r` [m].
+    /// Force, friction and diffusion at `r` \[m\].
     #[inline]
     pub fn at(&self, r: [f64; 3]) -> Local {
         let (g, grad_g) = self.mode.coupling(r);
@@ -124,7 +124,7 @@ impl<'a> Mechanics<'a> {
 }
 
 /// The mechanical coefficients for coupling `g` with gradient `grad_g`, from `table`;
-/// `recoil_rate` = ħ²k²γ [kg² m²/s³].
+/// `recoil_rate` = ħ²k²γ \[kg² m²/s³\].
 #[inline]
 pub fn local_coefficients(
     table: &CoefficientTable,

@@ -161,7 +161,7 @@ pub struct Rates {
 }
 
 impl Rates {
-    /// The rates of `p` at coupling `g` [rad/s] and a drive of `drive` photons in the
+    /// The rates of `p` at coupling `g` \[rad/s\] and a drive of `drive` photons in the
     /// empty cavity on resonance.
     pub fn new(p: &crate::Parameters, g: f64, drive: f64) -> Self {
         Self {

@@ -57,7 +57,7 @@ struct Args {
     plot: Option<String>,
     /// `timing` command: the number of repetitions.
     timing: Option<usize>,
-    /// `detection` command: the target position sensitivity [m/√Hz].
+    /// `detection` command: the target position sensitivity \[m/√Hz\].
     detection: Option<f64>,
 }
 

@@ -8,15 +8,15 @@ use crate::table::CoefficientTable;
 /// One sample of the antinode maps.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AntinodeSample {
-    /// Distance from the cavity axis ρ [m].
+    /// Distance from the cavity axis ρ \[m\].
     pub rho: f64,
-    /// Mean-field transmission |⟨a⟩|² [photons].
+    /// Mean-field transmission |⟨a⟩|² \[photons\].
     pub transmission: f64,
-    /// Effective potential U [J] (zero far from the mode).
+    /// Effective potential U \[J\] (zero far from the mode).
     pub potential: f64,
 }
 
-/// T(ρ) and U(ρ) at `count` evenly spaced ρ in [0, rho_max] [m].
+/// T(ρ) and U(ρ) at `count` evenly spaced ρ in \[0, rho_max\] \[m\].
 pub fn antinode_map(
     mode: &Mode,
     table: &CoefficientTable,

@@ -7,13 +7,13 @@
 use std::f64::consts::PI;
 use std::fmt;
 
-/// Reduced Planck constant ħ [J s] (CODATA 2018, exact).
+/// Reduced Planck constant ħ \[J s\] (CODATA 2018, exact).
 pub const HBAR: f64 = 1.054_571_817e-34;
-/// Boltzmann constant k_B [J/K] (exact).
+/// Boltzmann constant k_B \[J/K\] (exact).
 pub const K_B: f64 = 1.380_649e-23;
-/// Atomic mass unit [kg] (CODATA 2018).
+/// Atomic mass unit \[kg\] (CODATA 2018).
 pub const AMU: f64 = 1.660_539_066_60e-27;
-/// 2π × 1 MHz [rad/s]: the paper's unit for rates.
+/// 2π × 1 MHz \[rad/s\]: the paper's unit for rates.
 pub const TWO_PI_MHZ: f64 = 2.0 * PI * 1e6;
 
 /// The largest Fock truncation accepted: the Liouvillian grows as N⁴.
@@ -24,21 +24,21 @@ pub const MIN_FOCK_STATES: usize = 3;
 /// The physical parameters of the atom-cavity system.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters {
-    /// Peak atom-field coupling g0 (half the single-photon Rabi frequency) [rad/s].
+    /// Peak atom-field coupling g0 (half the single-photon Rabi frequency) \[rad/s\].
     pub g0: f64,
-    /// Cavity field decay rate κ (the energy decays at 2κ) [rad/s].
+    /// Cavity field decay rate κ (the energy decays at 2κ) \[rad/s\].
     pub kappa: f64,
-    /// Atomic dipole decay rate γ (the population decays at 2γ) [rad/s].
+    /// Atomic dipole decay rate γ (the population decays at 2γ) \[rad/s\].
     pub gamma: f64,
-    /// Cavity detuning from the atom, ωc − ωa [rad/s].
+    /// Cavity detuning from the atom, ωc − ωa \[rad/s\].
     pub detuning_cavity: f64,
-    /// Probe detuning from the atom, ωp − ωa [rad/s].
+    /// Probe detuning from the atom, ωp − ωa \[rad/s\].
     pub detuning_probe: f64,
-    /// Wavelength λ of the Cs D2 line (sets k = 2π/λ) [m].
+    /// Wavelength λ of the Cs D2 line (sets k = 2π/λ) \[m\].
     pub wavelength: f64,
-    /// Cavity mode waist w0 [m].
+    /// Cavity mode waist w0 \[m\].
     pub waist: f64,
-    /// Atomic mass m [kg].
+    /// Atomic mass m \[kg\].
     pub mass: f64,
     /// Number of Fock states N (photon numbers 0..N−1), or `None` to choose N by a
     /// convergence check for each drive level (see [`crate::FockChoice`]).
@@ -137,23 +137,23 @@ impl Parameters {
         Ok(())
     }
 
-    /// Cavity-probe detuning Δcp = ωc − ωp [rad/s].
+    /// Cavity-probe detuning Δcp = ωc − ωp \[rad/s\].
     pub fn delta_cp(&self) -> f64 {
         self.detuning_cavity - self.detuning_probe
     }
 
-    /// Atom-probe detuning Δap = ωa − ωp [rad/s].
+    /// Atom-probe detuning Δap = ωa − ωp \[rad/s\].
     pub fn delta_ap(&self) -> f64 {
         -self.detuning_probe
     }
 
-    /// Wavenumber k = 2π/λ [1/m].
+    /// Wavenumber k = 2π/λ \[1/m\].
     pub fn wavenumber(&self) -> f64 {
         2.0 * PI / self.wavelength
     }
 
     /// Drive amplitude ε = κ √n for a drive of n photons in the empty cavity on resonance
-    /// [rad/s].
+    /// \[rad/s\].
     pub fn epsilon(&self, drive: f64) -> f64 {
         self.kappa * drive.sqrt()
     }
@@ -169,7 +169,7 @@ pub fn validate_drive(drive: f64) -> Result<(), ParameterError> {
     )
 }
 
-/// The largest drive accepted [photons in the empty cavity on resonance]: beyond a few
+/// The largest drive accepted \[photons in the empty cavity on resonance\]: beyond a few
 /// photons the truncated Fock space needed makes the steady state slow, and the paper's
 /// regime is below one photon.
 pub const MAX_DRIVE: f64 = 5.0;

@@ -154,17 +154,17 @@ pub struct PlantParameters {
     /// Overall detection efficiency η (escape through the output mirror × propagation ×
     /// quantum efficiency × mode matching).
     pub detection_efficiency: f64,
-    /// Gravitational acceleration, along −ŷ [m/s²].
+    /// Gravitational acceleration, along −ŷ \[m/s²\].
     pub gravity: f64,
-    /// Mirror separation L [m]: the atom is lost at |x| ≥ L/2.
+    /// Mirror separation L \[m\]: the atom is lost at |x| ≥ L/2.
     pub cavity_length: f64,
-    /// Distance from the axis beyond which an outward-moving atom is lost [m].
+    /// Distance from the axis beyond which an outward-moving atom is lost \[m\].
     pub escape_radius: f64,
     /// Sample the start from this drop distribution, or use `position`/`velocity`.
     pub drop: Option<DropDistribution>,
-    /// Start position (x0, y0, z0) when `drop` is `None` [m].
+    /// Start position (x0, y0, z0) when `drop` is `None` \[m\].
     pub position: [f64; 3],
-    /// Start velocity (vx0, vy0, vz0) when `drop` is `None` [m/s].
+    /// Start velocity (vx0, vy0, vz0) when `drop` is `None` \[m/s\].
     pub velocity: [f64; 3],
     /// Grid intervals of the coefficient tables.
     pub table_intervals: usize,
@@ -370,9 +370,9 @@ pub enum SampleOutcome {
 /// What one information sample produced.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sample {
-    /// Detected transmission T [photons] (shot noise included when enabled).
+    /// Detected transmission T \[photons\] (shot noise included when enabled).
     pub transmission: f64,
-    /// |⟨a⟩|² at the position at the end of the sample [photons].
+    /// |⟨a⟩|² at the position at the end of the sample \[photons\].
     pub transmission_ideal: f64,
 }
 
@@ -381,7 +381,7 @@ pub struct Sample {
 pub struct Plant {
     p: PlantParameters,
     mode: Mode,
-    /// ħ²k²γ [kg² m²/s³].
+    /// ħ²k²γ \[kg² m²/s³\].
     recoil_rate: f64,
     /// Tables met so far, by drive (a handful of levels).
     tables: Vec<Arc<CoefficientTable>>,
@@ -484,7 +484,7 @@ impl Plant {
         local
     }
 
-    /// Simulates one information sample of length `dt` [s] with `drive` in force.
+    /// Simulates one information sample of length `dt` \[s\] with `drive` in force.
     pub fn step(&mut self, drive: f64, dt: f64) -> Result<SampleOutcome, ParameterError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(bad("communication step", dt, "a finite value > 0"));
@@ -692,22 +692,22 @@ impl Plant {
         self.last
     }
 
-    /// Position (x, y, z) [m].
+    /// Position (x, y, z) \[m\].
     pub fn position(&self) -> [f64; 3] {
         self.r
     }
 
-    /// Velocity (vx, vy, vz) [m/s].
+    /// Velocity (vx, vy, vz) \[m/s\].
     pub fn velocity(&self) -> [f64; 3] {
         self.v
     }
 
-    /// Distance from the cavity axis ρ [m].
+    /// Distance from the cavity axis ρ \[m\].
     pub fn rho(&self) -> f64 {
         self.r[1].hypot(self.r[2])
     }
 
-    /// Radial velocity ρ̇ = (y vy + z vz)/ρ [m/s] (0 on the axis).
+    /// Radial velocity ρ̇ = (y vy + z vz)/ρ \[m/s\] (0 on the axis).
     pub fn rho_dot(&self) -> f64 {
         let rho = self.rho();
         if rho == 0.0 {
@@ -727,12 +727,12 @@ impl Plant {
         self.table().dynamics_at(self.local.g)[3]
     }
 
-    /// Kinetic energy ½ m |v|² [J].
+    /// Kinetic energy ½ m |v|² \[J\].
     pub fn kinetic_energy(&self) -> f64 {
         0.5 * self.p.cavity.mass * self.v.iter().map(|v| v * v).sum::<f64>()
     }
 
-    /// Effective dipole potential U(g(r)) for the drive in force [J] (gravity excluded).
+    /// Effective dipole potential U(g(r)) for the drive in force \[J\] (gravity excluded).
     pub fn potential_energy(&self) -> f64 {
         self.table().potential_at(self.local.g)
     }

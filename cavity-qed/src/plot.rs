@@ -29,7 +29,7 @@ const COLOURS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
 ];
 
-/// "Nice" tick positions covering [lo, hi].
+/// "Nice" tick positions covering \[lo, hi\].
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     let span = (hi - lo).abs().max(1e-300);
     let raw = span / 5.0;

@@ -2,9 +2,9 @@
 //! motion needs from it (the paper's Eq. 2; see the README's physics section):
 //!
 //! - ⟨a⟩, |⟨a⟩|², ⟨a†a⟩, ⟨σ†σ⟩, ⟨X⟩ with X = a†σ + σ†a;
-//! - ∂gρ_ss = i L⁻¹[X, ρ_ss], hence the exact g-derivative of every expectation value;
-//! - friction β̃ = Tr[X L⁻¹ ∂gρ_ss] [s²];
-//! - diffusion D̃ = −Re Tr[X L⁻¹(Xρ_ss − ⟨X⟩ρ_ss)] = Re ∫₀^∞ ⟨δX(τ)δX(0)⟩dτ [s].
+//! - ∂gρ_ss = i L⁻¹\[X, ρ_ss\], hence the exact g-derivative of every expectation value;
+//! - friction β̃ = Tr\[X L⁻¹ ∂gρ_ss\] \[s²\];
+//! - diffusion D̃ = −Re Tr\[X L⁻¹(Xρ_ss − ⟨X⟩ρ_ss)\] = Re ∫₀^∞ ⟨δX(τ)δX(0)⟩dτ \[s\].
 //!
 //! L⁻¹Y denotes the traceless solution of L x = Y for traceless Y. One LU factorisation
 //! of the bordered banded Liouvillian serves the steady state and the three solves.
@@ -16,9 +16,9 @@ use num_complex::Complex64 as C64;
 /// Everything known about the steady state at one (g, drive).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SteadyState {
-    /// Field amplitude ⟨a⟩ (ε real and positive) [√photons].
+    /// Field amplitude ⟨a⟩ (ε real and positive) \[√photons\].
     pub a: C64,
-    /// Mean-field transmission |⟨a⟩|² [photons].
+    /// Mean-field transmission |⟨a⟩|² \[photons\].
     pub abs_a_sq: f64,
     /// Intracavity photon number ⟨a†a⟩.
     pub photons: f64,
@@ -26,19 +26,19 @@ pub struct SteadyState {
     pub excited: f64,
     /// ⟨X⟩ = ⟨a†σ + σ†a⟩ (negative where the atom is pulled to high g).
     pub x_mean: f64,
-    /// Momentum-diffusion coefficient D̃ [s].
+    /// Momentum-diffusion coefficient D̃ \[s\].
     pub diffusion: f64,
-    /// Friction coefficient β̃ [s²] (positive damps, negative heats).
+    /// Friction coefficient β̃ \[s²\] (positive damps, negative heats).
     pub friction: f64,
-    /// d⟨a⟩/dg [√photons · s/rad].
+    /// d⟨a⟩/dg \[√photons · s/rad\].
     pub da: C64,
-    /// d|⟨a⟩|²/dg [photons · s/rad].
+    /// d|⟨a⟩|²/dg \[photons · s/rad\].
     pub dabs_a_sq: f64,
-    /// d⟨a†a⟩/dg [s/rad].
+    /// d⟨a†a⟩/dg \[s/rad\].
     pub dphotons: f64,
-    /// d⟨σ†σ⟩/dg [s/rad].
+    /// d⟨σ†σ⟩/dg \[s/rad\].
     pub dexcited: f64,
-    /// d⟨X⟩/dg [s/rad].
+    /// d⟨X⟩/dg \[s/rad\].
     pub dx_mean: f64,
 }
 

@@ -1,4 +1,4 @@
-//! Coefficient tables over the coupling g ∈ [0, g0] for one drive level, interpolated by
+//! Coefficient tables over the coupling g ∈ \[0, g0\] for one drive level, interpolated by
 //! piecewise cubic Hermite polynomials on a uniform grid (O(1) lookup).
 //!
 //! The nodal derivatives of ⟨X⟩, |⟨a⟩|², ⟨a†a⟩ and ⟨σ†σ⟩ are exact (from ∂gρ_ss), so their
@@ -15,7 +15,7 @@ use crate::params::{validate_drive, ParameterError, Parameters, HBAR};
 use crate::steady::{Solver, SteadyState};
 use num_complex::Complex64 as C64;
 
-/// Default number of grid intervals on [0, g0]; see the README for the measured
+/// Default number of grid intervals on \[0, g0\]; see the README for the measured
 /// interpolation error at this resolution.
 pub const DEFAULT_INTERVALS: usize = 300;
 
@@ -32,19 +32,19 @@ const PAST_END: usize = 2;
 pub struct Coefficients {
     /// ⟨X⟩ (odd in g).
     pub x_mean: f64,
-    /// Diffusion coefficient D̃ [s].
+    /// Diffusion coefficient D̃ \[s\].
     pub diffusion: f64,
-    /// Friction coefficient β̃ [s²].
+    /// Friction coefficient β̃ \[s²\].
     pub friction: f64,
     /// Excited-state population ⟨σ†σ⟩.
     pub excited: f64,
-    /// Field amplitude ⟨a⟩ (even in g) [√photons].
+    /// Field amplitude ⟨a⟩ (even in g) \[√photons\].
     pub a: C64,
-    /// Mean-field transmission |⟨a⟩|² [photons].
+    /// Mean-field transmission |⟨a⟩|² \[photons\].
     pub abs_a_sq: f64,
     /// Intracavity photon number ⟨a†a⟩.
     pub photons: f64,
-    /// Effective potential U(g) = ħ∫₀^g ⟨X⟩ dg′ [J].
+    /// Effective potential U(g) = ħ∫₀^g ⟨X⟩ dg′ \[J\].
     pub potential: f64,
 }
 
@@ -54,11 +54,11 @@ pub struct CoefficientTable {
     drive: f64,
     g0: f64,
     intervals: usize,
-    /// Grid intervals per unit of g [s/rad].
+    /// Grid intervals per unit of g \[s/rad\].
     per_g: f64,
     fock: FockChoice,
-    /// Per interval: the four polynomial coefficients (in t ∈ [0, 1]) of each quantity,
-    /// power-major: `[power * LANES + quantity]`, quantities in the order x_mean,
+    /// Per interval: the four polynomial coefficients (in t ∈ \[0, 1\]) of each quantity,
+    /// power-major: `\[power * LANES + quantity\]`, quantities in the order x_mean,
     /// diffusion, friction, excited, Re⟨a⟩, Im⟨a⟩, abs_a_sq, photons, potential.
     coef: Vec<[f64; 4 * LANES]>,
 }
@@ -101,7 +101,7 @@ impl CoefficientTable {
         Self::with_intervals(p, drive, DEFAULT_INTERVALS)
     }
 
-    /// Builds the table for `drive` with `intervals` grid intervals on [0, g0].
+    /// Builds the table for `drive` with `intervals` grid intervals on \[0, g0\].
     pub fn with_intervals(
         p: &Parameters,
         drive: f64,
@@ -190,12 +190,12 @@ impl CoefficientTable {
         })
     }
 
-    /// The drive level this table is for [photons in the empty cavity on resonance].
+    /// The drive level this table is for \[photons in the empty cavity on resonance\].
     pub fn drive(&self) -> f64 {
         self.drive
     }
 
-    /// Number of grid intervals on [0, g0].
+    /// Number of grid intervals on \[0, g0\].
     pub fn intervals(&self) -> usize {
         self.intervals
     }
@@ -205,7 +205,7 @@ impl CoefficientTable {
         self.fock
     }
 
-    /// Peak coupling g0 [rad/s].
+    /// Peak coupling g0 \[rad/s\].
     pub fn g0(&self) -> f64 {
         self.g0
     }
@@ -241,7 +241,7 @@ impl CoefficientTable {
         (c[q] + c[LANES + q] * t) + (c[2 * LANES + q] + c[3 * LANES + q] * t) * t2
     }
 
-    /// Every coefficient at coupling `g` [rad/s] (signed; |g| ≤ g0 in the cavity).
+    /// Every coefficient at coupling `g` \[rad/s\] (signed; |g| ≤ g0 in the cavity).
     #[inline]
     pub fn at(&self, g: f64) -> Coefficients {
         let (c, t) = self.locate(g);
@@ -306,14 +306,14 @@ impl CoefficientTable {
         std::hint::black_box(k)
     }
 
-    /// Mean-field transmission |⟨a⟩|² at `g` [photons].
+    /// Mean-field transmission |⟨a⟩|² at `g` \[photons\].
     #[inline]
     pub fn transmission_at(&self, g: f64) -> f64 {
         let (c, t) = self.locate(g);
         Self::poly(c, 6, t)
     }
 
-    /// Effective potential U(g) [J].
+    /// Effective potential U(g) \[J\].
     #[inline]
     pub fn potential_at(&self, g: f64) -> f64 {
         let (c, t) = self.locate(g);

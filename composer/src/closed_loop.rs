@@ -2,7 +2,7 @@
 //!
 //! The master algorithm of a 1 µs information step k:
 //!
-//! 1. the plant simulates [t_k, t_k+1] with the drive the controller chose at t_k, and
+//! 1. the plant simulates \[t_k, t_k+1\] with the drive the controller chose at t_k, and
 //!    reports the detected transmission T_k of that interval;
 //! 2. the controller takes T_k (and the plant's true ρ, ρ̇ for perfect sensing) as its
 //!    sample at t_k+1 and chooses the drive for the next interval.
@@ -21,11 +21,11 @@ pub struct LoopConfig {
     pub controller: Params,
     /// The controller's lookup tables (built once, shared by all drops).
     pub tables: LevelTables,
-    /// Longest simulated time per drop [s]; a drop still trapped then is cut off
+    /// Longest simulated time per drop \[s\]; a drop still trapped then is cut off
     /// (recorded as censored).
     pub max_time: f64,
     /// Windows (from the trigger) over which the variance of ρ̇_est is compared: the
-    /// paper's M uses 15–215 µs against 415–615 µs, M′ 1015–1215 µs [s].
+    /// paper's M uses 15–215 µs against 415–615 µs, M′ 1015–1215 µs \[s\].
     pub early_window: (f64, f64),
     /// See `early_window`.
     pub late_window: (f64, f64),
@@ -53,11 +53,11 @@ impl LoopConfig {
 pub struct DropRecord {
     /// The plant's seed.
     pub seed: u64,
-    /// Time of the trigger [s] (None: the atom never triggered the trap).
+    /// Time of the trigger \[s\] (None: the atom never triggered the trap).
     pub trigger_time: Option<f64>,
-    /// Time of the loss [s] (None: still in the cavity at `max_time`).
+    /// Time of the loss \[s\] (None: still in the cavity at `max_time`).
     pub escape_time: Option<f64>,
-    /// Dwell time from the trigger to the loss [s] (or to `max_time` if censored).
+    /// Dwell time from the trigger to the loss \[s\] (or to `max_time` if censored).
     pub dwell: Option<f64>,
     /// Whether the dwell was cut off at `max_time`.
     pub censored: bool,
@@ -66,11 +66,11 @@ pub struct DropRecord {
     pub figure_of_merit: Option<f64>,
     /// Level switches after the trigger.
     pub switches: u64,
-    /// Distance of the atom from the axis at the trigger [m] (a false trigger on noise
+    /// Distance of the atom from the axis at the trigger \[m\] (a false trigger on noise
     /// happens far out).
     pub rho_at_trigger: Option<f64>,
     /// Total energy (kinetic + dipole + gravity) averaged over the early and the late
-    /// window [J], when the atom stayed through the late window.
+    /// window \[J\], when the atom stayed through the late window.
     pub energy_windows: Option<(f64, f64)>,
 }
 

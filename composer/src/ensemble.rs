@@ -15,17 +15,17 @@ pub struct EnsembleSummary {
     /// Of the triggered atoms, the fraction that dwelt ≥ the end of the late window (the
     /// ones with a figure of merit M).
     pub long_dwell_fraction: Estimate,
-    /// Mean dwell time of the triggered atoms [s] (censored ones at their cut-off).
+    /// Mean dwell time of the triggered atoms \[s\] (censored ones at their cut-off).
     pub mean_dwell: Estimate,
-    /// Exponential lifetime (maximum likelihood with censoring) [s].
+    /// Exponential lifetime (maximum likelihood with censoring) \[s\].
     pub lifetime: Estimate,
     /// The figure of merit M = σ²(early)/σ²(late) of ρ̇_est.
     pub figure_of_merit: Estimate,
-    /// Energy change E_late − E_early of the atoms with an M [J] (window means of kinetic +
+    /// Energy change E_late − E_early of the atoms with an M \[J\] (window means of kinetic +
     /// dipole + gravitational energy). Absolute, because the total energy of a trapped
     /// atom can be near zero, which makes relative changes meaningless.
     pub energy_change: Estimate,
-    /// The early-window energy E_early of the same atoms [J], for scale.
+    /// The early-window energy E_early of the same atoms \[J\], for scale.
     pub early_energy: Estimate,
 }
 

@@ -14,7 +14,7 @@ pub const TABLE_RHO_MAX_WAISTS: f64 = 3.0;
 /// error of the inverse is < 0.1 nm outside the peak's immediate neighbourhood.
 pub const TABLE_SAMPLES: usize = 2001;
 
-/// The T(ρ) samples (ρ [m], T [photons]) for `drive` [photons]: [`TABLE_SAMPLES`] on
+/// The T(ρ) samples (ρ \[m\], T \[photons\]) for `drive` \[photons\]: [`TABLE_SAMPLES`] on
 /// [0, [`TABLE_RHO_MAX_WAISTS`] w0]. Tables come from the process-wide cache of
 /// `cavity_qed::shared_table`, so many controllers do not rebuild them.
 pub fn transmission_samples(cavity: &Parameters, drive: f64) -> Result<Vec<(f64, f64)>, Error> {
