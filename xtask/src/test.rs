@@ -1,5 +1,7 @@
 //! `cargo xtask test`: the whole test suite, as CI runs it.
 //!
+//! 0. `cargo fmt --check` and `cargo clippy -- -D warnings` over the workspace (skip with
+//!    `--no-lint`);
 //! 1. `cargo test --workspace --release` (release: the statistical and time-integration
 //!    tests are heavy, and the FMUs are built in the same profile, so nothing compiles twice);
 //! 2. the FMUs, packaged by `cargo xtask fmu`;
@@ -24,6 +26,24 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         .collect();
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    if rust && !args.iter().any(|a| a == "--no-lint") {
+        // The style the project holds itself to: rustfmt, and clippy with warnings denied.
+        run_checked(
+            Command::new(&cargo)
+                .current_dir(root)
+                .args(["fmt", "--all", "--", "--check"]),
+        )?;
+        run_checked(Command::new(&cargo).current_dir(root).args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--release",
+            "--quiet",
+            "--",
+            "-D",
+            "warnings",
+        ]))?;
+    }
     if rust {
         run_checked(Command::new(&cargo).current_dir(root).args([
             "test",
