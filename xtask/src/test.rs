@@ -63,6 +63,8 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             "--release",
             "-p",
             "cavity-qed",
+            "-p",
+            "composer",
             "--bins",
         ]))?;
         let py = ensure_venv(root)?;
