@@ -187,6 +187,16 @@ def test_the_same_seed_is_bit_identical_across_runs_and_threads(md, unzipdir, vr
 
 def test_fmu_state_restore_and_serialization_reproduce_the_run(md, unzipdir, vr):
     names = ["transmission", "x", "y", "z", "vx", "vy", "vz"]
+
+    def continue_run(f):
+        """Steps 20..60 with a drive switching between hi and lo; returns the outputs."""
+        rows = []
+        for i in range(20, 60):
+            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
+            f.doStep(i * H, H)
+            rows.append(f.getReal([vr[n] for n in names]))
+        return rows
+
     with Instance(md, unzipdir) as inst:
         f = inst.fmu
         f.setInteger([vr["motion"], vr["seed"]], [MOTION["three_d"], 9])
@@ -196,30 +206,17 @@ def test_fmu_state_restore_and_serialization_reproduce_the_run(md, unzipdir, vr)
         for i in range(20):
             f.doStep(i * H, H)
         state = f.getFMUstate()
-        first = []
-        for i in range(20, 60):
-            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
-            f.doStep(i * H, H)
-            first.append(f.getReal([vr[n] for n in names]))
+        first = continue_run(f)
         f.setFMUstate(state)
-        again = []
-        for i in range(20, 60):
-            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
-            f.doStep(i * H, H)
-            again.append(f.getReal([vr[n] for n in names]))
-        assert again == first
+        assert continue_run(f) == first
         blob = f.serializeFMUstate(state)
         f.freeFMUstate(state)
+    # A fresh instance continues bit-identically from the serialised state.
     with Instance(md, unzipdir, name="other") as inst:
         f = inst.fmu
         s = f.deSerializeFMUstate(blob)
         f.setFMUstate(s)
-        other = []
-        for i in range(20, 60):
-            f.setReal([vr["drive"]], [0.3 if i % 10 < 5 else 0.15])
-            f.doStep(i * H, H)
-            other.append(f.getReal([vr[n] for n in names]))
-        assert other == first
+        assert continue_run(f) == first
         f.freeFMUstate(s)
 
 
