@@ -9,14 +9,18 @@
 use cavity_qed::liouvillian::Rates;
 use cavity_qed::plot::{render, Panel, Series};
 use cavity_qed::{
-    antinode_map, choose_fock, CoefficientTable, Mode, Parameters, Solver, AMU_KG, K_B, TWO_PI_MHZ,
+    antinode_map, choose_fock, CoefficientTable, Mode, ParameterError, Parameters, Solver, AMU_KG,
+    K_B, TWO_PI_MHZ,
 };
 use std::process::ExitCode;
 
 const USAGE: &str = "\
-usage: cavity-qed detection [--drive N] [--sensitivity-nm S]
+usage: cavity-qed trap [--drive N[,N...]] [parameter flags]
+         well depth, axial and radial trap frequencies and the T(rho) peak per drive level
+       cavity-qed detection [--drive N] [--sensitivity-nm S]
          the detection efficiency giving S nm/sqrt(Hz) (default 20, the paper's) on the side
-         of the mode at drive N (default 0.3), for 1 us samples
+         of the mode at drive N (default 0.3), for 1 us samples, and the sensitivity of the
+         plant's default efficiency
        cavity-qed timing [--drive N] [--g G] [--fock N] [--reps K]
          time one steady state (+ D~ and beta~) and one coefficient table on this machine
        cavity-qed coefficients [--drive N[,N...]] (--g G[,G...] | --points K) [--plot FILE.svg]
@@ -55,34 +59,40 @@ struct Args {
     drives: Vec<f64>,
     g: Vec<f64>,
     plot: Option<String>,
-    /// `timing` command: the number of repetitions.
-    timing: Option<usize>,
-    /// `detection` command: the target position sensitivity \[m/√Hz\].
-    detection: Option<f64>,
+    command: Command,
+}
+
+/// What to do with the parsed parameters.
+enum Command {
+    /// CSV of the coefficients (and the plot).
+    Coefficients,
+    /// Time the core; the number of repetitions.
+    Timing { reps: usize },
+    /// Calibrate the detection efficiency to a position sensitivity \[m/√Hz\].
+    Detection { sensitivity: f64 },
+    /// Well depth, trap frequencies and transmission peak per drive level.
+    Trap,
 }
 
 fn parse(argv: &[String]) -> Result<Args, UsageError> {
     let mut it = argv.iter();
-    let mut timing = false;
-    let mut detection = false;
-    let mut sensitivity = 20e-9;
-    match it.next().map(String::as_str) {
-        Some("coefficients") => {}
-        Some("timing") => timing = true,
-        Some("detection") => detection = true,
+    let mut command = match it.next().map(String::as_str) {
+        Some("coefficients") => Command::Coefficients,
+        Some("timing") => Command::Timing { reps: 2000 },
+        Some("detection") => Command::Detection { sensitivity: 20e-9 },
+        Some("trap") => Command::Trap,
         Some("-h" | "--help") | None => return Err(UsageError(String::new())),
         Some(other) => {
             return Err(UsageError(format!(
-                "unknown command `{other}` (expected `coefficients`)"
+                "unknown command `{other}` (expected coefficients, trap, detection or timing)"
             )))
         }
-    }
+    };
     let mut p = Parameters::default();
     let mut drives = vec![0.3];
     let mut g: Option<Vec<f64>> = None;
     let mut points: Option<usize> = None;
     let mut plot = None;
-    let mut reps = 2000usize;
     while let Some(flag) = it.next() {
         if flag == "-h" || flag == "--help" {
             return Err(UsageError(String::new()));
@@ -101,19 +111,21 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
                 })?);
             }
             "--plot" => plot = Some(value.clone()),
-            "--sensitivity-nm" if detection => {
-                sensitivity = number(flag, value)? * 1e-9;
+            "--sensitivity-nm" if matches!(command, Command::Detection { .. }) => {
+                let sensitivity = number(flag, value)? * 1e-9;
                 if sensitivity <= 0.0 {
                     return Err(UsageError(format!(
                         "--sensitivity-nm: `{value}` must be > 0"
                     )));
                 }
+                command = Command::Detection { sensitivity };
             }
-            "--reps" if timing => {
+            "--reps" if matches!(command, Command::Timing { .. }) => {
                 let k = value.parse::<usize>().ok().filter(|&k| k >= 1);
-                reps = k.ok_or_else(|| {
+                let reps = k.ok_or_else(|| {
                     UsageError(format!("--reps: `{value}` is not a whole number >= 1"))
                 })?;
+                command = Command::Timing { reps };
             }
             "--g0-mhz" => p.g0 = mhz(value)?,
             "--kappa-mhz" => p.kappa = mhz(value)?,
@@ -144,14 +156,12 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
             "--g: {bad} is outside [0, 1] (values are g/g0)"
         )));
     }
-    if drives.len() > 1 && plot.is_none() {
+    if drives.len() > 1 && plot.is_none() && !matches!(command, Command::Trap) {
         return Err(UsageError(
             "--drive: several levels need --plot (the CSV is for one level)".into(),
         ));
     }
-    if let Err(e) = p.validate() {
-        return Err(UsageError(format!("{}: {e}", flag_of(e.name))));
-    }
+    p.validate()?;
     for &d in &drives {
         if let Err(e) = cavity_qed::validate_drive(d) {
             return Err(UsageError(format!("--drive: {e}")));
@@ -162,9 +172,15 @@ fn parse(argv: &[String]) -> Result<Args, UsageError> {
         drives,
         g,
         plot,
-        timing: timing.then_some(reps),
-        detection: detection.then_some(sensitivity),
+        command,
     })
+}
+
+/// A parameter error, as the one-line message naming the flag that sets the parameter.
+impl From<ParameterError> for UsageError {
+    fn from(e: ParameterError) -> Self {
+        UsageError(format!("{}: {e}", flag_of(e.name)))
+    }
 }
 
 /// The flag that sets a parameter, for error messages.
@@ -190,11 +206,7 @@ fn timing(args: &Args, reps: usize) -> Result<(), UsageError> {
     let drive = args.drives[0];
     let fock = match p.fock_states {
         Some(n) => n,
-        None => {
-            choose_fock(&p, drive)
-                .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?
-                .fock_states
-        }
+        None => choose_fock(&p, drive)?.fock_states,
     };
     let g = args.g.first().copied().unwrap_or(0.9) * p.g0;
     let mut solver = Solver::new(fock);
@@ -212,8 +224,7 @@ fn timing(args: &Args, reps: usize) -> Result<(), UsageError> {
             ..p
         },
         drive,
-    )
-    .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+    )?;
     let table_s = start.elapsed().as_secs_f64();
     println!("fock_states,steady_state_with_d_beta_us,table_ms,table_fock_states,table_intervals");
     println!(
@@ -226,36 +237,77 @@ fn timing(args: &Args, reps: usize) -> Result<(), UsageError> {
     Ok(())
 }
 
-fn run(args: Args) -> Result<(), UsageError> {
-    if let Some(reps) = args.timing {
-        return timing(&args, reps);
+/// `cavity-qed detection`: the efficiency η giving a position sensitivity on the side of
+/// the mode, and the sensitivity the plant's default η gives there.
+fn detection(args: &Args, target: f64) -> Result<(), UsageError> {
+    use cavity_qed::detection::{calibrate_efficiency, position_sensitivity};
+    let p = args.params;
+    let drive = args.drives[0];
+    let table = CoefficientTable::new(&p, drive)?;
+    let cal = calibrate_efficiency(&table, &p, 1e-6, target);
+    let eta = cavity_qed::plant::DEFAULT_DETECTION_EFFICIENCY;
+    let at_default = position_sensitivity(cal.transmission, cal.slope, p.kappa, eta, 1e-6);
+    println!("drive,sensitivity_m_per_rthz,rho_m,transmission,slope_per_m,detection_efficiency,default_efficiency,sensitivity_at_default_m_per_rthz");
+    println!(
+        "{drive},{target:e},{:e},{:.6},{:e},{:.6},{eta},{at_default:e}",
+        cal.rho, cal.transmission, cal.slope, cal.efficiency
+    );
+    Ok(())
+}
+
+/// `cavity-qed trap`: per drive level, the well depth U(g0), the small-amplitude trap
+/// frequencies at an antinode, and the peak of T(ρ) there.
+///
+/// Near the antinode on the axis g ≈ g0 (1 − k²x²/2 − ρ²/w0²), so with U′(g0) = ħ⟨X⟩(g0):
+/// ω_axial² = −U′(g0) g0 k²/m and ω_radial² = −2 U′(g0) g0/(m w0²).
+fn trap(args: &Args) -> Result<(), UsageError> {
+    let p = args.params;
+    let mode = Mode::new(&p);
+    println!(
+        "drive,fock_states,depth_uK,axial_MHz,radial_kHz,rho_peak_m,rho_peak_w0,transmission_peak"
+    );
+    for &drive in &args.drives {
+        let table = CoefficientTable::new(&p, drive)?;
+        let c = table.at(p.g0);
+        let slope = cavity_qed::HBAR * c.x_mean; // U′(g0) [J s/rad]
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let axial = (-slope * p.g0 * mode.k * mode.k / p.mass).sqrt() / two_pi;
+        let radial = (-2.0 * slope * p.g0 * mode.inv_waist_sq / p.mass).sqrt() / two_pi;
+        let map = antinode_map(&mode, &table, 3.0 * p.waist, 30001);
+        let peak = map
+            .iter()
+            .max_by(|a, b| a.transmission.total_cmp(&b.transmission))
+            .expect("samples");
+        println!(
+            "{drive},{},{:.1},{:.3},{:.2},{:e},{:.4},{:.6}",
+            table.fock().fock_states,
+            -c.potential / K_B * 1e6,
+            axial / 1e6,
+            radial / 1e3,
+            peak.rho,
+            peak.rho / p.waist,
+            peak.transmission
+        );
     }
-    if let Some(target) = args.detection {
-        let p = args.params;
-        let drive = args.drives[0];
-        let table = CoefficientTable::new(&p, drive)
-            .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
-        let cal = cavity_qed::detection::calibrate_efficiency(&table, &p, 1e-6, target);
-        println!(
-            "drive,sensitivity_m_per_rthz,rho_m,transmission,slope_per_m,detection_efficiency"
-        );
-        println!(
-            "{drive},{target:e},{:e},{:.6},{:e},{:.6}",
-            cal.rho, cal.transmission, cal.slope, cal.efficiency
-        );
-        return Ok(());
+    Ok(())
+}
+
+fn run(args: Args) -> Result<(), UsageError> {
+    match args.command {
+        Command::Timing { reps } => return timing(&args, reps),
+        Command::Detection { sensitivity } => return detection(&args, sensitivity),
+        Command::Trap => return trap(&args),
+        Command::Coefficients => {}
     }
     let p = args.params;
     let mut tables = Vec::new();
     for &d in &args.drives {
-        let t = CoefficientTable::new(&p, d)
-            .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+        let t = CoefficientTable::new(&p, d)?;
         tables.push(t);
     }
     if args.drives.len() == 1 {
         let table = &tables[0];
-        let fock = choose_fock(&p, args.drives[0])
-            .map_err(|e| UsageError(format!("{}: {e}", flag_of(e.name))))?;
+        let fock = table.fock();
         eprintln!(
             "cavity-qed: drive {} photons, {} Fock states ({}; change to N+1: {:.1e})",
             args.drives[0],

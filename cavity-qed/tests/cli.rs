@@ -79,3 +79,54 @@ fn plot_writes_an_svg_with_one_curve_per_drive_and_panel() {
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches("<polyline").count(), 4);
 }
+
+#[test]
+fn trap_reports_deeper_stiffer_wells_for_stronger_drives() {
+    let (code, out, err) = run(&["trap", "--drive", "0.05,0.3"]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines[0],
+        "drive,fock_states,depth_uK,axial_MHz,radial_kHz,rho_peak_m,rho_peak_w0,transmission_peak"
+    );
+    let row = |i: usize| -> Vec<f64> { lines[i].split(',').map(|c| c.parse().unwrap()).collect() };
+    let (weak, strong) = (row(1), row(2));
+    for col in [2, 3, 4] {
+        assert!(
+            strong[col] > weak[col] && weak[col] > 0.0,
+            "column {col}: {weak:?} vs {strong:?}"
+        );
+    }
+    // The transmission peaks off axis, inside the waist.
+    assert!(weak[6] > 0.2 && weak[6] < 0.5, "rho_peak/w0 = {}", weak[6]);
+}
+
+#[test]
+fn detection_calibrates_the_efficiency_for_a_sensitivity() {
+    let (code, out, err) = run(&["detection", "--sensitivity-nm", "20"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Vec<f64> = out
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    // A 4× larger sensitivity target needs a smaller efficiency.
+    let (_, out4, _) = run(&["detection", "--sensitivity-nm", "80"]);
+    let v4: Vec<f64> = out4
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    assert!(
+        v4[5] < v[5] && v[5] > 0.0 && v[5] <= 1.0,
+        "{} vs {}",
+        v4[5],
+        v[5]
+    );
+    // The default efficiency is better than 20 nm/√Hz, and reported as such.
+    assert!(v[6] > v[5] && v[7] < 20e-9);
+}
