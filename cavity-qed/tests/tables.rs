@@ -15,7 +15,8 @@ fn interpolation_error_is_below_one_part_per_million() {
         let mut s = Solver::new(table.fock().fock_states);
         let (mut worst_x, mut worst_t, mut max_x, mut max_t) = (0f64, 0f64, 0f64, 0f64);
         let (mut worst_e, mut max_e, mut worst_a, mut max_a) = (0f64, 0f64, 0f64, 0f64);
-        let probes = 401;
+        let (mut worst_d_rel, mut worst_b, mut max_b) = (0f64, 0f64, 0f64);
+        let probes = 2001;
         for i in 0..probes {
             // Off-grid points (an irrational offset), the sign of g alternating.
             let f = (i as f64 + 0.6180339887) / probes as f64;
@@ -41,12 +42,26 @@ fn interpolation_error_is_below_one_part_per_million() {
                 ((c.diffusion - exact.diffusion) / exact.diffusion).abs() < 1e-5,
                 "D̃ at g/g0 = {f}"
             );
+            worst_d_rel =
+                worst_d_rel.max(((c.diffusion - exact.diffusion) / exact.diffusion).abs());
+            worst_b = worst_b.max((c.friction - exact.friction).abs());
+            max_b = max_b.max(exact.friction.abs());
             worst_e = worst_e.max((c.excited - exact.excited).abs());
             worst_a = worst_a.max((c.a - exact.a).norm());
             max_a = max_a.max(exact.a.norm());
             max_e = max_e.max(exact.excited);
         }
+        // The README's table of interpolation errors is this line's output
+        // (`cargo test --release -p cavity-qed --test tables -- --nocapture`).
+        eprintln!(
+            "interpolation error, drive {drive}, {probes} off-grid points: <X> {:.1e}, |<a>|^2 {:.1e}, D~ pointwise {:.1e}, beta~ {:.1e} (of the largest value)",
+            worst_x / max_x,
+            worst_t / max_t,
+            worst_d_rel,
+            worst_b / max_b
+        );
         assert!(worst_x < 1e-6 * max_x && worst_t < 1e-6 * max_t && worst_e < 1e-6 * max_e);
+        assert!(worst_b < 1e-5 * max_b, "β̃: {worst_b:e} of {max_b:e}");
         assert!(worst_a < 1e-6 * max_a, "<a>: {worst_a:e} of {max_a:e}");
     }
 }
