@@ -530,8 +530,7 @@ pub unsafe fn set_real<M: Model>(
             let (Some(vr), Some(v)) = (slice_arg(vr, n), slice_arg(value, n)) else {
                 return Err(null_args("fmi2SetReal"));
             };
-            let v: Vec<Value> = v.iter().map(|x| Value::Real(*x)).collect();
-            inst.set(vr, &v, "fmi2SetReal")
+            inst.set(vr, v, "fmi2SetReal", |x| Value::Real(*x))
         })
     }
 }
@@ -552,8 +551,7 @@ pub unsafe fn set_integer<M: Model>(
             let (Some(vr), Some(v)) = (slice_arg(vr, n), slice_arg(value, n)) else {
                 return Err(null_args("fmi2SetInteger"));
             };
-            let v: Vec<Value> = v.iter().map(|x| Value::Integer(*x)).collect();
-            inst.set(vr, &v, "fmi2SetInteger")
+            inst.set(vr, v, "fmi2SetInteger", |x| Value::Integer(*x))
         })
     }
 }
@@ -574,8 +572,7 @@ pub unsafe fn set_boolean<M: Model>(
             let (Some(vr), Some(v)) = (slice_arg(vr, n), slice_arg(value, n)) else {
                 return Err(null_args("fmi2SetBoolean"));
             };
-            let v: Vec<Value> = v.iter().map(|x| Value::Boolean(*x != 0)).collect();
-            inst.set(vr, &v, "fmi2SetBoolean")
+            inst.set(vr, v, "fmi2SetBoolean", |x| Value::Boolean(*x != 0))
         })
     }
 }
@@ -601,8 +598,7 @@ pub unsafe fn set_string<M: Model>(
                 // SAFETY: NUL-terminated strings per the calling convention.
                 .map(|p| str_arg(*p).map(|s| s.into_owned()).unwrap_or_default())
                 .collect();
-            let v: Vec<Value> = owned.iter().map(|s| Value::String(s)).collect();
-            inst.set(vr, &v, "fmi2SetString")
+            inst.set(vr, &owned, "fmi2SetString", |s| Value::String(s))
         })
     }
 }

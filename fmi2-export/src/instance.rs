@@ -508,14 +508,22 @@ impl<M: Model> Instance<M> {
         &self.model
     }
 
-    /// Checks every value, then sets them all (so a bad value sets none).
-    pub(crate) fn set(&mut self, vrs: &[u32], values: &[Value], fname: &str) -> CallResult {
-        for (vr, value) in vrs.iter().zip(values) {
-            self.check_set(*vr, *value, fname)?;
+    /// Checks every value, then sets them all (so a bad value sets none). `value` turns
+    /// the importer's C values into [`Value`]s in place: fmi2SetReal is on every step of
+    /// a master, so no per-call buffer is built.
+    pub(crate) fn set<'a, T>(
+        &mut self,
+        vrs: &[u32],
+        values: &'a [T],
+        fname: &str,
+        value: impl Fn(&'a T) -> Value<'a>,
+    ) -> CallResult {
+        for (vr, x) in vrs.iter().zip(values) {
+            self.check_set(*vr, value(x), fname)?;
         }
-        for (vr, value) in vrs.iter().zip(values) {
+        for (vr, x) in vrs.iter().zip(values) {
             let var = self.lookup(*vr)?.0.var;
-            let r = match *value {
+            let r = match value(x) {
                 Value::Real(x) => self.model.set_real(var, x),
                 Value::Integer(x) => self.model.set_integer(var, x),
                 Value::Boolean(x) => self.model.set_boolean(var, x),
