@@ -94,19 +94,6 @@ struct Run {
     last: Outputs,
 }
 
-/// The T(ρ) samples (ρ \[m\], T \[photons\]) the controller tabulates for `drive`
-/// \[photons\] (see [`feedback::cavity::transmission_samples`]).
-pub fn transmission_samples(
-    cavity: &Parameters,
-    drive: f64,
-) -> Result<Vec<(f64, f64)>, ModelError> {
-    feedback::cavity::transmission_samples(cavity, drive).map_err(|e| {
-        ModelError::new(format!(
-            "{e}; check the cavity parameters and the n_* drive levels"
-        ))
-    })
-}
-
 /// The lookup tables of every level `params` can put in force, from the cavity
 /// parameters; logs (category events) the branch inverted and its range.
 pub fn build_tables(

@@ -562,7 +562,7 @@ fn lookup_error_is_negligible() {
     let params = Params::default();
     let mut tables = LevelTables::new();
     for level in Level::ALL {
-        let samples = fmu_controller::transmission_samples(&cavity, params.drive(level)).unwrap();
+        let samples = feedback::cavity::transmission_samples(&cavity, params.drive(level)).unwrap();
         tables.insert_samples(level, &samples).unwrap();
     }
     for level in Level::ALL {
