@@ -58,8 +58,7 @@ use cavity_qed::Parameters;
 use feedback::{Clamp, Controller, Inputs, Level, LevelTables, Outputs, Params, Strategy};
 use fmi2_export::state::{StateReader, StateWriter};
 use fmi2_export::{InstanceContext, Logger, Model, ModelError, StepOutcome};
-use model_description::cavity::cavity_from;
-use model_description::feedback_controller::{self, Var, CAVITY};
+use model_description::feedback_controller::{self, Var};
 use model_description::ModelDescription;
 
 pub use model_description::feedback_controller::NOT_YET;
@@ -381,14 +380,10 @@ impl Model for FeedbackController {
         log: &Logger,
     ) -> Result<(), ModelError> {
         self.params.validate().map_err(param_error)?;
-        let cavity = cavity_from(&CAVITY, |v| {
-            self.param_real(v)
-                .expect("cavity variables are Real parameters")
-        });
-        cavity.validate().map_err(|e| {
+        self.cavity.validate().map_err(|e| {
             ModelError::new(format!("{e}; set it before fmi2ExitInitializationMode"))
         })?;
-        let tables = build_tables(&self.params, &cavity, log)?;
+        let tables = build_tables(&self.params, &self.cavity, log)?;
         let last = self.initial_outputs(Some(&tables));
         let controller = Controller::new(self.params, tables).map_err(param_error)?;
         log.event(&format!(
