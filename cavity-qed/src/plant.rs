@@ -737,6 +737,14 @@ impl Plant {
         self.table().potential_at(self.local.g)
     }
 
+    /// Total energy: kinetic + dipole potential + gravitational m g y \[J\] (conserved by
+    /// the motion without dissipation, at a constant drive).
+    pub fn total_energy(&self) -> f64 {
+        self.kinetic_energy()
+            + self.potential_energy()
+            + self.p.cavity.mass * self.p.gravity * self.r[1]
+    }
+
     /// Whether the atom has been lost.
     pub fn escaped(&self) -> bool {
         self.escaped

@@ -178,13 +178,6 @@ fn momentum_diffusion_grows_the_momentum_variance_at_2_d_t() {
     );
 }
 
-/// Total energy: kinetic + dipole potential + gravity.
-fn energy(plant: &Plant, gravity: f64) -> f64 {
-    plant.kinetic_energy()
-        + plant.potential_energy()
-        + plant.parameters().cavity.mass * gravity * plant.position()[1]
-}
-
 #[test]
 fn energy_is_conserved_without_noise_and_friction_to_second_order() {
     let drift = |substeps: u32| {
@@ -195,7 +188,7 @@ fn energy_is_conserved_without_noise_and_friction_to_second_order() {
             ..at_rest(MotionMode::ThreeD, [40e-9, 3e-6, 2e-6], [0.01, 0.03, -0.02])
         };
         let mut plant = Plant::new(p, 0.3).unwrap();
-        let e0 = energy(&plant, p.gravity);
+        let e0 = plant.total_energy();
         let mut worst = 0.0f64;
         for _ in 0..200 {
             assert_eq!(
@@ -203,7 +196,7 @@ fn energy_is_conserved_without_noise_and_friction_to_second_order() {
                 SampleOutcome::Continue,
                 "a conservative atom stays trapped"
             );
-            worst = worst.max((energy(&plant, p.gravity) - e0).abs());
+            worst = worst.max((plant.total_energy() - e0).abs());
         }
         worst / plant.table().potential_at(p.cavity.g0).abs()
     };

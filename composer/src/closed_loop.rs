@@ -133,13 +133,16 @@ pub fn run_drop(cfg: &LoopConfig, seed: u64) -> Result<DropRecord, String> {
         }
         if let Some(t0) = record.trigger_time {
             let since = t + dt - t0;
-            let energy = plant.kinetic_energy()
-                + plant.potential_energy()
-                + plant.parameters().cavity.mass * plant.parameters().gravity * plant.position()[1];
-            if since >= cfg.early_window.0 && since < cfg.early_window.1 {
-                early.add(out.rho_dot_est, energy);
+            let window = if since >= cfg.early_window.0 && since < cfg.early_window.1 {
+                Some(&mut early)
             } else if since >= cfg.late_window.0 && since < cfg.late_window.1 {
-                late.add(out.rho_dot_est, energy);
+                Some(&mut late)
+            } else {
+                None
+            };
+            // The energy only where it is averaged: this loop runs once per 1 µs sample.
+            if let Some(w) = window {
+                w.add(out.rho_dot_est, plant.total_energy());
             }
             record.switches = out.switch_count - switches_at_trigger;
         }
