@@ -13,7 +13,6 @@ use crate::controller::Controller;
 use crate::dd::Dd;
 use crate::error::Error;
 use crate::lookup::{LevelTables, TransmissionMap};
-use crate::lowpass::RcLowPass;
 use crate::params::{Level, Params, Strategy};
 use crate::slope::LsqSlope;
 use crate::strategy::{Pending, Switcher};
@@ -257,20 +256,16 @@ impl Controller {
         }
         // Validates the parameters and the tables, and derives α, limits, sizes.
         let mut c = Controller::new(params, tables)?;
-        // The filter states: finite, as stepping only ever feeds them finite inputs.
-        for (filter, cutoff, name) in [
-            (&mut c.lowpass, params.lowpass_cutoff, "low-pass"),
-            (
-                &mut c.trigger_lowpass,
-                params.trigger_cutoff,
-                "trigger low-pass",
-            ),
+        // The filter states (Controller::new built both filters at their cutoffs): finite,
+        // as stepping only ever feeds them finite inputs.
+        for (filter, name) in [
+            (&mut c.lowpass, "low-pass"),
+            (&mut c.trigger_lowpass, "trigger low-pass"),
         ] {
             let y = r.f64()?;
             if !y.is_finite() {
                 return Err(corrupt(format!("{name} state {y} is not finite")));
             }
-            *filter = RcLowPass::new(cutoff, params.dt);
             filter.set_output(y);
         }
         let buf = r.f64s()?;
