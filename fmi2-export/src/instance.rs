@@ -214,7 +214,6 @@ struct LayerState {
     start_time: f64,
     stop_time: Option<f64>,
     terminated: bool,
-    last_successful_time: f64,
 }
 
 impl LayerState {
@@ -225,7 +224,6 @@ impl LayerState {
             start_time: 0.0,
             stop_time: None,
             terminated: false,
-            last_successful_time: 0.0,
         }
     }
 }
@@ -417,7 +415,6 @@ impl<M: Model> Instance<M> {
         self.layer.start_time = start;
         self.layer.stop_time = stop;
         self.layer.clock = SimClock::new(start);
-        self.layer.last_successful_time = start;
         Ok(Status::Ok)
     }
 
@@ -443,7 +440,6 @@ impl<M: Model> Instance<M> {
             .map_err(Failure::model)?;
         layer.state = State::StepComplete;
         layer.clock = SimClock::new(layer.start_time);
-        layer.last_successful_time = layer.start_time;
         Ok(Status::Ok)
     }
 
@@ -663,7 +659,6 @@ impl<M: Model> Instance<M> {
             })? {
             StepOutcome::Continue => {
                 layer.clock.advance(h);
-                layer.last_successful_time = layer.clock.now();
                 Ok(Status::Ok)
             }
             StepOutcome::Terminated { at_time } => {
@@ -678,16 +673,15 @@ impl<M: Model> Instance<M> {
                 } else {
                     layer.clock.jump_to(at);
                 }
-                layer.last_successful_time = layer.clock.now();
                 layer.terminated = true;
                 layer.state = State::StepFailed;
                 target.log(
                     Status::Discard,
                     "logStatusDiscard",
                     &format!(
-                        "the model ended the simulation at t = {:e} s (fmi2Terminated is true, \
-                         fmi2LastSuccessfulTime = {:e} s)",
-                        layer.last_successful_time, layer.last_successful_time
+                        "the model ended the simulation at t = {t:e} s (fmi2Terminated is true, \
+                         fmi2LastSuccessfulTime = {t:e} s)",
+                        t = layer.clock.now()
                     ),
                 );
                 Ok(Status::Discard)
@@ -698,8 +692,9 @@ impl<M: Model> Instance<M> {
     pub(crate) fn terminated(&self) -> bool {
         self.layer.terminated
     }
+    /// The FMU's time: steps that fail leave the clock where it was.
     pub(crate) fn last_successful_time(&self) -> f64 {
-        self.layer.last_successful_time
+        self.layer.clock.now()
     }
 
     /// The complete serialised FMU state (see [`crate::state`]).
@@ -718,8 +713,7 @@ impl<M: Model> Instance<M> {
             .f64(l.start_time)
             .bool(l.stop_time.is_some())
             .f64(l.stop_time.unwrap_or(0.0))
-            .bool(l.terminated)
-            .f64(l.last_successful_time);
+            .bool(l.terminated);
         let mut model = Vec::new();
         self.model.save_state(&mut model);
         StateWriter::new(&mut out).bytes(&model);
@@ -774,7 +768,6 @@ impl<M: Model> Instance<M> {
         let has_stop = r.bool("stop time flag")?;
         let stop = r.f64("stop time")?;
         let terminated = r.bool("terminated flag")?;
-        let last_successful_time = r.f64("last successful time")?;
         let model_bytes = r.bytes("model state")?;
         r.finish()?;
         let mut model = M::new(&self.ctx);
@@ -786,7 +779,6 @@ impl<M: Model> Instance<M> {
                 start_time,
                 stop_time: has_stop.then_some(stop),
                 terminated,
-                last_successful_time,
             },
             model,
         ))

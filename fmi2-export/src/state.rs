@@ -17,7 +17,8 @@ use crate::ModelError;
 
 pub(crate) const MAGIC: &[u8; 8] = b"FMI2RSST";
 /// Version of the layer's serialisation format.
-pub const FORMAT_VERSION: u32 = 1;
+/// 2: fmi2LastSuccessfulTime is no longer stored (it is the clock's time).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Appends little-endian values to a byte buffer.
 #[derive(Debug)]
