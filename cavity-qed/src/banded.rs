@@ -73,16 +73,6 @@ impl BorderedBand {
         }
     }
 
-    /// Number of band unknowns.
-    pub fn len(&self) -> usize {
-        self.n
-    }
-
-    /// Always false: a system has at least one unknown.
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
     /// Clears every entry, keeping the shape (for reuse without reallocating).
     pub fn clear(&mut self) {
         self.a.fill(C64::new(0.0, 0.0));

@@ -70,10 +70,6 @@ impl Solver {
         }
     }
 
-    /// The basis this solver works in.
-    pub fn basis(&self) -> Basis {
-        self.ops.basis
-    }
 
     /// The last steady-state density matrix, row-major d×d (valid after [`Self::solve`]).
     pub fn rho(&self) -> &[C64] {

@@ -52,7 +52,6 @@ pub struct Coefficients {
 #[derive(Clone, Debug)]
 pub struct CoefficientTable {
     drive: f64,
-    g0: f64,
     intervals: usize,
     /// Grid intervals per unit of g \[s/rad\].
     per_g: f64,
@@ -182,7 +181,6 @@ impl CoefficientTable {
             .collect();
         Ok(Self {
             drive,
-            g0: p.g0,
             intervals,
             per_g: intervals as f64 / p.g0,
             fock,
@@ -205,10 +203,6 @@ impl CoefficientTable {
         self.fock
     }
 
-    /// Peak coupling g0 \[rad/s\].
-    pub fn g0(&self) -> f64 {
-        self.g0
-    }
 
     #[inline]
     fn locate(&self, g: f64) -> (&[f64; 4 * LANES], f64) {
