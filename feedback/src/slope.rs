@@ -28,11 +28,10 @@ use crate::dd::Dd;
 /// Sliding-window least-squares slope with O(1) updates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LsqSlope {
-    /// Window length N \[samples\].
-    n: usize,
     /// Sample interval Δt \[s\].
     dt: f64,
-    /// Ring buffer of the last `len` samples; `buf[head]` is the oldest once full.
+    /// Ring buffer of the last `len` samples, N long; `buf[head]` is the oldest once full
+    /// (`head` is 0 while filling).
     buf: Vec<f64>,
     head: usize,
     len: usize,
@@ -44,54 +43,28 @@ impl LsqSlope {
     /// An empty window of `n` ≥ 2 samples spaced `dt` \[s\]; n ≤ [`crate::params::MAX_WINDOW_SAMPLES`].
     pub fn new(n: usize, dt: f64) -> Self {
         assert!((2..=crate::params::MAX_WINDOW_SAMPLES as usize).contains(&n));
-        LsqSlope {
-            n,
-            dt,
-            buf: vec![0.0; n],
-            head: 0,
-            len: 0,
-            s0: Dd::ZERO,
-            s1: Dd::ZERO,
-        }
+        Self::from_raw(n, dt, vec![0.0; n], 0, 0, Dd::ZERO, Dd::ZERO).expect("an empty window")
     }
 
     /// Window length N \[samples\].
     pub fn window(&self) -> usize {
-        self.n
-    }
-
-    /// Samples currently in the window (≤ N).
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// No samples yet.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.buf.len()
     }
 
     /// The window holds N samples.
     pub fn is_full(&self) -> bool {
-        self.len == self.n
-    }
-
-    /// Empties the window.
-    pub fn clear(&mut self) {
-        self.head = 0;
-        self.len = 0;
-        self.s0 = Dd::ZERO;
-        self.s1 = Dd::ZERO;
-        self.buf.iter_mut().for_each(|y| *y = 0.0);
+        self.len == self.buf.len()
     }
 
     /// Adds the newest sample `y`, dropping the oldest once the window is full.
     #[inline]
     pub fn push(&mut self, y: f64) {
-        if self.len < self.n {
-            // Filling: y gets index j = len.
+        let n = self.buf.len();
+        if self.len < n {
+            // Filling (head = 0): y gets index j = len.
             self.s1 = self.s1.add(Dd::small_int_times(self.len as u64, y));
             self.s0 = self.s0.add_f64(y);
-            self.buf[(self.head + self.len) % self.n] = y;
+            self.buf[self.len] = y;
             self.len += 1;
         } else {
             let old = self.buf[self.head];
@@ -99,11 +72,11 @@ impl LsqSlope {
                 .s1
                 .add(self.s0.neg())
                 .add_f64(old)
-                .add(Dd::small_int_times(self.n as u64 - 1, y));
+                .add(Dd::small_int_times(n as u64 - 1, y));
             self.s0 = self.s0.add_f64(-old).add_f64(y);
             self.buf[self.head] = y;
             self.head += 1;
-            if self.head == self.n {
+            if self.head == n {
                 self.head = 0;
             }
         }
@@ -128,17 +101,13 @@ impl LsqSlope {
         Some(num / (k * self.dt))
     }
 
-    /// The samples held, oldest first (for serialisation and tests).
-    pub fn samples(&self) -> impl Iterator<Item = f64> + '_ {
-        (0..self.len).map(move |i| self.buf[(self.head + i) % self.n])
-    }
-
     /// The raw state (ring buffer, head, len, S₀ and S₁ as hi/lo pairs), for serialisation.
     pub(crate) fn raw(&self) -> (&[f64], usize, usize, Dd, Dd) {
         (&self.buf, self.head, self.len, self.s0, self.s1)
     }
 
-    /// Restores a raw state written by [`LsqSlope::raw`]; `None` if it is inconsistent.
+    /// Restores a raw state written by [`LsqSlope::raw`] into a window of `n` samples;
+    /// `None` if it is inconsistent (or n is outside 2..=[`crate::params::MAX_WINDOW_SAMPLES`]).
     pub(crate) fn from_raw(
         n: usize,
         dt: f64,
@@ -154,7 +123,6 @@ impl LsqSlope {
             && len <= n
             && (len == n || head == 0);
         ok.then_some(LsqSlope {
-            n,
             dt,
             buf,
             head,
