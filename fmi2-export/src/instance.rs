@@ -704,12 +704,11 @@ impl<M: Model> Instance<M> {
         let mut w = StateWriter::new(&mut out);
         w.u32(FORMAT_VERSION).bytes(self.guid.as_bytes());
         let l = &self.layer;
-        let (anchor, h, n, steps) = l.clock.to_parts();
+        let (anchor, h, n) = l.clock.to_parts();
         w.u8(l.state as u8)
             .f64(anchor)
             .f64(h)
             .u64(n)
-            .u64(steps)
             .f64(l.start_time)
             .bool(l.stop_time.is_some())
             .f64(l.stop_time.unwrap_or(0.0))
@@ -758,12 +757,7 @@ impl<M: Model> Instance<M> {
         let state = State::from_u8(s)
             .filter(|s| *s != State::Fatal)
             .ok_or_else(|| ModelError::new(format!("FMU state: invalid machine state {s}")))?;
-        let clock = SimClock::from_parts(
-            r.f64("clock")?,
-            r.f64("clock")?,
-            r.u64("clock")?,
-            r.u64("clock")?,
-        );
+        let clock = SimClock::from_parts(r.f64("clock")?, r.f64("clock")?, r.u64("clock")?);
         let start_time = r.f64("start time")?;
         let has_stop = r.bool("stop time flag")?;
         let stop = r.f64("stop time")?;

@@ -17,7 +17,8 @@ use crate::ModelError;
 
 pub(crate) const MAGIC: &[u8; 8] = b"FMI2RSST";
 /// Version of the layer's serialisation format.
-/// 2: fmi2LastSuccessfulTime is no longer stored (it is the clock's time).
+/// 2: neither fmi2LastSuccessfulTime (it is the clock's time) nor an unused step
+/// counter is stored any more.
 pub const FORMAT_VERSION: u32 = 2;
 
 /// Appends little-endian values to a byte buffer.

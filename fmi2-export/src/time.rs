@@ -19,8 +19,6 @@ pub struct SimClock {
     anchor: f64,
     h: f64,
     n: u64,
-    /// Steps taken since the start, whatever their size.
-    steps: u64,
 }
 
 impl SimClock {
@@ -29,16 +27,11 @@ impl SimClock {
             anchor: start,
             h: 0.0,
             n: 0,
-            steps: 0,
         }
     }
     /// The current time.
     pub fn now(&self) -> f64 {
         self.anchor + self.n as f64 * self.h
-    }
-    /// Completed steps since the start.
-    pub fn steps(&self) -> u64 {
-        self.steps
     }
     /// Whether an importer's communication point matches [`Self::now`].
     pub fn matches(&self, t: f64) -> bool {
@@ -53,25 +46,18 @@ impl SimClock {
             self.h = h;
             self.n = 1;
         }
-        self.steps += 1;
     }
     /// Moves the clock to `t` (an early end inside a step).
     pub fn jump_to(&mut self, t: f64) {
         self.anchor = t;
         self.h = 0.0;
         self.n = 0;
-        self.steps += 1;
     }
-    pub(crate) fn to_parts(self) -> (f64, f64, u64, u64) {
-        (self.anchor, self.h, self.n, self.steps)
+    pub(crate) fn to_parts(self) -> (f64, f64, u64) {
+        (self.anchor, self.h, self.n)
     }
-    pub(crate) fn from_parts(anchor: f64, h: f64, n: u64, steps: u64) -> Self {
-        SimClock {
-            anchor,
-            h,
-            n,
-            steps,
-        }
+    pub(crate) fn from_parts(anchor: f64, h: f64, n: u64) -> Self {
+        SimClock { anchor, h, n }
     }
 }
 
@@ -92,7 +78,6 @@ mod tests {
             (naive - 1.0f64).abs() > 1e-12,
             "the naive sum drifts: {naive}"
         );
-        assert_eq!(c.steps(), 1_000_000);
     }
 
     #[test]
@@ -118,6 +103,5 @@ mod tests {
         assert_eq!(c.now(), 2.25);
         c.jump_to(2.3);
         assert_eq!(c.now(), 2.3);
-        assert_eq!(c.steps(), 4);
     }
 }
