@@ -21,7 +21,7 @@ fn main() -> Result<()> {
             eprintln!(
                 "usage: cargo xtask <task>\n\n\
                  tasks:\n  \
-                 test [--rust-only|--python-only|--no-lint|--no-leak-check] [PYTEST ARGS]\n\
+                 test [--rust-only|--python-only|--no-lint|--no-leak-check] [-- PYTEST ARGS]\n\
                  \x20                                                  run the whole test suite\n  \
                  fmu                                              build target/fmu/*.fmu\n  \
                  leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\

@@ -18,15 +18,28 @@ use std::path::Path;
 use std::process::Command;
 
 pub fn run(root: &Path, args: &[String]) -> Result<()> {
-    let rust = !args.iter().any(|a| a == "--python-only");
-    let python = !args.iter().any(|a| a == "--rust-only");
-    let pytest_args: Vec<&String> = args
-        .iter()
-        .filter(|a| !a.starts_with("--") || a.starts_with("--pytest"))
-        .collect();
+    // Options before a literal `--` are ours; everything after it goes to pytest.
+    let (ours, pytest_args) = match args.iter().position(|a| a == "--") {
+        Some(i) => (&args[..i], &args[i + 1..]),
+        None => (args, &[][..]),
+    };
+    let known = [
+        "--rust-only",
+        "--python-only",
+        "--no-lint",
+        "--no-leak-check",
+    ];
+    if let Some(bad) = ours.iter().find(|a| !known.contains(&a.as_str())) {
+        bail!(
+            "xtask test: unknown option {bad}; options: {}, then `-- PYTEST ARGS`",
+            known.join(", ")
+        );
+    }
+    let has = |flag: &str| ours.iter().any(|a| a == flag);
+    let (rust, python) = (!has("--python-only"), !has("--rust-only"));
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    if rust && !args.iter().any(|a| a == "--no-lint") {
+    if rust && !has("--no-lint") {
         // The style the project holds itself to: rustfmt, and clippy with warnings denied.
         run_checked(
             Command::new(&cargo)
@@ -53,7 +66,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     }
     // The FMUs, once, for the leak check and the cross-tool tests.
     crate::fmu::run(root, &[])?;
-    if rust && !args.iter().any(|a| a == "--no-leak-check") {
+    if rust && !has("--no-leak-check") {
         crate::leak::run(root, &["--quick".to_string(), "--no-build".to_string()])?;
     }
     // The cross-tool tests last, so the run ends on pytest's summary line.
@@ -72,7 +85,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         pytest
             .current_dir(root)
             .args(["-m", "pytest", "tests/python", "-q", "-rs"])
-            .args(pytest_args.iter().map(|s| s.as_str()))
+            .args(pytest_args)
             .env("PROJECT_ROOT", root);
         run_checked(&mut pytest)?;
     }
