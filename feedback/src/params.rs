@@ -340,24 +340,25 @@ fn non_negative(name: &'static str, value: f64) -> Result<(), Error> {
     }
 }
 
-/// `value / dt` as an integer, if it is one within 1e-9 relative.
-fn whole_samples(name: &'static str, value: f64, dt: f64) -> Result<u64, Error> {
-    let ratio = value / dt;
+/// `duration / dt` (dt > 0) as a whole number of samples, if it is one within 1e-9
+/// relative: the rule for every duration of [`Params`], and for the FMU's step size.
+pub fn samples_in(duration: f64, dt: f64) -> Option<u64> {
+    let ratio = duration / dt;
     let n = ratio.round();
-    let ok = value.is_finite()
-        && value >= 0.0
+    let ok = duration.is_finite()
+        && duration >= 0.0
         && ratio <= 1e15
         && (ratio - n).abs() <= 1e-9 * n.max(1.0);
-    if ok {
-        Ok(n as u64)
-    } else {
-        Err(Error::InvalidParameter {
-            name,
-            value,
-            allowed:
-                "a finite duration >= 0 that is a whole number of samples dt (within 1e-9 relative)",
-        })
-    }
+    ok.then_some(n as u64)
+}
+
+fn whole_samples(name: &'static str, value: f64, dt: f64) -> Result<u64, Error> {
+    samples_in(value, dt).ok_or(Error::InvalidParameter {
+        name,
+        value,
+        allowed:
+            "a finite duration >= 0 that is a whole number of samples dt (within 1e-9 relative)",
+    })
 }
 
 fn at_least_one(name: &'static str, value: f64, dt: f64) -> Result<u64, Error> {

@@ -65,9 +65,6 @@ pub use model_description::feedback_controller::NOT_YET;
 
 pub use feedback::cavity::{TABLE_RHO_MAX_WAISTS, TABLE_SAMPLES};
 
-/// Relative tolerance on `h / dt` being a whole number.
-const STEP_TOLERANCE: f64 = 1e-9;
-
 /// Version of this model's part of the FMU state.
 /// 2: `trigger_cutoff` and `transmission_trigger` (the trigger's own low-pass).
 const STATE_VERSION: u8 = 2;
@@ -128,12 +125,10 @@ pub fn build_tables(
     Ok(tables)
 }
 
-/// The number of samples a step of `h` \[s\] takes at `dt` \[s\], if `h` is a whole multiple.
+/// The number of samples a step of `h` \[s\] takes at `dt` \[s\], if `h` is a whole multiple
+/// ≥ 1 (within 1e-9 relative, the rule of [`feedback::params::samples_in`]).
 pub fn samples_per_step(h: f64, dt: f64) -> Option<u64> {
-    let ratio = h / dt;
-    let m = ratio.round();
-    (ratio.is_finite() && (1.0..=1e15).contains(&m) && (ratio - m).abs() <= STEP_TOLERANCE * m)
-        .then_some(m as u64)
+    feedback::params::samples_in(h, dt).filter(|&m| m >= 1)
 }
 
 fn param_error(e: feedback::Error) -> ModelError {
