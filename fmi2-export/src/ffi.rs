@@ -27,7 +27,6 @@ pub struct CallbackFunctions {
 
 const FMI2_CO_SIMULATION: c_int = 1;
 const STATUS_KIND_DO_STEP: c_int = 0;
-const STATUS_KIND_PENDING: c_int = 1;
 const STATUS_KIND_LAST_SUCCESSFUL_TIME: c_int = 2;
 const STATUS_KIND_TERMINATED: c_int = 3;
 
@@ -855,8 +854,8 @@ pub fn real_status_answer<M: Model>(inst: &Instance<M>, kind: c_int) -> Option<f
 pub fn boolean_status_answer<M: Model>(inst: &Instance<M>, kind: c_int) -> Option<c_int> {
     (kind == STATUS_KIND_TERMINATED).then(|| c_int::from(inst.terminated()))
 }
-pub fn no_answer<M: Model, T>(_: &Instance<M>, kind: c_int) -> Option<T> {
-    let _ = (kind == STATUS_KIND_PENDING, kind);
+/// fmi2Pending (kind 1) never applies: fmi2DoStep is synchronous.
+pub fn no_answer<M: Model, T>(_: &Instance<M>, _kind: c_int) -> Option<T> {
     None
 }
 
