@@ -1,7 +1,9 @@
 """What the fmpy-based tests share: an FMU2Slave instance with a recording logger."""
 
 import fmpy
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
+    fmi2Discard,
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
@@ -52,3 +54,14 @@ class Instance:
 
     def messages(self):
         return "\n".join(m for _, _, m in self.log)
+
+
+def stepped(f, t, h):
+    """One doStep of an FMU2Slave; False once the FMU has ended the run (fmi2Discard)."""
+    try:
+        f.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        return True
+    except FMICallException as e:
+        if e.status == fmi2Discard:
+            return False
+        raise

@@ -20,10 +20,9 @@ import pytest
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description  # noqa: E402
-from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime  # noqa: E402
+from fmpy.fmi2 import fmi2LastSuccessfulTime  # noqa: E402
 
-from fmi_helpers import Instance  # noqa: E402
+from fmi_helpers import Instance, stepped  # noqa: E402
 
 DT = 1e-6
 SEEDS = range(1, 13)
@@ -53,14 +52,6 @@ def reference(project_root, tmp_path_factory):
         return {int(r["seed"]): r for r in csv.DictReader(f)}
 
 
-def last_successful_time(f):
-    from ctypes import byref
-    from fmpy.fmi2 import fmi2Real
-    t = fmi2Real()
-    f.fmi2GetRealStatus(f.component, fmi2LastSuccessfulTime, byref(t))
-    return t.value
-
-
 def run_drop(fmus, seed):
     pmd, pdir, pvr = fmus["AtomCavity"]
     cmd, cdir, cvr = fmus["FeedbackController"]
@@ -74,11 +65,8 @@ def run_drop(fmus, seed):
         trigger, escape, switches_at_trigger, switches = None, None, 0, 0
         for k in range(MAX_STEPS):
             p.setReal([pvr["drive"]], [drive])
-            try:
-                p.doStep(currentCommunicationPoint=k * DT, communicationStepSize=DT)
-            except FMICallException as e:
-                assert e.status == fmi2Discard
-                escape = last_successful_time(p)
+            if not stepped(p, k * DT, DT):
+                escape = p.getRealStatus(fmi2LastSuccessfulTime)
                 break
             t_meas, rho, rho_dot = p.getReal([pvr["transmission"], pvr["rho"], pvr["rho_dot"]])
             c.setReal([cvr["transmission"], cvr["rho_true"], cvr["rho_dot_true"]], [t_meas, rho, rho_dot])

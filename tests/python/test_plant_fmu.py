@@ -16,10 +16,10 @@ import pytest
 fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated  # noqa: E402
+from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
-from fmi_helpers import Instance  # noqa: E402
+from fmi_helpers import Instance, stepped  # noqa: E402
 
 H = 1e-6
 HBAR = 1.054571817e-34
@@ -99,30 +99,15 @@ def test_escape_through_the_low_level_api(md, unzipdir, vr):
         inst.init()
         t, running = 0.0, True
         for _ in range(5000):
-            running = stepped(f, t)
+            running = stepped(f, t, H)
             if not running:
                 break
             t += H
         assert not running
-        from ctypes import byref
-        from fmpy.fmi2 import fmi2Boolean, fmi2Real
-        term, last = fmi2Boolean(), fmi2Real()
-        f.fmi2GetBooleanStatus(f.component, fmi2Terminated, byref(term))
-        f.fmi2GetRealStatus(f.component, fmi2LastSuccessfulTime, byref(last))
-        assert term.value and t <= last.value <= t + H
+        last = f.getRealStatus(fmi2LastSuccessfulTime)
+        assert f.getBooleanStatus(fmi2Terminated) and t <= last <= t + H
         assert f.getBoolean([vr["escaped"]]) == [True]
         assert "the atom escaped" in inst.messages()
-
-
-def stepped(f, t):
-    """One 1 us step; False once the plant has ended the run (fmi2Discard)."""
-    try:
-        f.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-        return True
-    except FMICallException as e:
-        if e.status == fmi2Discard:
-            return False
-        raise
 
 
 def cli_row(project_root, drive, g_over_g0):
@@ -168,7 +153,7 @@ def run_record(md, unzipdir, vr, seed, steps=300, name="inst"):
         inst.init()
         rows = []
         for i in range(steps):
-            if not stepped(f, i * H):
+            if not stepped(f, i * H, H):
                 break
             rows.append(tuple(f.getReal([vr[n] for n in ["transmission", "x", "y", "z", "vy"]])))
         return rows
