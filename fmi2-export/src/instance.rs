@@ -423,23 +423,23 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub(crate) fn exit_initialization_mode(&mut self) -> CallResult {
+    /// Runs `f` on the model with a [`Logger`] that sends its lines to the importer.
+    fn with_model<R>(&mut self, f: impl FnOnce(&mut M, &Logger) -> R) -> R {
         // Disjoint borrows: the logger reads `self.log`, the model is `self.model`.
-        let Instance {
-            model,
-            layer,
-            log: target,
-            ..
-        } = self;
+        let Instance { model, log, .. } = self;
         let sink = |c: Category, m: &str| {
             let (s, cat) = category_status(c);
-            target.log(s, cat, m)
+            log.log(s, cat, m)
         };
-        model
-            .setup(layer.start_time, layer.stop_time, &Logger::new(&sink))
+        f(model, &Logger::new(&sink))
+    }
+
+    pub(crate) fn exit_initialization_mode(&mut self) -> CallResult {
+        let (start, stop) = (self.layer.start_time, self.layer.stop_time);
+        self.with_model(|model, log| model.setup(start, stop, log))
             .map_err(Failure::model)?;
-        layer.state = State::StepComplete;
-        layer.clock = SimClock::new(layer.start_time);
+        self.layer.state = State::StepComplete;
+        self.layer.clock = SimClock::new(start);
         Ok(Status::Ok)
     }
 
@@ -641,22 +641,14 @@ impl<M: Model> Instance<M> {
                 t - now
             )));
         }
-        let Instance {
-            model,
-            layer,
-            log: target,
-            ..
-        } = self;
-        let sink = |c: Category, m: &str| {
-            let (s, cat) = category_status(c);
-            target.log(s, cat, m)
-        };
-        match model
-            .do_step(now, h, &Logger::new(&sink))
+        let outcome = self
+            .with_model(|model, log| model.do_step(now, h, log))
             .map_err(|e| Failure {
                 message: format!("step from t = {now:e} s with h = {h:e} s failed: {e}"),
                 ..Failure::model(e)
-            })? {
+            })?;
+        let layer = &mut self.layer;
+        match outcome {
             StepOutcome::Continue => {
                 layer.clock.advance(h);
                 Ok(Status::Ok)
@@ -675,7 +667,7 @@ impl<M: Model> Instance<M> {
                 }
                 layer.terminated = true;
                 layer.state = State::StepFailed;
-                target.log(
+                self.log.log(
                     Status::Discard,
                     "logStatusDiscard",
                     &format!(
