@@ -327,24 +327,29 @@ fn window_fills_from_the_trigger() {
     assert!(switches(&rec).iter().all(|&(k, _)| k == K0 || k >= K0 + 40));
 }
 
+/// The analytic hysteresis crossings of the 40-sample least-squares slope of `sine` (the
+/// delayed, scaled sinusoid) before `end`; the first possible one is the second ready
+/// sample, K0 + 40.
+fn lsq_slope_crossings(params: &Params, sine: &Sine, end: u64) -> Vec<(u64, Crossing)> {
+    let n = 40;
+    analytic_crossings(
+        A * sine.omega * lsq_gain(n, sine.omega),
+        sine.omega,
+        (n as f64 - 1.0) / 2.0,
+        params.lim,
+        -(params.lim + params.delta),
+        K0 + n as u64,
+        end,
+    )
+}
+
 #[test]
 fn naive_switches_at_the_analytic_crossings_of_the_lsq_slope() {
     let params = transparent(Strategy::Naive);
     for period in [50e-6, 62e-6] {
         let sine = Sine::period(period);
-        let n = 40;
-        let b = A * sine.omega * lsq_gain(n, sine.omega);
         let end = 3000;
-        // First possible crossing: the second ready sample.
-        let crossings = analytic_crossings(
-            b,
-            sine.omega,
-            (n as f64 - 1.0) / 2.0,
-            params.lim,
-            -(params.lim + params.delta),
-            K0 + n as u64,
-            end,
-        );
+        let crossings = lsq_slope_crossings(&params, &sine, end);
         let mut c = controller(params);
         let rec = run(&mut c, end, K0, sine.rho(), sine.rho_dot());
         let expected = naive_switches(&params, &crossings);
@@ -431,18 +436,8 @@ fn wait_cycle_switches(
 fn wait_cycle_schedules_previous_cycle_minus_offset_after_each_crossing() {
     let params = transparent(Strategy::WaitCycle);
     let sine = Sine::period(50e-6);
-    let n = 40;
-    let b = A * sine.omega * lsq_gain(n, sine.omega);
     let end = 3000;
-    let crossings = analytic_crossings(
-        b,
-        sine.omega,
-        (n as f64 - 1.0) / 2.0,
-        params.lim,
-        -(params.lim + params.delta),
-        K0 + n as u64,
-        end,
-    );
+    let crossings = lsq_slope_crossings(&params, &sine, end);
     let mut c = controller(params);
     let rec = run(&mut c, end, K0, sine.rho(), sine.rho_dot());
     let got = switches(&rec);
