@@ -21,7 +21,8 @@ use model_description::ModelDescription;
 /// values right after [`Model::new`]).
 #[derive(Clone, Debug, Default)]
 struct Settings {
-    reals: Vec<(Var, f64)>,
+    /// Values of [`REAL_PARAMETERS`], in that order.
+    reals: [f64; REAL_PARAMETERS.len()],
     motion: i32,
     seed: i32,
     substeps: i32,
@@ -32,18 +33,13 @@ struct Settings {
 }
 
 impl Settings {
-    fn real(&self, var: Var) -> f64 {
-        self.reals
-            .iter()
-            .find(|(v, _)| *v == var)
-            .map_or(f64::NAN, |&(_, x)| x)
+    /// The slot of a Real parameter, if `var` is one.
+    fn slot(var: Var) -> Option<usize> {
+        REAL_PARAMETERS.iter().position(|&v| v == var)
     }
 
-    fn set_real(&mut self, var: Var, value: f64) {
-        match self.reals.iter_mut().find(|(v, _)| *v == var) {
-            Some(slot) => slot.1 = value,
-            None => self.reals.push((var, value)),
-        }
+    fn real(&self, var: Var) -> f64 {
+        Self::slot(var).map_or(f64::NAN, |i| self.reals[i])
     }
 
     /// The plant parameters these settings describe.
@@ -90,7 +86,7 @@ impl Settings {
 }
 
 /// The Real parameters, in the order they are saved in an FMU state.
-const REAL_PARAMETERS: [Var; 23] = [
+const REAL_PARAMETERS: [Var; 22] = [
     Var::G0,
     Var::Kappa,
     Var::Gamma,
@@ -113,7 +109,6 @@ const REAL_PARAMETERS: [Var; 23] = [
     Var::EscapeRadius,
     Var::CavityLength,
     Var::Gravity,
-    Var::Drive,
 ];
 
 /// The AtomCavity FMU instance.
@@ -122,8 +117,6 @@ pub struct AtomCavity {
     settings: Settings,
     /// The drive input [photons in the empty cavity on resonance].
     drive: f64,
-    /// The drive at the start of the run (the plant's first table).
-    start_drive: f64,
     plant: Option<Plant>,
     fock_states: i32,
 }
@@ -149,15 +142,14 @@ impl Model for AtomCavity {
         AtomCavity {
             settings: Settings::default(),
             drive: 0.0,
-            start_drive: 0.0,
             plant: None,
             fock_states: 0,
         }
     }
 
     fn get_real(&self, var: Var) -> Result<f64, ModelError> {
-        if REAL_PARAMETERS.contains(&var) && var != Var::Drive {
-            return Ok(self.settings.real(var));
+        if let Some(i) = Settings::slot(var) {
+            return Ok(self.settings.reals[i]);
         }
         if var == Var::Drive {
             return Ok(self.drive);
@@ -193,10 +185,8 @@ impl Model for AtomCavity {
             self.drive = value;
             return Ok(());
         }
-        if !REAL_PARAMETERS.contains(&var) {
-            return Err(ModelError::wrong_type(var, "settable Real"));
-        }
-        self.settings.set_real(var, value);
+        let i = Settings::slot(var).ok_or_else(|| ModelError::wrong_type(var, "settable Real"))?;
+        self.settings.reals[i] = value;
         Ok(())
     }
 
@@ -267,7 +257,6 @@ impl Model for AtomCavity {
             self.fock_states,
             if params.drop.is_some() { " (drawn from the drop distribution)" } else { "" }
         ));
-        self.start_drive = self.drive;
         self.plant = Some(plant);
         Ok(())
     }
@@ -297,13 +286,7 @@ impl Model for AtomCavity {
 
     fn save_state(&self, out: &mut Vec<u8>) {
         let mut w = StateWriter::new(out);
-        for var in REAL_PARAMETERS {
-            w.f64(if var == Var::Drive {
-                self.drive
-            } else {
-                self.settings.real(var)
-            });
-        }
+        w.f64s(&self.settings.reals).f64(self.drive);
         let s = &self.settings;
         w.i32(s.motion)
             .i32(s.seed)
@@ -312,7 +295,7 @@ impl Model for AtomCavity {
             .bool(s.shot_noise)
             .bool(s.drop)
             .bool(s.dissipation);
-        w.f64(self.start_drive).i32(self.fock_states);
+        w.i32(self.fock_states);
         match &self.plant {
             None => {
                 w.bool(false);
@@ -327,14 +310,15 @@ impl Model for AtomCavity {
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let mut r = StateReader::new(bytes);
-        for var in REAL_PARAMETERS {
-            let x = r.f64("a Real parameter")?;
-            if var == Var::Drive {
-                self.drive = x;
-            } else {
-                self.settings.set_real(var, x);
-            }
-        }
+        let reals = r.f64s("Real parameters")?;
+        self.settings.reals = reals.try_into().map_err(|v: Vec<f64>| {
+            ModelError::new(format!(
+                "FMU state: {} Real parameters, expected {}",
+                v.len(),
+                REAL_PARAMETERS.len()
+            ))
+        })?;
+        self.drive = r.f64("drive")?;
         self.settings.motion = r.i32("motion")?;
         self.settings.seed = r.i32("seed")?;
         self.settings.substeps = r.i32("substeps")?;
@@ -342,11 +326,12 @@ impl Model for AtomCavity {
         self.settings.shot_noise = r.bool("shot_noise")?;
         self.settings.drop = r.bool("drop")?;
         self.settings.dissipation = r.bool("dissipation")?;
-        self.start_drive = r.f64("start drive")?;
         self.fock_states = r.i32("fock_states")?;
         self.plant = if r.bool("plant present")? {
+            // A fresh plant with the saved parameters; its drop and drive are then
+            // replaced by the saved motion, random stream and drive in force.
             let params = self.settings.plant_parameters()?;
-            let mut plant = Plant::new(params, self.start_drive)
+            let mut plant = Plant::new(params, self.drive)
                 .map_err(|e| ModelError::new(format!("FMU state: {e}")))?;
             plant
                 .load_state(r.bytes("plant state")?)
