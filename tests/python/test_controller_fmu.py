@@ -139,24 +139,22 @@ def random_run(md, unzipdir, vr):
     return out
 
 
-def test_lowpass_is_lfilter_at_rest(random_run):
-    fc = random_run["fc"]
-    alpha = -np.expm1(-2 * np.pi * fc * DT)
-    want = scipy.signal.lfilter([alpha], [1.0, -np.exp(-2 * np.pi * fc * DT)], random_run["T"])
-    got = random_run["transmission_filtered"]
+def check_lfilter(got, want):
+    """Agreement to 1e-12 of the signal's scale, and pointwise relative where it is not near 0."""
     assert np.max(np.abs(got - want)) <= 1e-12 * np.abs(want).max()
     big = np.abs(want) > 1e-3 * np.abs(want).max()
     assert np.max(np.abs(got[big] / want[big] - 1)) <= 1e-12
+
+
+def test_lowpass_is_lfilter_at_rest(random_run):
+    check_lfilter(random_run["transmission_filtered"], rc(random_run["fc"], random_run["T"]))
 
 
 def test_trigger_lowpass_is_lfilter_at_rest_and_decides_the_trigger(random_run):
     # The trigger's own filter (trigger_cutoff, 10 kHz), from rest, on every sample (it
     # keeps running after the trigger); the trigger is its first sample above the threshold.
     want = rc(random_run["fc_trig"], random_run["T"])
-    got = random_run["transmission_trigger"]
-    assert np.max(np.abs(got - want)) <= 1e-12 * np.abs(want).max()
-    big = np.abs(want) > 1e-3 * np.abs(want).max()
-    assert np.max(np.abs(got[big] / want[big] - 1)) <= 1e-12
+    check_lfilter(random_run["transmission_trigger"], want)
     above = want > random_run["threshold"]
     k0 = int(np.argmax(above))
     assert above[k0] and k0 > 3000
