@@ -582,22 +582,18 @@ impl<M: Model> Instance<M> {
                         who()
                     )));
                 }
-                if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
+                if let Some(range) = model_description::outside_range(x, *min, *max) {
                     return Err(Failure::rejected(format!(
-                        "{}: the value {x} is outside its range [{}, {}]",
-                        who(),
-                        min.map_or("-inf".into(), |v| v.to_string()),
-                        max.map_or("inf".into(), |v| v.to_string())
+                        "{}: the value {x} is outside its range {range}",
+                        who()
                     )));
                 }
             }
             (VarKind::Integer { min, max, .. }, Value::Integer(x)) => {
-                if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
+                if let Some(range) = model_description::outside_range(x, *min, *max) {
                     return Err(Failure::rejected(format!(
-                        "{}: the value {x} is outside its range [{}, {}]",
-                        who(),
-                        min.map_or("-inf".into(), |v| v.to_string()),
-                        max.map_or("inf".into(), |v| v.to_string())
+                        "{}: the value {x} is outside its range {range}",
+                        who()
                     )));
                 }
             }

@@ -31,7 +31,7 @@ pub mod feedback_controller;
 pub use guid::fnv1a_128;
 pub use read::{ParseError, ParsedModelDescription};
 pub use types::*;
-pub use validate::ValidationError;
+pub use validate::{outside_range, ValidationError};
 
 /// A table function, as listed in [`ALL_TABLES`].
 pub type TableFn = fn() -> ModelDescription;

@@ -321,6 +321,23 @@ impl ModelDescription {
     }
 }
 
+/// The interval `[min, max]` as text (`-inf`/`inf` for an absent bound) if `x` lies
+/// outside it, `None` if inside: the range check of both [`ModelDescription::validate`]
+/// (start values) and the export layer (values an importer sets).
+pub fn outside_range<T: PartialOrd + fmt::Display + Copy>(
+    x: T,
+    min: Option<T>,
+    max: Option<T>,
+) -> Option<String> {
+    (min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi)).then(|| {
+        format!(
+            "[{}, {}]",
+            min.map_or("-inf".into(), |v| v.to_string()),
+            max.map_or("inf".into(), |v| v.to_string())
+        )
+    })
+}
+
 fn check_range<T: PartialOrd + fmt::Display + Copy>(
     errors: &mut Vec<ValidationError>,
     v: &ScalarVariable,
@@ -337,14 +354,10 @@ fn check_range<T: PartialOrd + fmt::Display + Copy>(
         }
     }
     if let Some(s) = start {
-        if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
+        if let Some(range) = outside_range(s, min, max) {
             errors.push(ValidationError::variable(
                 &v.name,
-                format!(
-                    "start={s} is outside [{}, {}]",
-                    min.map_or("-inf".into(), |x| x.to_string()),
-                    max.map_or("inf".into(), |x| x.to_string())
-                ),
+                format!("start={s} is outside {range}"),
             ));
         }
     }
