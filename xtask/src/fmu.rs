@@ -19,13 +19,11 @@ use std::process::Command;
 /// One FMU: the cdylib crate and the table it exports.
 struct FmuSpec {
     crate_name: &'static str,
-    table: fn() -> ModelDescription,
+    table: model_description::TableFn,
 }
 
-/// The FMUs to package. Adding one is one line here (its table module must exist in
-/// `model-description`), e.g.
-/// `FmuSpec { crate_name: "fmu-plant", table: model_description::atom_cavity::model_description },`
-/// `FmuSpec { crate_name: "fmu-controller", table: model_description::feedback_controller::model_description },`
+/// The FMUs to package. Adding one is one entry here (its table module must exist in
+/// `model-description`).
 const FMUS: &[FmuSpec] = &[
     FmuSpec {
         crate_name: "fmi2-example-fmu",
