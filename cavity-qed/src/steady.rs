@@ -70,7 +70,6 @@ impl Solver {
         }
     }
 
-
     /// The last steady-state density matrix, row-major d×d (valid after [`Self::solve`]).
     pub fn rho(&self) -> &[C64] {
         &self.rho

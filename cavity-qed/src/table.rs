@@ -203,7 +203,6 @@ impl CoefficientTable {
         self.fock
     }
 
-
     #[inline]
     fn locate(&self, g: f64) -> (&[f64; 4 * LANES], f64) {
         let u = g.abs() * self.per_g;
