@@ -78,10 +78,7 @@ pub fn run(root: &Path, _args: &[String]) -> Result<Vec<PathBuf>> {
     }
     run_checked(&mut build)?;
 
-    let target_dir = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .map(|p| if p.is_absolute() { p } else { root.join(p) })
-        .unwrap_or_else(|| root.join("target"));
+    let target_dir = target_dir(root);
     let out_dir = root.join("target").join("fmu");
     std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
 
@@ -104,6 +101,15 @@ pub fn run(root: &Path, _args: &[String]) -> Result<Vec<PathBuf>> {
         written.push(fmu);
     }
     Ok(written)
+}
+
+/// The cargo target directory: `CARGO_TARGET_DIR` (relative to the workspace root) or
+/// `target/`.
+pub fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .map(|p| if p.is_absolute() { p } else { root.join(p) })
+        .unwrap_or_else(|| root.join("target"))
 }
 
 /// Fails if `lib` links anything beyond [`ALLOWED_LIBS`] (skipped with a note if `ldd`

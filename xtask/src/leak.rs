@@ -136,7 +136,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         "-p",
         "fmu-host",
     ]))?;
-    let host = target_dir(root).join("release").join("fmu-host");
+    let host = crate::fmu::target_dir(root)
+        .join("release")
+        .join("fmu-host");
     let logs = root.join("target").join("leak-check");
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
 
@@ -340,14 +342,6 @@ fn print_indented(text: &str) {
     for l in text.lines() {
         eprintln!("  {l}");
     }
-}
-
-/// The cargo target directory (as `cargo xtask fmu` resolves it).
-fn target_dir(root: &Path) -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .map(|p| if p.is_absolute() { p } else { root.join(p) })
-        .unwrap_or_else(|| root.join("target"))
 }
 
 /// A command to run, with its estimated cost (for scheduling the longest first).
