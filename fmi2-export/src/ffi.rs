@@ -157,20 +157,11 @@ pub unsafe fn guarded<M: Model>(
     match catch_unwind(AssertUnwindSafe(|| f(inst))) {
         Ok(Ok(s)) => s as c_int,
         Ok(Err(failure)) => {
-            let cat = if failure.status == Status::Fatal {
-                "logStatusFatal"
-            } else {
-                "logStatusError"
-            };
-            inst.log.log(
-                failure.status,
-                cat,
-                &format!("{fname}: {}", failure.message),
-            );
+            inst.log.error(&format!("{fname}: {}", failure.message));
             if failure.enter_error_state {
                 inst.set_state(State::Error);
             }
-            failure.status as c_int
+            Status::Error as c_int
         }
         Err(p) => {
             inst.set_state(State::Fatal);

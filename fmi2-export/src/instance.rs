@@ -19,10 +19,10 @@ pub enum Status {
     Fatal = 4,
 }
 
-/// A failed call: `fmi2Error` (or `fmi2Fatal`) plus the message to log.
+/// A failed call: `fmi2Error` plus the message to log (panics, the only `fmi2Fatal`,
+/// are caught in `ffi::guarded`).
 #[derive(Clone, PartialEq, Debug)]
 pub struct Failure {
-    pub status: Status,
     pub message: String,
     /// Whether the instance moves to the Error state (model errors), or the call is
     /// merely rejected without effect (argument and state errors).
@@ -33,7 +33,6 @@ impl Failure {
     /// A rejected call: no effect, state unchanged.
     pub fn rejected(message: impl Into<String>) -> Self {
         Failure {
-            status: Status::Error,
             message: message.into(),
             enter_error_state: false,
         }
@@ -41,7 +40,6 @@ impl Failure {
     /// The model failed: the instance is in the Error state afterwards.
     pub fn model(e: ModelError) -> Self {
         Failure {
-            status: Status::Error,
             message: e.message().to_owned(),
             enter_error_state: true,
         }
@@ -451,11 +449,8 @@ impl<M: Model> Instance<M> {
     pub(crate) fn reset(&mut self) -> CallResult {
         self.model = M::new(&self.ctx);
         self.layer = LayerState::initial();
-        self.apply_start_values().map_err(|m| Failure {
-            status: Status::Error,
-            message: m,
-            enter_error_state: true,
-        })?;
+        self.apply_start_values()
+            .map_err(|m| Failure::model(m.into()))?;
         Ok(Status::Ok)
     }
 
