@@ -1,7 +1,7 @@
 //! One FMU instance: the FMI 2.0 CS state machine and every check, in safe Rust. The
 //! `ffi` module only converts C arguments and calls these methods.
 
-use crate::model::{Category, InstanceContext, Logger, Model, ModelError, StepOutcome};
+use crate::model::{InstanceContext, Logger, Model, ModelError, StepOutcome};
 use crate::state::{fnv1a_64, StateReader, StateWriter, FORMAT_VERSION, MAGIC};
 use crate::time::SimClock;
 use model_description::{Causality, ModelDescription, VarEnum, VarKind, Variability};
@@ -187,14 +187,6 @@ impl LogTarget {
     }
     pub(crate) fn error(&self, message: &str) {
         self.log(Status::Error, "logStatusError", message)
-    }
-}
-
-fn category_status(c: Category) -> (Status, &'static str) {
-    match c {
-        Category::Events => (Status::Ok, "logEvents"),
-        Category::Warning => (Status::Warning, "logStatusWarning"),
-        Category::Error => (Status::Error, "logStatusError"),
     }
 }
 
@@ -425,10 +417,7 @@ impl<M: Model> Instance<M> {
     fn with_model<R>(&mut self, f: impl FnOnce(&mut M, &Logger) -> R) -> R {
         // Disjoint borrows: the logger reads `self.log`, the model is `self.model`.
         let Instance { model, log, .. } = self;
-        let sink = |c: Category, m: &str| {
-            let (s, cat) = category_status(c);
-            log.log(s, cat, m)
-        };
+        let sink = |m: &str| log.log(Status::Ok, "logEvents", m);
         f(model, &Logger::new(&sink))
     }
 

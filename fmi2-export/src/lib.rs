@@ -46,7 +46,7 @@ mod instance;
 #[doc(hidden)]
 pub use instance::mask as __mask;
 pub use instance::{Instance, State, Status};
-pub use model::{Category, InstanceContext, Logger, Model, ModelError, StepOutcome};
+pub use model::{InstanceContext, Logger, Model, ModelError, StepOutcome};
 pub use model_description::{self, ModelDescription, VarEnum};
 
 /// Emits the 34 FMI 2.0 Co-Simulation functions for a type implementing [`Model`].

@@ -67,20 +67,11 @@ pub struct InstanceContext {
     pub resources: Option<PathBuf>,
 }
 
-/// Log categories a model may write to.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Category {
-    /// `logEvents`: sent only when debug logging enables it.
-    Events,
-    /// `logStatusWarning`: always sent (status fmi2Warning).
-    Warning,
-    /// `logStatusError`: always sent (status fmi2Error); return the error as well.
-    Error,
-}
-
-/// The model's handle on the importer's logger.
+/// The model's handle on the importer's logger: its lines go to category `logEvents`,
+/// sent only when debug logging enables it. A failure is reported by returning a
+/// [`ModelError`], which the layer logs as `logStatusError`.
 pub struct Logger<'a> {
-    sink: &'a dyn Fn(Category, &str),
+    sink: &'a dyn Fn(&str),
 }
 
 impl fmt::Debug for Logger<'_> {
@@ -91,21 +82,15 @@ impl fmt::Debug for Logger<'_> {
 
 impl<'a> Logger<'a> {
     /// A logger over any sink (tests of a model can collect the lines).
-    pub fn new(sink: &'a dyn Fn(Category, &str)) -> Self {
+    pub fn new(sink: &'a dyn Fn(&str)) -> Self {
         Logger { sink }
     }
     /// A logger that drops everything.
     pub fn silent() -> Logger<'static> {
-        Logger { sink: &|_, _| {} }
+        Logger { sink: &|_| {} }
     }
     pub fn event(&self, message: &str) {
-        (self.sink)(Category::Events, message)
-    }
-    pub fn warning(&self, message: &str) {
-        (self.sink)(Category::Warning, message)
-    }
-    pub fn error(&self, message: &str) {
-        (self.sink)(Category::Error, message)
+        (self.sink)(message)
     }
 }
 
