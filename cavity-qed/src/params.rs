@@ -22,7 +22,7 @@ pub const MAX_FOCK_STATES: usize = 24;
 pub const MIN_FOCK_STATES: usize = 3;
 
 /// The physical parameters of the atom-cavity system.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Parameters {
     /// Peak atom-field coupling g0 (half the single-photon Rabi frequency) \[rad/s\].
     pub g0: f64,

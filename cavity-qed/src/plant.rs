@@ -128,7 +128,7 @@ impl RngCore for Xoshiro256PlusPlus {
 }
 
 /// Which degrees of freedom move.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum MotionMode {
     /// The atom is held at its start position; forces, transmission and noise are live.
     Frozen,
@@ -139,7 +139,7 @@ pub enum MotionMode {
 }
 
 /// Everything that defines a plant run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlantParameters {
     /// The atom-cavity parameters.
     pub cavity: Parameters,

@@ -43,7 +43,7 @@ pub struct Inputs {
 }
 
 /// Outputs of one sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outputs {
     /// Drive in force for the next interval \[photons in the empty cavity on resonance\].
     pub drive: f64,

@@ -30,7 +30,7 @@
 use crate::error::Error;
 
 /// Whether a lookup had to clamp the transmission to the table's range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Clamp {
     /// T was within [T(ρ_max), T(ρ_peak)]: interpolated.
     None,

@@ -9,7 +9,7 @@ use std::fmt;
 use crate::error::Error;
 
 /// A drive level of the probe (paper section IV: `exlo`, `lo`, `hi`, and `exhi` in 2D).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Level {
     /// The weak detection probe in force before the trigger.
     ExLo,
@@ -53,7 +53,7 @@ impl fmt::Display for Level {
 }
 
 /// The switching strategy (paper sections III and IV, Table I).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Strategy {
     /// Hold [`Params::constant_level`] after the trigger.
     Constant,
@@ -96,7 +96,7 @@ impl Strategy {
 
 /// The controller's parameters (SI units). [`Params::default`] gives the paper's values for
 /// the 3D simulations with the C1/C2 strategy.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Params {
     /// Sampling interval Δt of the transmission record \[s\] (the paper samples at 1 MHz).
     pub dt: f64,

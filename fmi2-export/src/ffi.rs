@@ -411,9 +411,7 @@ pub unsafe fn get_real<M: Model>(
             let (Some(vr), Some(out)) = (slice_arg(vr, n), slice_mut_arg(value, n)) else {
                 return Err(null_args("fmi2GetReal"));
             };
-            inst.get(vr, out, &["Real"], "fmi2GetReal", |i, var, sv| {
-                i.get_real_value(var, sv)
-            })
+            inst.get(vr, out, &["Real"], "fmi2GetReal", Instance::read_real)
         })
     }
 }
@@ -439,7 +437,7 @@ pub unsafe fn get_integer<M: Model>(
                 out,
                 &["Integer", "Enumeration"],
                 "fmi2GetInteger",
-                |i, var, _| i.model().get_integer(var),
+                Instance::read_integer,
             )
         })
     }
@@ -461,8 +459,8 @@ pub unsafe fn get_boolean<M: Model>(
             let (Some(vr), Some(out)) = (slice_arg(vr, n), slice_mut_arg(value, n)) else {
                 return Err(null_args("fmi2GetBoolean"));
             };
-            inst.get(vr, out, &["Boolean"], "fmi2GetBoolean", |i, var, _| {
-                i.model().get_boolean(var).map(c_int::from)
+            inst.get(vr, out, &["Boolean"], "fmi2GetBoolean", |i, row| {
+                i.read_boolean(row).map(c_int::from)
             })
         })
     }
@@ -490,7 +488,7 @@ pub unsafe fn get_string<M: Model>(
                 &mut strings,
                 &["String"],
                 "fmi2GetString",
-                |i, var, _| i.model().get_string(var),
+                Instance::read_string,
             )?;
             inst.string_buffer = strings
                 .iter()

@@ -2,9 +2,10 @@
 //! `ffi` module only converts C arguments and calls these methods.
 
 use crate::model::{InstanceContext, Logger, Model, ModelError, StepOutcome};
-use crate::state::{fnv1a_64, StateReader, StateWriter, FORMAT_VERSION, MAGIC};
+use crate::state::{Frame, FORMAT_VERSION};
 use crate::time::SimClock;
-use model_description::{Causality, ModelDescription, VarEnum, VarKind, Variability};
+use crate::variables::{Access, Variable};
+use model_description::{Causality, ModelDescription, VarKind, Variability};
 use std::collections::HashMap;
 use std::ffi::{c_char, c_int, c_void, CString};
 
@@ -51,7 +52,7 @@ pub type CallResult = Result<Status, Failure>;
 
 /// The FMI 2.0 Co-Simulation states (spec §4.2.4). `StepInProgress` and `StepCanceled`
 /// never occur: fmi2DoStep is synchronous.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum State {
     Instantiated = 1,
@@ -73,9 +74,6 @@ impl State {
         State::Error,
         State::Fatal,
     ];
-    fn from_u8(b: u8) -> Option<State> {
-        State::ALL.into_iter().find(|s| *s as u8 == b)
-    }
     /// The states of a mask, for messages.
     pub fn names(mask: u8) -> String {
         let v: Vec<String> = State::ALL
@@ -190,14 +188,8 @@ impl LogTarget {
     }
 }
 
-/// The layer's view of one variable.
-struct VarInfo<V> {
-    index: usize,
-    var: V,
-}
-
 /// The layer's part of an FMU state.
-#[derive(Clone, Copy, PartialEq, Debug)]
+#[derive(Clone, Copy, PartialEq, Debug, serde::Serialize, serde::Deserialize)]
 struct LayerState {
     state: State,
     clock: SimClock,
@@ -218,6 +210,17 @@ impl LayerState {
     }
 }
 
+/// The error for a row whose binding cannot serve the call: a declaration that binds a
+/// parameter or input to a computed value, or a type that disagrees with its binding.
+fn wrong_access<M>(row: &Variable<M>, access: &Access<M>) -> ModelError {
+    ModelError::new(format!(
+        "variable \"{}\" is declared {} but bound as {access:?} (a declaration error of \
+         this FMU)",
+        row.sv.name,
+        row.sv.kind.type_name()
+    ))
+}
+
 /// Identifies our instances behind the opaque fmi2Component pointer.
 pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
 
@@ -228,7 +231,10 @@ pub struct Instance<M: Model> {
     pub(crate) log: LogTarget,
     md: ModelDescription,
     guid: String,
-    vars: HashMap<u32, VarInfo<M::Var>>,
+    /// The model's declared variables, in the order of `md.variables`.
+    rows: Vec<Variable<M>>,
+    /// Value reference → index into `rows` and `md.variables`.
+    index: HashMap<u32, usize>,
     ctx: InstanceContext,
     layer: LayerState,
     model: M,
@@ -263,13 +269,13 @@ impl<M: Model> Instance<M> {
         ctx: InstanceContext,
         log: LogTarget,
     ) -> Result<Box<Self>, (LogTarget, String)> {
-        let md = M::model_description();
-        let mut problems: Vec<String> = md.validate().iter().map(|e| e.to_string()).collect();
-        problems.extend(
-            model_description::check_var_enum::<M::Var>(&md)
-                .iter()
-                .map(|e| e.to_string()),
-        );
+        let rows = M::variables();
+        let model = M::new(&ctx);
+        let md = match crate::variables::model_description(M::INFO, &rows, &model) {
+            Ok(md) => md,
+            Err(e) => return Err((log, format!("the variable table of {}: {e}", M::INFO.name))),
+        };
+        let problems: Vec<String> = md.validate().iter().map(|e| e.to_string()).collect();
         if !problems.is_empty() {
             return Err((
                 log,
@@ -292,30 +298,24 @@ impl<M: Model> Instance<M> {
                 ),
             ));
         }
-        let vars = md
+        let index = md
             .variables
             .iter()
             .enumerate()
-            .filter_map(|(index, sv)| {
-                M::Var::from_value_reference(sv.value_reference)
-                    .map(|var| (sv.value_reference, VarInfo { index, var }))
-            })
+            .map(|(i, sv)| (sv.value_reference, i))
             .collect();
-        let model = M::new(&ctx);
-        let mut inst = Box::new(Instance {
+        let inst = Box::new(Instance {
             magic: INSTANCE_MAGIC,
             log,
             md,
             guid: expected,
-            vars,
+            rows,
+            index,
             ctx,
             layer: LayerState::initial(),
             model,
             string_buffer: Vec::new(),
         });
-        if let Err(e) = inst.apply_start_values() {
-            return Err((inst.log, e));
-        }
         Ok(inst)
     }
 
@@ -326,41 +326,15 @@ impl<M: Model> Instance<M> {
         self.layer.state = s;
     }
 
-    /// Sets every parameter and input to its table start value.
-    fn apply_start_values(&mut self) -> Result<(), String> {
-        for i in 0..self.md.variables.len() {
-            let sv = &self.md.variables[i];
-            if !matches!(sv.causality, Causality::Parameter | Causality::Input) {
-                continue;
-            }
-            let Some(var) = M::Var::from_value_reference(sv.value_reference) else {
-                continue;
-            };
-            let r = match &sv.kind {
-                VarKind::Real { start: Some(s), .. } => self.model.set_real(var, *s),
-                VarKind::Integer { start: Some(s), .. }
-                | VarKind::Enumeration { start: Some(s), .. } => self.model.set_integer(var, *s),
-                VarKind::Boolean { start: Some(s) } => self.model.set_boolean(var, *s),
-                VarKind::String { start: Some(s) } => self.model.set_string(var, s),
-                _ => Ok(()),
-            };
-            r.map_err(|e| format!("the model rejected the start value of \"{}\": {e}", sv.name))?;
-        }
-        Ok(())
-    }
-
-    fn lookup(
-        &self,
-        vr: u32,
-    ) -> Result<(&VarInfo<M::Var>, &model_description::ScalarVariable), Failure> {
-        let info = self.vars.get(&vr).ok_or_else(|| {
+    fn lookup(&self, vr: u32) -> Result<(&Variable<M>, &model_description::ScalarVariable), Failure> {
+        let i = *self.index.get(&vr).ok_or_else(|| {
             Failure::rejected(format!(
                 "unknown value reference {vr}: {} has no such variable (see its \
                  modelDescription.xml)",
                 self.md.model_name
             ))
         })?;
-        Ok((info, &self.md.variables[info.index]))
+        Ok((&self.rows[i], &self.md.variables[i]))
     }
 
     pub(crate) fn log_call(&self, f: impl FnOnce() -> String) {
@@ -436,10 +410,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn reset(&mut self) -> CallResult {
+        // A fresh model holds the start values (they are read from one).
         self.model = M::new(&self.ctx);
         self.layer = LayerState::initial();
-        self.apply_start_values()
-            .map_err(|m| Failure::model(m.into()))?;
         Ok(Status::Ok)
     }
 
@@ -451,10 +424,10 @@ impl<M: Model> Instance<M> {
         out: &mut [T],
         types: &[&str],
         fname: &str,
-        get: impl Fn(&Self, M::Var, &model_description::ScalarVariable) -> Result<T, ModelError>,
+        get: impl Fn(&Self, &Variable<M>) -> Result<T, ModelError>,
     ) -> CallResult {
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let (info, sv) = self.lookup(*vr)?;
+            let (row, sv) = self.lookup(*vr)?;
             if !types.contains(&sv.kind.type_name()) {
                 return Err(Failure::rejected(format!(
                     "variable \"{}\" (value reference {vr}) is of type {}; read it with \
@@ -464,7 +437,7 @@ impl<M: Model> Instance<M> {
                     getter_suffix(sv.kind.type_name())
                 )));
             }
-            *slot = get(self, info.var, sv).map_err(|e| {
+            *slot = get(self, row).map_err(|e| {
                 Failure::rejected(format!(
                     "reading \"{}\" (value reference {vr}): {e}",
                     sv.name
@@ -474,20 +447,35 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub(crate) fn get_real_value(
-        &self,
-        var: M::Var,
-        sv: &model_description::ScalarVariable,
-    ) -> Result<f64, ModelError> {
-        if sv.causality == Causality::Independent {
-            return Ok(self.layer.clock.now());
+    /// Reads a Real row (the independent variable is the layer's clock).
+    pub(crate) fn read_real(&self, row: &Variable<M>) -> Result<f64, ModelError> {
+        match &row.access {
+            Access::Time => Ok(self.layer.clock.now()),
+            Access::Real(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
         }
-        self.model.get_real(var)
     }
-    pub(crate) fn model(&self) -> &M {
-        &self.model
+    /// Reads an Integer or Enumeration row.
+    pub(crate) fn read_integer(&self, row: &Variable<M>) -> Result<i32, ModelError> {
+        match &row.access {
+            Access::Integer(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
     }
-
+    /// Reads a Boolean row.
+    pub(crate) fn read_boolean(&self, row: &Variable<M>) -> Result<bool, ModelError> {
+        match &row.access {
+            Access::Boolean(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
+    }
+    /// Reads a String row.
+    pub(crate) fn read_string(&self, row: &Variable<M>) -> Result<String, ModelError> {
+        match &row.access {
+            Access::String(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
+    }
     /// Checks every value, then sets them all (so a bad value sets none). `value` turns
     /// the importer's C values into [`Value`]s in place: fmi2SetReal is on every step of
     /// a master, so no per-call buffer is built.
@@ -502,18 +490,20 @@ impl<M: Model> Instance<M> {
             self.check_set(*vr, value(x), fname)?;
         }
         for (vr, x) in vrs.iter().zip(values) {
-            let var = self.lookup(*vr)?.0.var;
-            let r = match value(x) {
-                Value::Real(x) => self.model.set_real(var, x),
-                Value::Integer(x) => self.model.set_integer(var, x),
-                Value::Boolean(x) => self.model.set_boolean(var, x),
-                Value::String(x) => self.model.set_string(var, x),
-            };
-            if let Err(e) = r {
-                let name = &self.lookup(*vr)?.1.name;
-                return Err(Failure::rejected(format!(
-                    "setting \"{name}\" (value reference {vr}): {e}"
-                )));
+            let i = self.index[vr];
+            let model = &mut self.model;
+            match (&self.rows[i].access, value(x)) {
+                (Access::Real(_, Some(set)), Value::Real(x)) => set(model, x),
+                (Access::Integer(_, Some(set)), Value::Integer(x)) => set(model, x),
+                (Access::Boolean(_, Some(set)), Value::Boolean(x)) => set(model, x),
+                (Access::String(_, Some(set)), Value::String(x)) => set(model, x.to_owned()),
+                (other, _) => {
+                    return Err(Failure::rejected(format!(
+                        "setting \"{}\" (value reference {vr}): {}",
+                        self.md.variables[i].name,
+                        wrong_access(&self.rows[i], other)
+                    )))
+                }
             }
         }
         Ok(Status::Ok)
@@ -671,83 +661,34 @@ impl<M: Model> Instance<M> {
 
     /// The complete serialised FMU state (see [`crate::state`]).
     pub(crate) fn save(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        out.extend_from_slice(MAGIC);
-        let mut w = StateWriter::new(&mut out);
-        w.u32(FORMAT_VERSION).bytes(self.guid.as_bytes());
-        let l = &self.layer;
-        let (anchor, h, n) = l.clock.to_parts();
-        w.u8(l.state as u8)
-            .f64(anchor)
-            .f64(h)
-            .u64(n)
-            .f64(l.start_time)
-            .bool(l.stop_time.is_some())
-            .f64(l.stop_time.unwrap_or(0.0))
-            .bool(l.terminated);
         let mut model = Vec::new();
         self.model.save_state(&mut model);
-        StateWriter::new(&mut out).bytes(&model);
-        let sum = fnv1a_64(&out);
-        StateWriter::new(&mut out).u64(sum);
-        out
+        crate::state::seal(&Frame {
+            version: FORMAT_VERSION,
+            guid: self.guid.clone(),
+            layer: self.layer,
+            model,
+        })
     }
 
     /// Parses and checks a serialised FMU state; returns the layer state and a model
     /// loaded from it (a fresh instance, so a failure leaves `self` untouched).
     fn parse(&self, bytes: &[u8]) -> Result<(LayerState, M), ModelError> {
-        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(ModelError::new(format!(
-                "not an FMU state of this FMU ({} bytes without the \"FMI2RSST\" header)",
-                bytes.len()
-            )));
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 8);
-        let stored = u64::from_le_bytes(sum.try_into().expect("8 bytes"));
-        if fnv1a_64(body) != stored {
-            return Err(ModelError::new(
-                "the FMU state is corrupted (checksum mismatch): it was truncated or altered",
-            ));
-        }
-        let mut r = StateReader::new(&body[MAGIC.len()..]);
-        let version = r.u32("format version")?;
-        if version != FORMAT_VERSION {
-            return Err(ModelError::new(format!(
-                "FMU state format version {version} is not supported (this binary reads \
-                 version {FORMAT_VERSION})"
-            )));
-        }
-        let guid = r.bytes("GUID")?;
-        if guid != self.guid.as_bytes() {
+        let frame: Frame<LayerState> = crate::state::open(bytes)?;
+        if frame.guid != self.guid {
             return Err(ModelError::new(format!(
                 "the FMU state belongs to GUID {:?}, not to this FMU ({:?})",
-                String::from_utf8_lossy(guid),
-                self.guid
+                frame.guid, self.guid
             )));
         }
-        let s = r.u8("machine state")?;
-        let state = State::from_u8(s)
-            .filter(|s| *s != State::Fatal)
-            .ok_or_else(|| ModelError::new(format!("FMU state: invalid machine state {s}")))?;
-        let clock = SimClock::from_parts(r.f64("clock")?, r.f64("clock")?, r.u64("clock")?);
-        let start_time = r.f64("start time")?;
-        let has_stop = r.bool("stop time flag")?;
-        let stop = r.f64("stop time")?;
-        let terminated = r.bool("terminated flag")?;
-        let model_bytes = r.bytes("model state")?;
-        r.finish()?;
+        if frame.layer.state == State::Fatal {
+            return Err(ModelError::new(
+                "FMU state: saved in the Fatal state, which cannot be restored",
+            ));
+        }
         let mut model = M::new(&self.ctx);
-        model.load_state(model_bytes)?;
-        Ok((
-            LayerState {
-                state,
-                clock,
-                start_time,
-                stop_time: has_stop.then_some(stop),
-                terminated,
-            },
-            model,
-        ))
+        model.load_state(&frame.model)?;
+        Ok((frame.layer, model))
     }
 
     /// Checks a serialised state without applying it (fmi2DeSerializeFMUstate).

@@ -37,6 +37,7 @@
 
 mod model;
 pub mod state;
+pub mod variables;
 pub mod time;
 
 #[doc(hidden)]
@@ -46,8 +47,9 @@ mod instance;
 #[doc(hidden)]
 pub use instance::mask as __mask;
 pub use instance::{Instance, State, Status};
-pub use model::{InstanceContext, Logger, Model, ModelError, StepOutcome};
-pub use model_description::{self, ModelDescription, VarEnum};
+pub use model::{model_description, InstanceContext, Logger, Model, ModelError, StepOutcome};
+pub use model_description::{self, ModelDescription};
+pub use variables::{FmiEnum, ModelInfo, Rows, Variable};
 
 /// Emits the 34 FMI 2.0 Co-Simulation functions for a type implementing [`Model`].
 ///

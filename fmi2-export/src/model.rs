@@ -1,6 +1,6 @@
 //! The safe side: what a model implements and what it is handed.
 
-use model_description::{ModelDescription, VarEnum};
+use crate::variables::{ModelInfo, Variable};
 use std::fmt;
 use std::path::PathBuf;
 
@@ -16,11 +16,6 @@ impl ModelError {
         ModelError {
             message: message.into(),
         }
-    }
-    /// The error for a getter/setter called with a variable of another type (a table and
-    /// model that disagree).
-    pub fn wrong_type(var: impl fmt::Debug, wanted: &str) -> Self {
-        ModelError::new(format!("{var:?} is not a {wanted} variable of this model"))
     }
     pub fn message(&self) -> &str {
         &self.message
@@ -95,53 +90,33 @@ impl<'a> Logger<'a> {
 }
 
 /// A Co-Simulation model. The export layer owns the FMI protocol (states, checks,
-/// value references, time, FMU states); the model only sees typed variables.
+/// value references, time, FMU states); the model declares its variables once
+/// ([`Model::variables`]) and only sees its own fields.
 ///
 /// Contract:
-/// * the layer resolves value references and checks type, causality/variability
-///   set rules, finiteness and `[min, max]` against [`Model::model_description`] before
-///   calling a setter, so setters only see legal values (they may still reject
-///   combinations, e.g. in [`Model::setup`]);
+/// * the layer resolves value references and checks type, causality/variability set
+///   rules, finiteness, `[min, max]` and enumeration items against the declarations
+///   before calling a row's setter, so setters only see legal values (the model may still
+///   reject combinations in [`Model::setup`]);
 /// * the layer answers the `independent` variable (time) itself;
-/// * right after [`Model::new`] (and after fmi2Reset) the layer sets every parameter and
-///   input to its table start value, so the table is the one source of start values;
+/// * [`Model::new`] gives a model holding its start values: the modelDescription's
+///   `start` attributes are read from a fresh model through the rows' getters, and
+///   fmi2Reset replaces the model by a fresh one;
 /// * [`Model::save_state`]/[`Model::load_state`] must capture *everything* that
 ///   influences later outputs (parameters, state, RNG position), so that restoring and
-///   stepping on reproduces the original run bit for bit;
+///   stepping on reproduces the original run bit for bit; use [`crate::state::encode`]
+///   and [`crate::state::decode`] (serde + postcard), the one codec of the project;
 /// * errors are returned, never panicked: a panic is caught but makes the instance
 ///   unusable (fmi2Fatal).
 pub trait Model: Sized + Send + 'static {
-    /// The table's `Var` enum.
-    type Var: VarEnum;
+    /// The model's name (also its `modelIdentifier`) and description.
+    const INFO: ModelInfo;
 
-    /// The variable table (from `model_description::<module>::model_description`).
-    fn model_description() -> ModelDescription;
+    /// The variable declarations, one row each (see [`crate::variables`]).
+    fn variables() -> Vec<Variable<Self>>;
 
-    /// A new instance (start values are applied by the layer afterwards).
+    /// A new instance with every parameter and input at its start value.
     fn new(ctx: &InstanceContext) -> Self;
-
-    fn get_real(&self, var: Self::Var) -> Result<f64, ModelError>;
-    fn set_real(&mut self, var: Self::Var, value: f64) -> Result<(), ModelError>;
-
-    /// Integer and Enumeration variables.
-    fn get_integer(&self, var: Self::Var) -> Result<i32, ModelError> {
-        Err(ModelError::wrong_type(var, "Integer"))
-    }
-    fn set_integer(&mut self, var: Self::Var, _value: i32) -> Result<(), ModelError> {
-        Err(ModelError::wrong_type(var, "Integer"))
-    }
-    fn get_boolean(&self, var: Self::Var) -> Result<bool, ModelError> {
-        Err(ModelError::wrong_type(var, "Boolean"))
-    }
-    fn set_boolean(&mut self, var: Self::Var, _value: bool) -> Result<(), ModelError> {
-        Err(ModelError::wrong_type(var, "Boolean"))
-    }
-    fn get_string(&self, var: Self::Var) -> Result<String, ModelError> {
-        Err(ModelError::wrong_type(var, "String"))
-    }
-    fn set_string(&mut self, var: Self::Var, _value: &str) -> Result<(), ModelError> {
-        Err(ModelError::wrong_type(var, "String"))
-    }
 
     /// Called by fmi2ExitInitializationMode: validate parameters together, build
     /// tables, sample initial conditions. `stop_time` as given to fmi2SetupExperiment.
@@ -155,10 +130,19 @@ pub trait Model: Sized + Send + 'static {
     /// Advances from `t` to `t + h` (h > 0, finite; `t` is the layer's exact clock).
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<StepOutcome, ModelError>;
 
-    /// Appends the complete model state to `out` (see [`crate::state::StateWriter`]).
+    /// Appends the complete model state to `out` (with [`crate::state::encode`]).
     fn save_state(&self, out: &mut Vec<u8>);
 
     /// Restores a state written by [`Model::save_state`]; `self` is a fresh instance.
-    /// Malformed bytes must give an error (see [`crate::state::StateReader`]).
+    /// Malformed bytes must give an error ([`crate::state::decode`] does).
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
+}
+
+/// The modelDescription of `M`, generated from its declarations and the start values of
+/// a fresh instance. Panics on a declaration error (a unit or binding the layer cannot
+/// serve): the packager and the golden tests call it, so such a build never ships.
+pub fn model_description<M: Model>() -> model_description::ModelDescription {
+    let fresh = M::new(&InstanceContext::default());
+    crate::variables::model_description(M::INFO, &M::variables(), &fresh)
+        .unwrap_or_else(|e| panic!("the declarations of {}: {e}", M::INFO.name))
 }

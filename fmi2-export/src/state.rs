@@ -1,169 +1,95 @@
-//! FMU-state byte format, and the helpers models use to write their part.
+//! FMU-state byte format: the one codec of the project is serde + postcard, framed so a
+//! truncated, corrupted or foreign buffer is an error with a message, never a wrong
+//! simulation.
 //!
 //! A serialised FMU state is
 //!
 //! ```text
-//! magic "FMI2RSST" | format version u32 | GUID (u32 length + UTF-8)
-//! | layer state (machine state, clock, start/stop time, termination)
-//! | model state (u64 length + bytes from Model::save_state)
-//! | FNV-1a 64 checksum of everything before it
+//! magic "FMI2RSST" | postcard(Frame { format version, GUID, layer state, model bytes })
+//! | FNV-1a 64 checksum of everything before it (little-endian u64)
 //! ```
 //!
-//! little-endian throughout. The checksum and GUID make a truncated, corrupted or foreign
-//! buffer an error with a message instead of a wrong simulation; bump
-//! [`FORMAT_VERSION`] whenever the layout changes.
+//! The model bytes are what [`crate::Model::save_state`] wrote, itself with [`encode`].
+//! Bump [`FORMAT_VERSION`] whenever the layout changes.
 
 use crate::ModelError;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 pub(crate) const MAGIC: &[u8; 8] = b"FMI2RSST";
 /// Version of the layer's serialisation format.
 /// 2: neither fmi2LastSuccessfulTime (it is the clock's time) nor an unused step
 /// counter is stored any more.
-pub const FORMAT_VERSION: u32 = 2;
+/// 3: serde + postcard instead of a hand-written byte layout.
+pub const FORMAT_VERSION: u32 = 3;
 
-/// Appends little-endian values to a byte buffer.
-#[derive(Debug)]
-pub struct StateWriter<'a> {
-    out: &'a mut Vec<u8>,
+/// Appends `value` to `out` in the project's codec.
+pub fn encode<T: Serialize + ?Sized>(value: &T, out: &mut Vec<u8>) {
+    let bytes = postcard::to_allocvec(value)
+        .expect("postcard encodes every serde value of this project into a Vec");
+    out.extend_from_slice(&bytes);
 }
 
-impl<'a> StateWriter<'a> {
-    pub fn new(out: &'a mut Vec<u8>) -> Self {
-        StateWriter { out }
+/// Decodes a whole buffer written by [`encode`]; `what` names it in the error.
+pub fn decode<T: DeserializeOwned>(bytes: &[u8], what: &str) -> Result<T, ModelError> {
+    let (value, rest) = postcard::take_from_bytes(bytes).map_err(|e| {
+        ModelError::new(format!(
+            "FMU state: {what} cannot be read ({e}); it was written by another version of \
+             this FMU or altered"
+        ))
+    })?;
+    if !rest.is_empty() {
+        return Err(ModelError::new(format!(
+            "FMU state: {what} has {} unexpected trailing bytes",
+            rest.len()
+        )));
     }
-    pub fn u8(&mut self, v: u8) -> &mut Self {
-        self.out.push(v);
-        self
-    }
-    pub fn bool(&mut self, v: bool) -> &mut Self {
-        self.u8(v as u8)
-    }
-    pub fn u32(&mut self, v: u32) -> &mut Self {
-        self.out.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    pub fn i32(&mut self, v: i32) -> &mut Self {
-        self.out.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    pub fn u64(&mut self, v: u64) -> &mut Self {
-        self.out.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    pub fn u128(&mut self, v: u128) -> &mut Self {
-        self.out.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    /// Bit-exact.
-    pub fn f64(&mut self, v: f64) -> &mut Self {
-        self.u64(v.to_bits())
-    }
-    /// Length-prefixed bytes.
-    pub fn bytes(&mut self, v: &[u8]) -> &mut Self {
-        self.u64(v.len() as u64);
-        self.out.extend_from_slice(v);
-        self
-    }
-    /// Length-prefixed f64 slice.
-    pub fn f64s(&mut self, v: &[f64]) -> &mut Self {
-        self.u64(v.len() as u64);
-        for x in v {
-            self.f64(*x);
-        }
-        self
-    }
+    Ok(value)
 }
 
-/// Reads what [`StateWriter`] wrote; every read checks the remaining length.
-#[derive(Debug)]
-pub struct StateReader<'a> {
-    buf: &'a [u8],
-    pos: usize,
+/// The framed content of a serialised FMU state.
+#[derive(Serialize, Deserialize, Debug)]
+pub(crate) struct Frame<L> {
+    pub version: u32,
+    pub guid: String,
+    pub layer: L,
+    pub model: Vec<u8>,
 }
 
-impl<'a> StateReader<'a> {
-    pub fn new(buf: &'a [u8]) -> Self {
-        StateReader { buf, pos: 0 }
+/// Frames a state: magic, body, checksum.
+pub(crate) fn seal<L: Serialize>(frame: &Frame<L>) -> Vec<u8> {
+    let mut out = MAGIC.to_vec();
+    encode(frame, &mut out);
+    let sum = fnv1a_64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+/// Checks the magic, the checksum and the version, and returns the frame.
+pub(crate) fn open<L: DeserializeOwned>(bytes: &[u8]) -> Result<Frame<L>, ModelError> {
+    if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(ModelError::new(format!(
+            "not an FMU state of this FMU ({} bytes without the \"FMI2RSST\" header)",
+            bytes.len()
+        )));
     }
-    fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], ModelError> {
-        let end = self
-            .pos
-            .checked_add(n)
-            .filter(|&e| e <= self.buf.len())
-            .ok_or_else(|| {
-                ModelError::new(format!(
-                    "FMU state is truncated: reading {what} ({n} bytes) at offset {} of {}",
-                    self.pos,
-                    self.buf.len()
-                ))
-            })?;
-        let s = &self.buf[self.pos..end];
-        self.pos = end;
-        Ok(s)
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    let stored = u64::from_le_bytes(sum.try_into().expect("8 bytes"));
+    if fnv1a_64(body) != stored {
+        return Err(ModelError::new(
+            "the FMU state is corrupted (checksum mismatch): it was truncated or altered",
+        ));
     }
-    fn array<const N: usize>(&mut self, what: &str) -> Result<[u8; N], ModelError> {
-        let mut a = [0u8; N];
-        a.copy_from_slice(self.take(N, what)?);
-        Ok(a)
+    // The version comes first in the frame, so it is read before anything whose layout
+    // may have changed.
+    let (version, _): (u32, _) = postcard::take_from_bytes(&body[MAGIC.len()..])
+        .map_err(|e| ModelError::new(format!("FMU state: no format version ({e})")))?;
+    if version != FORMAT_VERSION {
+        return Err(ModelError::new(format!(
+            "FMU state format version {version} is not supported (this binary reads \
+             version {FORMAT_VERSION})"
+        )));
     }
-    pub fn u8(&mut self, what: &str) -> Result<u8, ModelError> {
-        Ok(self.take(1, what)?[0])
-    }
-    pub fn bool(&mut self, what: &str) -> Result<bool, ModelError> {
-        match self.u8(what)? {
-            0 => Ok(false),
-            1 => Ok(true),
-            b => Err(ModelError::new(format!(
-                "FMU state: {what} is {b}, not a boolean"
-            ))),
-        }
-    }
-    pub fn u32(&mut self, what: &str) -> Result<u32, ModelError> {
-        Ok(u32::from_le_bytes(self.array(what)?))
-    }
-    pub fn i32(&mut self, what: &str) -> Result<i32, ModelError> {
-        Ok(i32::from_le_bytes(self.array(what)?))
-    }
-    pub fn u64(&mut self, what: &str) -> Result<u64, ModelError> {
-        Ok(u64::from_le_bytes(self.array(what)?))
-    }
-    pub fn u128(&mut self, what: &str) -> Result<u128, ModelError> {
-        Ok(u128::from_le_bytes(self.array(what)?))
-    }
-    pub fn f64(&mut self, what: &str) -> Result<f64, ModelError> {
-        Ok(f64::from_bits(self.u64(what)?))
-    }
-    pub fn bytes(&mut self, what: &str) -> Result<&'a [u8], ModelError> {
-        let n = self.u64(what)?;
-        let n = usize::try_from(n)
-            .map_err(|_| ModelError::new(format!("FMU state: {what} length {n} is too large")))?;
-        self.take(n, what)
-    }
-    pub fn f64s(&mut self, what: &str) -> Result<Vec<f64>, ModelError> {
-        let n = self.u64(what)?;
-        // Bound the allocation by what the buffer can hold before allocating.
-        if n > (self.remaining() / 8) as u64 {
-            return Err(ModelError::new(format!(
-                "FMU state is truncated: {what} claims {n} values but only {} bytes remain",
-                self.remaining()
-            )));
-        }
-        (0..n).map(|_| self.f64(what)).collect()
-    }
-    pub fn remaining(&self) -> usize {
-        self.buf.len() - self.pos
-    }
-    /// Fails if bytes are left over (a state of another layout).
-    pub fn finish(&self) -> Result<(), ModelError> {
-        if self.remaining() == 0 {
-            Ok(())
-        } else {
-            Err(ModelError::new(format!(
-                "FMU state has {} unexpected trailing bytes",
-                self.remaining()
-            )))
-        }
-    }
+    decode(&body[MAGIC.len()..], "the layer's frame")
 }
 
 /// 64-bit FNV-1a (the frame checksum).
@@ -177,47 +103,70 @@ pub(crate) fn fnv1a_64(bytes: &[u8]) -> u64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn round_trip_and_truncation() {
-        let mut buf = Vec::new();
-        StateWriter::new(&mut buf)
-            .u8(7)
-            .bool(true)
-            .i32(-3)
-            .f64(0.1)
-            .f64s(&[1.0, 2.0])
-            .bytes(b"xy");
-        let mut r = StateReader::new(&buf);
-        assert_eq!(r.u8("a").unwrap(), 7);
-        assert!(r.bool("b").unwrap());
-        assert_eq!(r.i32("c").unwrap(), -3);
-        assert_eq!(r.f64("d").unwrap(), 0.1);
-        assert_eq!(r.f64s("e").unwrap(), vec![1.0, 2.0]);
-        assert_eq!(r.bytes("f").unwrap(), b"xy");
-        r.finish().unwrap();
-        for cut in 0..buf.len() {
-            let mut r = StateReader::new(&buf[..cut]);
-            let res = (|| -> Result<(), ModelError> {
-                r.u8("a")?;
-                r.bool("b")?;
-                r.i32("c")?;
-                r.f64("d")?;
-                r.f64s("e")?;
-                r.bytes("f")?;
-                Ok(())
-            })();
-            assert!(
-                res.unwrap_err().message().contains("truncated"),
-                "cut {cut}"
-            );
+    #[derive(Serialize, Deserialize, PartialEq, Debug)]
+    struct Sample {
+        a: u8,
+        b: bool,
+        c: i32,
+        d: f64,
+        e: Vec<f64>,
+        f: Option<u64>,
+    }
+
+    fn sample() -> Sample {
+        Sample {
+            a: 7,
+            b: true,
+            c: -3,
+            d: 0.1,
+            e: vec![1.0, f64::MIN_POSITIVE, -0.0],
+            f: Some(u64::MAX),
         }
     }
 
     #[test]
-    fn absurd_lengths_do_not_allocate() {
+    fn round_trip_is_bit_exact_and_truncation_is_an_error() {
         let mut buf = Vec::new();
-        StateWriter::new(&mut buf).u64(u64::MAX);
-        assert!(StateReader::new(&buf).f64s("v").is_err());
-        assert!(StateReader::new(&buf).bytes("v").is_err());
+        encode(&sample(), &mut buf);
+        let back: Sample = decode(&buf, "sample").unwrap();
+        assert_eq!(back, sample());
+        assert_eq!(back.e[2].to_bits(), (-0.0f64).to_bits());
+        for cut in 0..buf.len() {
+            let e = decode::<Sample>(&buf[..cut], "sample").unwrap_err();
+            assert!(e.message().contains("sample cannot be read"), "cut {cut}: {e}");
+        }
+        buf.push(0);
+        let e = decode::<Sample>(&buf, "sample").unwrap_err();
+        assert!(e.message().contains("1 unexpected trailing bytes"), "{e}");
+    }
+
+    #[test]
+    fn frames_detect_corruption_and_foreign_versions() {
+        let frame = Frame {
+            version: FORMAT_VERSION,
+            guid: "{g}".into(),
+            layer: 5u8,
+            model: vec![1, 2, 3],
+        };
+        let sealed = seal(&frame);
+        let back: Frame<u8> = open(&sealed).unwrap();
+        assert_eq!((back.guid.as_str(), back.layer, back.model), ("{g}", 5, vec![1, 2, 3]));
+        let mut bad = sealed.clone();
+        bad[10] ^= 1;
+        assert!(open::<u8>(&bad).unwrap_err().message().contains("checksum"));
+        assert!(open::<u8>(&sealed[..4]).unwrap_err().message().contains("header"));
+        let old = seal(&Frame {
+            version: 2,
+            ..frame
+        });
+        assert!(open::<u8>(&old).unwrap_err().message().contains("version 2"));
+    }
+
+    #[test]
+    fn absurd_lengths_do_not_allocate() {
+        // A length prefix of 2^63 elements must fail, not try to allocate.
+        let mut buf = Vec::new();
+        encode(&(u64::MAX >> 1), &mut buf);
+        assert!(decode::<Vec<f64>>(&buf, "v").is_err());
     }
 }

@@ -14,7 +14,7 @@ pub fn close(a: f64, b: f64) -> bool {
 
 /// See the module docs. While the importer keeps the step size (to [`REL_TOL`]), the
 /// time is `anchor + n·h`; a different step size re-anchors at the current time.
-#[derive(Clone, Copy, PartialEq, Debug)]
+#[derive(Clone, Copy, PartialEq, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SimClock {
     anchor: f64,
     h: f64,
@@ -52,12 +52,6 @@ impl SimClock {
         self.anchor = t;
         self.h = 0.0;
         self.n = 0;
-    }
-    pub(crate) fn to_parts(self) -> (f64, f64, u64) {
-        (self.anchor, self.h, self.n)
-    }
-    pub(crate) fn from_parts(anchor: f64, h: f64, n: u64) -> Self {
-        SimClock { anchor, h, n }
     }
 }
 

@@ -1,21 +1,21 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FeedbackController" guid="{cb7a4316-2531-ccb0-deaa-c2eed9ee6896}" description="Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum &amp; Kimble 2005, sections III-IV): RC low-pass, T -&gt; rho lookup, least-squares slope, a slower RC low-pass for the trigger, switching strategies; one sample per dt" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FeedbackController" guid="{ca38bfec-a20a-9eb6-0c8d-aa3d734f6800}" description="Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum &amp; Kimble 2005, sections III-IV): RC low-pass, T -&gt; rho lookup, least-squares slope, a slower RC low-pass for the trigger, switching strategies; one sample per dt" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FeedbackController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
-    <Unit name="Hz">
-      <BaseUnit s="-1"/>
+    <Unit name="m">
+      <BaseUnit m="1"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
     </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
-    </Unit>
-    <Unit name="m">
-      <BaseUnit m="1"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>

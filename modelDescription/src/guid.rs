@@ -51,8 +51,8 @@ mod tests {
 
     #[test]
     fn guid_is_deterministic_and_tracks_changes() {
-        let md = crate::example::model_description();
-        assert_eq!(md.guid(), crate::example::model_description().guid());
+        let md = crate::fixture();
+        assert_eq!(md.guid(), crate::fixture().guid());
         let mut changed = md.clone();
         changed.variables[1].description = Some("another description".into());
         assert_ne!(md.guid(), changed.guid());

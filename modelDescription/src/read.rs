@@ -317,34 +317,29 @@ mod tests {
     use crate::*;
 
     #[test]
-    fn round_trip_every_table() {
-        for (name, table) in ALL_TABLES {
-            let md = table();
-            let xml = md.to_xml();
-            let parsed = ModelDescription::from_xml(&xml).unwrap_or_else(|e| panic!("{name}: {e}"));
-            assert_eq!(parsed.description, md, "{name}");
-            assert_eq!(parsed.guid, md.guid(), "{name}");
-            assert_eq!(parsed.outputs, md.output_indices(), "{name}");
-            assert_eq!(
-                parsed.initial_unknowns,
-                md.initial_unknown_indices(),
-                "{name}"
-            );
-            // And the GUID recomputed from the parsed value is the same.
-            assert_eq!(parsed.description.guid(), parsed.guid, "{name}");
-        }
+    fn round_trip_of_the_fixture() {
+        let md = fixture();
+        let xml = md.to_xml();
+        let parsed = ModelDescription::from_xml(&xml).unwrap();
+        assert_eq!(parsed.description, md);
+        assert_eq!(parsed.guid, md.guid());
+        assert_eq!(parsed.outputs, md.output_indices());
+        assert_eq!(parsed.initial_unknowns, md.initial_unknown_indices());
+        // And the writer reproduces the golden file byte for byte.
+        assert_eq!(xml, include_str!("../golden/Fmi2Example.xml"));
     }
 
     #[test]
     fn escaped_description_survives() {
-        let md = example::model_description();
+        let md = fixture();
         let xml = md.to_xml();
         assert!(xml.contains("Drive u &lt;&quot;input&quot;&gt; &amp; more"));
         let parsed = ModelDescription::from_xml(&xml).unwrap();
         assert_eq!(
             parsed
                 .description
-                .var(example::Var::U)
+                .variable_named("u")
+                .unwrap()
                 .description
                 .as_deref(),
             Some("Drive u <\"input\"> & more")
@@ -353,19 +348,18 @@ mod tests {
 
     #[test]
     fn example_structure() {
-        let md = example::model_description();
+        let md = fixture();
         // x, steps, below_half are outputs (indices 10..12); tau (13) is a calculated
         // parameter, so InitialUnknowns = outputs (initial=calculated) + tau.
         assert_eq!(md.output_indices(), vec![10, 11, 12]);
         assert_eq!(md.initial_unknown_indices(), vec![10, 11, 12, 13]);
-        assert!(check_var_enum::<example::Var>(&md).is_empty());
     }
 
     #[test]
     fn malformed_xml_is_an_error() {
         assert!(ModelDescription::from_xml("<fmiModelDescription fmiVersion=\"2.0\"").is_err());
         assert!(ModelDescription::from_xml("<other/>").is_err());
-        let xml = example::model_description()
+        let xml = fixture()
             .to_xml()
             .replace("valueReference=\"1\"", "valueReference=\"x\"");
         let e = ModelDescription::from_xml(&xml).unwrap_err();

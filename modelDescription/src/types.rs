@@ -1,8 +1,6 @@
 //! The modelDescription data model (the subset of FMI 2.0 that Co-Simulation FMUs of
 //! this project use) and builders for writing tables concisely.
 
-use crate::VarEnum;
-
 /// `causality` of a ScalarVariable (FMI 2.0 §2.2.7).
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Hash)]
 pub enum Causality {
@@ -135,11 +133,12 @@ impl ScalarVariable {
     }
 }
 
-/// Builder entry points: `real(Var::K, "k")` etc., then chain causality/variability and
-/// attribute setters. Causality setters also choose the matching default `initial`.
-pub fn real<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
+/// Builder entry points: `real(1, "k")` (value reference, name) etc., then chain
+/// causality/variability and attribute setters. Causality setters also choose the
+/// matching default `initial`.
+pub fn real(vr: u32, name: &str) -> ScalarVariable {
     new_var(
-        var,
+        vr,
         name,
         VarKind::Real {
             unit: None,
@@ -151,9 +150,9 @@ pub fn real<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
     )
 }
 /// See [`real`].
-pub fn integer<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
+pub fn integer(vr: u32, name: &str) -> ScalarVariable {
     new_var(
-        var,
+        vr,
         name,
         VarKind::Integer {
             min: None,
@@ -163,13 +162,13 @@ pub fn integer<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
     )
 }
 /// See [`real`].
-pub fn boolean<V: VarEnum>(var: V, name: &str) -> ScalarVariable {
-    new_var(var, name, VarKind::Boolean { start: None })
+pub fn boolean(vr: u32, name: &str) -> ScalarVariable {
+    new_var(vr, name, VarKind::Boolean { start: None })
 }
 /// See [`real`]. `type_name` names an [`EnumerationType`] of the same table.
-pub fn enumeration<V: VarEnum>(var: V, name: &str, type_name: &str) -> ScalarVariable {
+pub fn enumeration(vr: u32, name: &str, type_name: &str) -> ScalarVariable {
     new_var(
-        var,
+        vr,
         name,
         VarKind::Enumeration {
             type_name: type_name.into(),
@@ -178,10 +177,15 @@ pub fn enumeration<V: VarEnum>(var: V, name: &str, type_name: &str) -> ScalarVar
     )
 }
 
-fn new_var<V: VarEnum>(var: V, name: &str, kind: VarKind) -> ScalarVariable {
+/// See [`real`].
+pub fn string(vr: u32, name: &str) -> ScalarVariable {
+    new_var(vr, name, VarKind::String { start: None })
+}
+
+fn new_var(vr: u32, name: &str, kind: VarKind) -> ScalarVariable {
     ScalarVariable {
         name: name.into(),
-        value_reference: var.value_reference(),
+        value_reference: vr,
         description: None,
         causality: Causality::Local,
         variability: if matches!(kind, VarKind::Real { .. }) {
@@ -276,6 +280,12 @@ impl ScalarVariable {
     pub fn start_bool(mut self, v: bool) -> Self {
         if let VarKind::Boolean { start } = &mut self.kind {
             *start = Some(v);
+        }
+        self
+    }
+    pub fn start_string(mut self, v: &str) -> Self {
+        if let VarKind::String { start } = &mut self.kind {
+            *start = Some(v.into());
         }
         self
     }
@@ -510,11 +520,9 @@ impl ModelDescription {
         self.variables.iter().find(|v| v.value_reference == vr)
     }
 
-    /// The variable of a `Var` enum variant. Panics if the table lacks it, which
-    /// [`crate::check_var_enum`] rules out.
-    pub fn var<V: VarEnum>(&self, v: V) -> &ScalarVariable {
-        self.variable(v.value_reference())
-            .unwrap_or_else(|| panic!("{v:?} is not in the table of {}", self.model_name))
+    /// The variable with this name.
+    pub fn variable_named(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
     }
 
     /// The enumeration type with this name.

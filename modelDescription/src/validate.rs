@@ -366,7 +366,7 @@ fn check_range<T: PartialOrd + fmt::Display + Copy>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::example::{model_description, Var};
+    use crate::fixture as model_description;
 
     fn errors_of(md: &ModelDescription) -> Vec<String> {
         md.validate().iter().map(|e| e.to_string()).collect()
@@ -378,12 +378,8 @@ mod tests {
         errors_of(&md)
     }
 
-    fn var_mut(md: &mut ModelDescription, v: Var) -> &mut ScalarVariable {
-        use crate::VarEnum;
-        md.variables
-            .iter_mut()
-            .find(|s| s.value_reference == v.value_reference())
-            .unwrap()
+    fn var_mut<'a>(md: &'a mut ModelDescription, name: &str) -> &'a mut ScalarVariable {
+        md.variables.iter_mut().find(|s| s.name == name).unwrap()
     }
 
     fn assert_one(errors: Vec<String>, needle: &str) {
@@ -454,7 +450,7 @@ mod tests {
     #[test]
     fn illegal_causality_variability_is_named() {
         let e = with(|md| {
-            let x = var_mut(md, Var::U);
+            let x = var_mut(md, "u");
             x.variability = Variability::Fixed; // input + fixed
         });
         assert_one(
@@ -465,33 +461,33 @@ mod tests {
 
     #[test]
     fn illegal_initial_is_named() {
-        let e = with(|md| var_mut(md, Var::K).initial = Some(Initial::Calculated));
+        let e = with(|md| var_mut(md, "k").initial = Some(Initial::Calculated));
         // parameter + calculated is illegal, and calculated also forbids the start value.
         assert!(
             e.iter()
                 .any(|m| m.contains("\"k\": initial=\"calculated\" is not allowed")),
             "{e:?}"
         );
-        let e = with(|md| var_mut(md, Var::U).initial = Some(Initial::Exact));
+        let e = with(|md| var_mut(md, "u").initial = Some(Initial::Exact));
         assert_one(e, "\"u\": initial=\"exact\" must be absent");
     }
 
     #[test]
     fn start_required_and_forbidden() {
         let e = with(|md| {
-            if let VarKind::Real { start, .. } = &mut var_mut(md, Var::U).kind {
+            if let VarKind::Real { start, .. } = &mut var_mut(md, "u").kind {
                 *start = None
             }
         });
         assert_one(e, "\"u\": needs a start value");
         let e = with(|md| {
-            if let VarKind::Real { start, .. } = &mut var_mut(md, Var::X).kind {
+            if let VarKind::Real { start, .. } = &mut var_mut(md, "x").kind {
                 *start = Some(1.0)
             }
         });
         assert_one(e, "\"x\": must not have a start value");
         let e = with(|md| {
-            if let VarKind::Real { start, .. } = &mut var_mut(md, Var::Time).kind {
+            if let VarKind::Real { start, .. } = &mut var_mut(md, "time").kind {
                 *start = Some(0.0)
             }
         });
@@ -500,9 +496,9 @@ mod tests {
 
     #[test]
     fn duplicates_are_named() {
-        let e = with(|md| var_mut(md, Var::X).name = "k".into());
+        let e = with(|md| var_mut(md, "x").name = "k".into());
         assert_one(e, "\"k\": name is not unique");
-        let e = with(|md| var_mut(md, Var::X).value_reference = Var::K as u32);
+        let e = with(|md| var_mut(md, "x").value_reference = 1);
         assert_one(e, "value reference 1 is already used by \"k\"");
     }
 
@@ -524,7 +520,7 @@ mod tests {
             "\"method\": declaredType \"Method\" is not in TypeDefinitions",
         );
         let e = with(|md| {
-            var_mut(md, Var::Method).kind = VarKind::Enumeration {
+            var_mut(md, "method").kind = VarKind::Enumeration {
                 type_name: "Method".into(),
                 start: Some(7),
             }
@@ -535,7 +531,7 @@ mod tests {
     #[test]
     fn ranges_and_types() {
         let e = with(|md| {
-            var_mut(md, Var::K).kind = VarKind::Real {
+            var_mut(md, "k").kind = VarKind::Real {
                 unit: Some("1/s".into()),
                 min: Some(2.0),
                 max: None,
@@ -544,14 +540,14 @@ mod tests {
             }
         });
         assert_one(e, "\"k\": start=1 is outside [2, inf]");
-        let e = with(|md| var_mut(md, Var::Seed).variability = Variability::Continuous);
+        let e = with(|md| var_mut(md, "seed").variability = Variability::Continuous);
         assert!(
             e.iter()
                 .any(|m| m.contains("\"seed\": Integer variables cannot be continuous")),
             "{e:?}"
         );
         let e = with(|md| {
-            var_mut(md, Var::Seed).kind = VarKind::Integer {
+            var_mut(md, "seed").kind = VarKind::Integer {
                 min: Some(5),
                 max: Some(1),
                 start: Some(3),
@@ -559,7 +555,7 @@ mod tests {
         });
         assert!(e.iter().any(|m| m.contains("min=5 > max=1")), "{e:?}");
         let e = with(|md| {
-            var_mut(md, Var::K).kind = VarKind::Real {
+            var_mut(md, "k").kind = VarKind::Real {
                 unit: None,
                 min: None,
                 max: Some(f64::INFINITY),
@@ -575,7 +571,7 @@ mod tests {
         let e = with(|md| md.model_identifier = "9 bad".into());
         assert_one(e, "modelIdentifier");
         let e = with(|md| {
-            let mut t = var_mut(md, Var::Time).clone();
+            let mut t = var_mut(md, "time").clone();
             t.name = "time2".into();
             t.value_reference = 999;
             md.variables.push(t);

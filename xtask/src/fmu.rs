@@ -16,26 +16,26 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// One FMU: the cdylib crate and the table it exports.
-struct FmuSpec {
-    crate_name: &'static str,
-    table: model_description::TableFn,
+/// One FMU: the cdylib crate and the modelDescription its model generates.
+pub struct FmuSpec {
+    pub crate_name: &'static str,
+    pub table: fn() -> ModelDescription,
 }
 
-/// The FMUs to package. Adding one is one entry here (its table module must exist in
-/// `model-description`).
-const FMUS: &[FmuSpec] = &[
+/// The FMUs to package. Adding one is one entry here: its cdylib crate and its model
+/// (whose declarations generate the modelDescription).
+pub const FMUS: &[FmuSpec] = &[
     FmuSpec {
         crate_name: "fmi2-example-fmu",
-        table: model_description::example::model_description,
+        table: fmi2_export::model_description::<fmi2_example::Example>,
     },
     FmuSpec {
         crate_name: "fmu-controller",
-        table: model_description::feedback_controller::model_description,
+        table: fmi2_export::model_description::<feedback_controller::FeedbackController>,
     },
     FmuSpec {
         crate_name: "fmu-plant",
-        table: model_description::atom_cavity::model_description,
+        table: fmi2_export::model_description::<atom_cavity::AtomCavity>,
     },
 ];
 

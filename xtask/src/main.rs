@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod fmu;
+mod golden;
 mod leak;
 mod test;
 
@@ -17,6 +18,7 @@ fn main() -> Result<()> {
         Some("test") => test::run(&root, &args[1..]),
         Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
         Some("leak-check") => leak::run(&root, &args[1..]),
+        Some("golden") => golden::run(&root),
         _ => {
             eprintln!(
                 "usage: cargo xtask <task>\n\n\
@@ -24,6 +26,7 @@ fn main() -> Result<()> {
                  test [--rust-only|--python-only|--no-lint|--no-leak-check] [-- PYTEST ARGS]\n\
                  \x20                                                  run the whole test suite\n  \
                  fmu                                              build target/fmu/*.fmu\n  \
+                 golden                                           rewrite modelDescription/golden/ from the declarations\n  \
                  leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
                  \x20                                                  cycle every FMU natively and under valgrind: no leak"
             );
