@@ -9,7 +9,9 @@ use std::fmt;
 use crate::error::Error;
 
 /// A drive level of the probe (paper section IV: `exlo`, `lo`, `hi`, and `exhi` in 2D).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Level {
     /// The weak detection probe in force before the trigger.
     ExLo,

@@ -326,7 +326,10 @@ impl<M: Model> Instance<M> {
         self.layer.state = s;
     }
 
-    fn lookup(&self, vr: u32) -> Result<(&Variable<M>, &model_description::ScalarVariable), Failure> {
+    fn lookup(
+        &self,
+        vr: u32,
+    ) -> Result<(&Variable<M>, &model_description::ScalarVariable), Failure> {
         let i = *self.index.get(&vr).ok_or_else(|| {
             Failure::rejected(format!(
                 "unknown value reference {vr}: {} has no such variable (see its \

@@ -37,8 +37,8 @@
 
 mod model;
 pub mod state;
-pub mod variables;
 pub mod time;
+pub mod variables;
 
 #[doc(hidden)]
 pub mod ffi;

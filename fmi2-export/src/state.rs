@@ -133,7 +133,10 @@ mod tests {
         assert_eq!(back.e[2].to_bits(), (-0.0f64).to_bits());
         for cut in 0..buf.len() {
             let e = decode::<Sample>(&buf[..cut], "sample").unwrap_err();
-            assert!(e.message().contains("sample cannot be read"), "cut {cut}: {e}");
+            assert!(
+                e.message().contains("sample cannot be read"),
+                "cut {cut}: {e}"
+            );
         }
         buf.push(0);
         let e = decode::<Sample>(&buf, "sample").unwrap_err();
@@ -150,16 +153,25 @@ mod tests {
         };
         let sealed = seal(&frame);
         let back: Frame<u8> = open(&sealed).unwrap();
-        assert_eq!((back.guid.as_str(), back.layer, back.model), ("{g}", 5, vec![1, 2, 3]));
+        assert_eq!(
+            (back.guid.as_str(), back.layer, back.model),
+            ("{g}", 5, vec![1, 2, 3])
+        );
         let mut bad = sealed.clone();
         bad[10] ^= 1;
         assert!(open::<u8>(&bad).unwrap_err().message().contains("checksum"));
-        assert!(open::<u8>(&sealed[..4]).unwrap_err().message().contains("header"));
+        assert!(open::<u8>(&sealed[..4])
+            .unwrap_err()
+            .message()
+            .contains("header"));
         let old = seal(&Frame {
             version: 2,
             ..frame
         });
-        assert!(open::<u8>(&old).unwrap_err().message().contains("version 2"));
+        assert!(open::<u8>(&old)
+            .unwrap_err()
+            .message()
+            .contains("version 2"));
     }
 
     #[test]

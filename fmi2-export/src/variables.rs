@@ -374,9 +374,9 @@ pub fn model_description<M>(
     let mut out = ModelDescription::new(info.name, info.name, info.description);
     for v in vars {
         check_binding(v)?;
-        let sv = v.with_start(fresh).map_err(|e| {
-            ModelError::new(format!("the start value of \"{}\": {e}", v.sv.name))
-        })?;
+        let sv = v
+            .with_start(fresh)
+            .map_err(|e| ModelError::new(format!("the start value of \"{}\": {e}", v.sv.name)))?;
         if let VarKind::Real { unit: Some(u), .. } = &sv.kind {
             if !out.units.iter().any(|d| &d.name == u) {
                 let def = md::si_unit(u).ok_or_else(|| {
@@ -405,9 +405,7 @@ pub fn model_description<M>(
 fn check_binding<M>(v: &Variable<M>) -> Result<(), ModelError> {
     let name = &v.sv.name;
     let (kind_ok, has_setter) = match (&v.access, &v.sv.kind) {
-        (Access::Time, VarKind::Real { .. }) => {
-            (v.sv.causality == Causality::Independent, false)
-        }
+        (Access::Time, VarKind::Real { .. }) => (v.sv.causality == Causality::Independent, false),
         (Access::Real(_, s), VarKind::Real { .. }) => (true, s.is_some()),
         (Access::Integer(_, s), VarKind::Integer { .. } | VarKind::Enumeration { .. }) => {
             (true, s.is_some())

@@ -18,7 +18,9 @@ fn golden_path(root: &Path, model_name: &str) -> PathBuf {
 fn stale(root: &Path) -> Vec<String> {
     FMUS.iter()
         .map(|spec| (spec.table)())
-        .filter(|md| std::fs::read_to_string(golden_path(root, &md.model_name)).ok() != Some(md.to_xml()))
+        .filter(|md| {
+            std::fs::read_to_string(golden_path(root, &md.model_name)).ok() != Some(md.to_xml())
+        })
         .map(|md| md.model_name)
         .collect()
 }
@@ -28,7 +30,8 @@ pub fn run(root: &Path) -> Result<()> {
     for spec in FMUS {
         let md = (spec.table)();
         let path = golden_path(root, &md.model_name);
-        std::fs::write(&path, md.to_xml()).with_context(|| format!("writing {}", path.display()))?;
+        std::fs::write(&path, md.to_xml())
+            .with_context(|| format!("writing {}", path.display()))?;
         println!("xtask: golden: wrote {}", path.display());
     }
     Ok(())

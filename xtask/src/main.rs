@@ -9,6 +9,7 @@ use std::process::Command;
 mod fmu;
 mod golden;
 mod leak;
+mod readme;
 mod test;
 
 fn main() -> Result<()> {
@@ -19,6 +20,7 @@ fn main() -> Result<()> {
         Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
         Some("leak-check") => leak::run(&root, &args[1..]),
         Some("golden") => golden::run(&root),
+        Some("readme") => readme::run(&root),
         _ => {
             eprintln!(
                 "usage: cargo xtask <task>\n\n\
@@ -27,6 +29,7 @@ fn main() -> Result<()> {
                  \x20                                                  run the whole test suite\n  \
                  fmu                                              build target/fmu/*.fmu\n  \
                  golden                                           rewrite modelDescription/golden/ from the declarations\n  \
+                 readme                                           rewrite the README's variable tables from the declarations\n  \
                  leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
                  \x20                                                  cycle every FMU natively and under valgrind: no leak"
             );

@@ -57,9 +57,9 @@
 use atom_cavity::cavity::{self, HasCavity};
 use cavity_qed::Parameters;
 use feedback::{Clamp, Controller, Inputs, Level, LevelTables, Outputs, Params, Strategy};
-use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variable, Variability};
-use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
+use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variability, Variable};
 use fmi2_export::StepOutcome;
+use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use serde::{Deserialize, Serialize};
 
 /// What `trigger_time` and `cycle_length` read before there is one \[s\]. Finite (many
@@ -75,10 +75,20 @@ pub const LEVEL: FmiEnum<Level> = FmiEnum {
     name: "Level",
     description: "Probe drive level (paper section IV)",
     items: &[
-        (Level::ExLo, "exlo", 0, "Weak detection probe before the trigger"),
+        (
+            Level::ExLo,
+            "exlo",
+            0,
+            "Weak detection probe before the trigger",
+        ),
         (Level::Lo, "lo", 1, "Shallow trapping level"),
         (Level::Hi, "hi", 2, "Deep trapping level"),
-        (Level::ExHi, "exhi", 3, "Extra-deep trapping level (2D, section IV.E)"),
+        (
+            Level::ExHi,
+            "exhi",
+            3,
+            "Extra-deep trapping level (2D, section IV.E)",
+        ),
     ],
 };
 
@@ -87,14 +97,24 @@ pub const STRATEGY: FmiEnum<Strategy> = FmiEnum {
     name: "Strategy",
     description: "Switching strategy (paper Table I)",
     items: &[
-        (Strategy::Constant, "constant", 0, "Hold constant_level after the trigger"),
+        (
+            Strategy::Constant,
+            "constant",
+            0,
+            "Hold constant_level after the trigger",
+        ),
         (
             Strategy::OpenLoop,
             "open_loop",
             1,
             "Switch level_high <-> level_low every open_loop_period (O1-O4)",
         ),
-        (Strategy::Naive, "naive", 2, "Asymmetric hysteresis on rho_dot_est (section IV.B)"),
+        (
+            Strategy::Naive,
+            "naive",
+            2,
+            "Asymmetric hysteresis on rho_dot_est (section IV.B)",
+        ),
         (
             Strategy::PerfectSensing,
             "perfect_sensing",

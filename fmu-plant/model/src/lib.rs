@@ -13,8 +13,8 @@ pub mod cavity;
 
 use cavity_qed::{DropDistribution, MotionMode, Plant, PlantParameters, SampleOutcome};
 use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variable};
-use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use fmi2_export::StepOutcome;
+use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use serde::{Deserialize, Serialize};
 
 /// The `Motion` enumeration of the modelDescription.
@@ -34,7 +34,12 @@ pub const MOTION: FmiEnum<MotionMode> = FmiEnum {
             2,
             "x held at an antinode (x = 0, vx = 0): the paper's section IV.E",
         ),
-        (MotionMode::ThreeD, "three_d", 3, "Full three-dimensional motion"),
+        (
+            MotionMode::ThreeD,
+            "three_d",
+            3,
+            "Full three-dimensional motion",
+        ),
     ],
 };
 
@@ -59,7 +64,10 @@ impl Default for Settings {
         Settings {
             drop: plant.drop.is_some(),
             distribution: plant.drop.unwrap_or_default(),
-            plant: PlantParameters { drop: None, ..plant },
+            plant: PlantParameters {
+                drop: None,
+                ..plant
+            },
         }
     }
 }

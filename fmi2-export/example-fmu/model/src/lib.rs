@@ -8,8 +8,8 @@
 #![forbid(unsafe_code)]
 
 use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variable};
-use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use fmi2_export::StepOutcome;
+use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -29,7 +29,12 @@ pub const METHOD: FmiEnum<Method> = FmiEnum {
     description: "Integration method",
     items: &[
         (Method::Euler, "explicitEuler", 1, "Euler-Maruyama"),
-        (Method::Exact, "exact", 2, "Exact Ornstein-Uhlenbeck transition"),
+        (
+            Method::Exact,
+            "exact",
+            2,
+            "Exact Ornstein-Uhlenbeck transition",
+        ),
     ],
 };
 
@@ -89,29 +94,52 @@ impl Model for Example {
         let v = Rows::<Self>::new();
         vec![
             v.time(0),
-            v.real(1, "k", field!(k)).parameter().unit("1/s").range(1e-6, 1e9)
+            v.real(1, "k", field!(k))
+                .parameter()
+                .unit("1/s")
+                .range(1e-6, 1e9)
                 .describe("Decay rate k"),
-            v.real(2, "x0", field!(x0)).parameter().describe("Initial value x(t0)"),
-            v.real(3, "sigma", field!(sigma)).tunable_parameter().min(0.0)
+            v.real(2, "x0", field!(x0))
+                .parameter()
+                .describe("Initial value x(t0)"),
+            v.real(3, "sigma", field!(sigma))
+                .tunable_parameter()
+                .min(0.0)
                 .describe("Noise amplitude sigma (tunable)"),
-            v.integer(4, "seed", field!(seed)).parameter().min(0.0)
+            v.integer(4, "seed", field!(seed))
+                .parameter()
+                .min(0.0)
                 .describe("Seed of the ChaCha8 noise stream"),
-            v.enumeration(5, "method", &METHOD, enum_field!(METHOD, method)).parameter()
+            v.enumeration(5, "method", &METHOD, enum_field!(METHOD, method))
+                .parameter()
                 .describe("Integration method"),
-            v.boolean(6, "end_early", field!(end_early)).parameter()
+            v.boolean(6, "end_early", field!(end_early))
+                .parameter()
                 .describe("End the simulation at t_end (fmi2Discard + fmi2Terminated)"),
-            v.real(7, "t_end", field!(t_end)).parameter().unit("s").min(0.0)
+            v.real(7, "t_end", field!(t_end))
+                .parameter()
+                .unit("s")
+                .min(0.0)
                 .describe("Time of the early end"),
-            v.real(8, "u", field!(u)).input().unit("1/s").range(-1e6, 1e6)
+            v.real(8, "u", field!(u))
+                .input()
+                .unit("1/s")
+                .range(-1e6, 1e6)
                 .describe("Drive u <\"input\"> & more"),
             v.real_fn(9, "x", |m| Ok(m.x)).output().describe("State x"),
-            v.integer_fn(10, "steps", |m| Ok(m.steps)).output()
+            v.integer_fn(10, "steps", |m| Ok(m.steps))
+                .output()
                 .describe("Number of completed steps"),
-            v.boolean_fn(11, "below_half", |m| Ok(m.x < 0.5 * m.x0)).output()
+            v.boolean_fn(11, "below_half", |m| Ok(m.x < 0.5 * m.x0))
+                .output()
                 .describe("x < x0/2"),
-            v.real_fn(12, "tau", |m| Ok(1.0 / m.k)).calculated_parameter().unit("s")
+            v.real_fn(12, "tau", |m| Ok(1.0 / m.k))
+                .calculated_parameter()
+                .unit("s")
                 .describe("Time constant 1/k"),
-            v.integer(13, "panic_at_step", field!(panic_at_step)).parameter().min(0.0)
+            v.integer(13, "panic_at_step", field!(panic_at_step))
+                .parameter()
+                .min(0.0)
                 .describe(
                     "Test hook: panic inside step number n to exercise the panic guard (0: never)",
                 ),
