@@ -9,7 +9,7 @@
 //! practical purpose, the exact sums of the samples in the window. Each update stays O(1).
 
 /// An unevaluated sum `hi + lo` with |lo| ≤ ulp(hi)/2.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Dd {
     pub hi: f64,
     pub lo: f64,

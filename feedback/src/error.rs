@@ -36,14 +36,7 @@ pub enum Error {
         /// The rejected value.
         value: f64,
     },
-    /// A saved state buffer ended early.
-    Truncated {
-        /// Bytes needed to read the next field.
-        needed: usize,
-        /// Bytes left in the buffer.
-        available: usize,
-    },
-    /// A saved state buffer that is not one this crate wrote (bad magic, version or content).
+    /// A saved state that is not consistent with itself (see [`crate::Snapshot`]).
     Corrupt {
         /// What did not check out.
         reason: String,
@@ -76,10 +69,6 @@ impl fmt::Display for Error {
             Error::NonFiniteInput { name, value } => {
                 write!(f, "input {name} = {value} is not finite")
             }
-            Error::Truncated { needed, available } => write!(
-                f,
-                "saved state truncated: needed {needed} more bytes, {available} left"
-            ),
             Error::Corrupt { reason } => write!(f, "saved state is corrupt: {reason}"),
         }
     }

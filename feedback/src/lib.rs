@@ -29,9 +29,7 @@
 //! let mut c = Controller::new(Params::default(), tables)?;
 //! let out = c.step(&Inputs { time: 0.0, transmission: 0.002, rho_true: 20e-6, rho_dot_true: 0.0 })?;
 //! assert!(!out.triggered);
-//! let mut bytes = Vec::new();
-//! c.save(&mut bytes);
-//! let restored = Controller::load(&bytes)?;
+//! let restored = Controller::restore(c.snapshot())?;
 //! assert_eq!(restored, c);
 //! # Ok::<(), feedback::Error>(())
 //! ```
@@ -82,13 +80,12 @@
 //! - [`boxcar`]: the moving average for perfect sensing;
 //! - [`strategy`]: the hysteresis and the five strategies (the wait-cycle reading);
 //! - [`controller`]: the per-sample pipeline and its inputs/outputs;
-//! - save/load: [`Controller::save`], [`Controller::load`].
+//! - FMU state: [`Controller::snapshot`], [`Controller::restore`] (a serde value).
 
 #![forbid(unsafe_code)]
 
 pub mod boxcar;
 pub mod cavity;
-mod codec;
 pub mod controller;
 mod dd;
 pub mod error;
@@ -96,9 +93,11 @@ pub mod lookup;
 pub mod lowpass;
 pub mod params;
 pub mod slope;
+mod snapshot;
 pub mod strategy;
 
 pub use controller::{Controller, Inputs, Outputs};
 pub use error::Error;
 pub use lookup::{Clamp, LevelTables, TransmissionMap};
 pub use params::{Level, Params, Samples, Strategy};
+pub use snapshot::Snapshot;

@@ -90,7 +90,7 @@ impl Hysteresis {
 }
 
 /// A switch scheduled by wait-cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Pending {
     /// Sample index at which it fires.
     pub due: u64,

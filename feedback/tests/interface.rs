@@ -3,7 +3,7 @@
 mod common;
 
 use common::model_tables;
-use feedback::{Controller, Error, Inputs, Level, Params, Strategy};
+use feedback::{Controller, Error, Inputs, Level, Params, Snapshot, Strategy};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -326,13 +326,12 @@ fn save_load_is_bit_exact_and_continues_identically() {
         let mut rng = ChaCha8Rng::seed_from_u64(99);
         noisy_run(777, &mut c, &mut rng, 0);
         assert!(c.trigger_index().is_some(), "{strategy:?} triggered");
-        let mut bytes = Vec::new();
-        c.save(&mut bytes);
-        let mut restored = Controller::load(&bytes).unwrap();
+        // Through the bytes of the FMUs' codec (postcard), as an FMU state travels.
+        let bytes = postcard::to_allocvec(&c.snapshot()).unwrap();
+        let snapshot: Snapshot = postcard::from_bytes(&bytes).unwrap();
+        let mut restored = Controller::restore(snapshot).unwrap();
         assert_eq!(restored, c);
-        let mut again = Vec::new();
-        restored.save(&mut again);
-        assert_eq!(again, bytes);
+        assert_eq!(postcard::to_allocvec(&restored.snapshot()).unwrap(), bytes);
         // Both continue on the same inputs to the same bits.
         let mut rng2 = rng.clone();
         let a = noisy_run(1500, &mut c, &mut rng, 777);
@@ -347,7 +346,7 @@ fn save_load_is_bit_exact_and_continues_identically() {
 }
 
 #[test]
-fn truncated_or_corrupt_state_is_an_error_not_a_panic() {
+fn inconsistent_or_altered_state_is_an_error_not_a_panic() {
     let p = Params {
         trigger_threshold: 0.004,
         ..Params::default()
@@ -356,28 +355,40 @@ fn truncated_or_corrupt_state_is_an_error_not_a_panic() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     noisy_run(300, &mut c, &mut rng, 0);
     assert!(c.trigger_index().is_some());
-    let mut bytes = Vec::new();
-    c.save(&mut bytes);
-    for len in 0..bytes.len() {
-        match Controller::load(&bytes[..len]) {
-            Err(Error::Truncated { .. }) => {}
-            other => panic!("length {len}: expected Truncated, got {other:?}"),
+    let bytes = postcard::to_allocvec(&c.snapshot()).unwrap();
+    // A snapshot whose parts disagree is Corrupt, naming the part.
+    let corrupt = |f: &dyn Fn(&mut Snapshot), needle: &str| {
+        let mut s = c.snapshot();
+        f(&mut s);
+        match Controller::restore(s) {
+            Err(Error::Corrupt { reason }) => assert!(reason.contains(needle), "{reason}"),
+            other => panic!("expected Corrupt ({needle}), got {other:?}"),
         }
-    }
-    let mut long = bytes.clone();
-    long.push(0);
+    };
+    corrupt(&|s| s.lowpass = f64::NAN, "low-pass state NaN");
+    corrupt(
+        &|s| s.trigger_lowpass = f64::INFINITY,
+        "trigger low-pass state inf",
+    );
+    // The table of the level in force missing: the parameters need it.
+    let mut s = c.snapshot();
+    s.tables[s.level.index()] = None;
     assert!(matches!(
-        Controller::load(&long),
-        Err(Error::Corrupt { .. })
+        Controller::restore(s),
+        Err(Error::MissingTable { .. })
     ));
-    let mut bad = bytes.clone();
-    bad[0] = b'X';
-    assert!(matches!(Controller::load(&bad), Err(Error::Corrupt { .. })));
-    // A flipped byte anywhere never panics.
+    // Every truncation and every flipped byte of the encoded snapshot is an error (from
+    // the codec or from restore), never a panic.
+    for len in 0..bytes.len() {
+        let r = postcard::from_bytes::<Snapshot>(&bytes[..len]).map(Controller::restore);
+        assert!(!matches!(r, Ok(Ok(_))), "length {len} restored");
+    }
     for i in (0..bytes.len()).step_by(7) {
         let mut b = bytes.clone();
         b[i] ^= 0xff;
-        let _ = Controller::load(&b);
+        if let Ok(s) = postcard::from_bytes::<Snapshot>(&b) {
+            let _ = Controller::restore(s);
+        }
     }
 }
 
@@ -399,15 +410,14 @@ fn trigger_filter_state_is_saved_and_restored() {
             .unwrap();
         assert!(!out.triggered);
     }
-    let mut bytes = Vec::new();
-    c.save(&mut bytes);
-    let mut restored = Controller::load(&bytes).unwrap();
+    let mut restored = Controller::restore(c.snapshot()).unwrap();
     assert_eq!(restored, c);
     let mut fresh = Controller::new(p, model_tables(&p)).unwrap();
     fresh.step(&input(0, 0.0)).unwrap();
-    let mut fresh_bytes = Vec::new();
-    fresh.save(&mut fresh_bytes);
-    assert_ne!(bytes, fresh_bytes);
+    assert_ne!(
+        c.snapshot().trigger_lowpass,
+        fresh.snapshot().trigger_lowpass
+    );
     for k in 105..200 {
         let (a, b) = (
             c.step(&input(k, 0.04)).unwrap(),
@@ -421,44 +431,4 @@ fn trigger_filter_state_is_saved_and_restored() {
     }
     assert_eq!(c.trigger_index(), Some(110));
     assert_eq!(restored.trigger_index(), Some(110));
-}
-
-#[test]
-fn old_version_and_non_finite_filter_states_are_corrupt() {
-    let p = Params {
-        trigger_threshold: 0.004,
-        ..Params::default()
-    };
-    let mut c = Controller::new(p, common::model_tables_n(&p, 101)).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(8);
-    let out = noisy_run(300, &mut c, &mut rng, 0).pop().unwrap();
-    let mut bytes = Vec::new();
-    c.save(&mut bytes);
-    // Version byte after the 6-byte magic: 2 since the trigger filter.
-    assert_eq!(bytes[6], 2);
-    let mut v1 = bytes.clone();
-    v1[6] = 1;
-    match Controller::load(&v1) {
-        Err(Error::Corrupt { reason }) => assert!(reason.contains("version 1"), "{reason}"),
-        other => panic!("expected Corrupt, got {other:?}"),
-    }
-    // The two filter states follow each other: T_f, then T_trig (the last outputs).
-    let mut states = out.transmission_filtered.to_le_bytes().to_vec();
-    states.extend_from_slice(&out.transmission_trigger.to_le_bytes());
-    let at = bytes
-        .windows(16)
-        .position(|w| w == states.as_slice())
-        .expect("the filter states are in the buffer");
-    for (offset, name) in [(0, "low-pass"), (8, "trigger low-pass")] {
-        for bad in [f64::NAN, f64::INFINITY] {
-            let mut b = bytes.clone();
-            b[at + offset..at + offset + 8].copy_from_slice(&bad.to_le_bytes());
-            match Controller::load(&b) {
-                Err(Error::Corrupt { reason }) => {
-                    assert!(reason.starts_with(&format!("{name} state")), "{reason}")
-                }
-                other => panic!("expected Corrupt, got {other:?}"),
-            }
-        }
-    }
 }

@@ -268,7 +268,7 @@ struct SavedRef<'a> {
     params: &'a Params,
     cavity: &'a Parameters,
     inputs: [f64; 3],
-    run: Option<(Vec<u8>, &'a Outputs)>,
+    run: Option<(feedback::Snapshot, &'a Outputs)>,
 }
 
 /// The controller's part of an FMU state, owned for reading.
@@ -277,7 +277,7 @@ struct Saved {
     params: Params,
     cavity: Parameters,
     inputs: [f64; 3],
-    run: Option<(Vec<u8>, Outputs)>,
+    run: Option<(feedback::Snapshot, Outputs)>,
 }
 
 impl Model for FeedbackController {
@@ -459,11 +459,10 @@ impl Model for FeedbackController {
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {
-        let run = self.run.as_ref().map(|run| {
-            let mut bytes = Vec::new();
-            run.controller.save(&mut bytes);
-            (bytes, &run.last)
-        });
+        let run = self
+            .run
+            .as_ref()
+            .map(|run| (run.controller.snapshot(), &run.last));
         let saved = SavedRef {
             params: &self.params,
             cavity: &self.cavity,
@@ -480,8 +479,8 @@ impl Model for FeedbackController {
         [self.transmission, self.rho_true, self.rho_dot_true] = saved.inputs;
         self.run = match saved.run {
             None => None,
-            Some((bytes, last)) => {
-                let controller = Controller::load(&bytes)
+            Some((snapshot, last)) => {
+                let controller = Controller::restore(snapshot)
                     .map_err(|e| ModelError::new(format!("FMU state: controller: {e}")))?;
                 if *controller.params() != self.params {
                     return Err(ModelError::new(
