@@ -10,6 +10,7 @@
 
 pub mod closed_loop;
 pub mod ensemble;
+pub mod master;
 pub mod stats;
 
 pub use closed_loop::{run_drop, DropRecord, LoopConfig};
