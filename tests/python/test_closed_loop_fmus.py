@@ -6,7 +6,9 @@ documents:
 
 1. the plant steps over [t_k, t_k+1] with the drive the controller chose;
 2. the controller takes the plant's detected transmission (and its true rho, rho_dot)
-   as its sample at t_k+1 (its clock starts one step later) and chooses the next drive.
+   and steps over [t_k, t_k+1]: that is its sample at t_k+1, and it chooses the next
+   drive. Both clocks start at the experiment's start time (the natural Gauss-Seidel
+   master a user writes from the README).
 
 For several seeds, the trigger time, the escape time and the number of switches after
 the trigger must equal, exactly, what `composer ensemble --records` computes in
@@ -60,7 +62,7 @@ def run_drop(fmus, seed):
         p.setInteger([pvr["seed"]], [seed])
         p.setReal([pvr["drive"]], [0.05])
         plant.init(0.0)
-        ctrl.init(DT)
+        ctrl.init(0.0)
         drive = c.getReal([cvr["drive"]])[0]
         trigger, escape, switches_at_trigger, switches = None, None, 0, 0
         for k in range(MAX_STEPS):
@@ -70,7 +72,7 @@ def run_drop(fmus, seed):
                 break
             t_meas, rho, rho_dot = p.getReal([pvr["transmission"], pvr["rho"], pvr["rho_dot"]])
             c.setReal([cvr["transmission"], cvr["rho_true"], cvr["rho_dot_true"]], [t_meas, rho, rho_dot])
-            c.doStep(currentCommunicationPoint=(k + 1) * DT, communicationStepSize=DT)
+            c.doStep(currentCommunicationPoint=k * DT, communicationStepSize=DT)
             drive, trigger_time = c.getReal([cvr["drive"], cvr["trigger_time"]])
             (triggered,) = c.getBoolean([cvr["triggered"]])
             (count,) = c.getInteger([cvr["switch_count"]])

@@ -5,13 +5,21 @@
 //!
 //! # Sampling and the communication step
 //!
-//! The controller takes one sample per `dt` (1 µs): a step from `t` to `t + h` processes
-//! the inputs held at `t` as the sample of time `t` (the plant's transmission of the
-//! interval ending at `t`), and `drive` read at `t + h` is the level for the interval that
-//! starts there. A step of `h = m·dt` (m a whole number ≥ 1, within 1e-9 relative) takes m
-//! samples of the same held inputs at times `t, t + dt, …, t + (m−1)·dt` (zero-order hold;
-//! the outputs are the last sample's), so a master may run the controller at a coarser
-//! step where it only wants to observe it. Any other `h` is an error naming `h` and `dt`
+//! The controller takes one sample per `dt` (1 µs): a step from `t` to `t + h = t + dt`
+//! processes the inputs held over the step as the sample of time `t + dt`, the end of the
+//! step, when the decision is made, and `drive` read at `t + dt` is the level it chose for
+//! the interval that starts there. So the natural master, both clocks from the
+//! experiment's start time and the plant stepped first (Gauss–Seidel: the controller's
+//! inputs are the plant's outputs at `t + dt`, the transmission detected over
+//! [`t`, `t + dt`]), gives exactly the composer's closed loop: every decision uses only
+//! what was detected before it acts, and `trigger_time` is the time at which the
+//! triggering sample was complete. A Jacobi master hands the controller the outputs of
+//! `t` instead, which delays the loop by one more step.
+//!
+//! A step of `h = m·dt` (m a whole number ≥ 1, within 1e-9 relative) takes m samples of
+//! the same held inputs at times `t + dt, …, t + m·dt` (zero-order hold; the outputs are
+//! the last sample's), so a master may run the controller at a coarser step where it
+//! only wants to observe it. Any other `h` is an error naming `h` and `dt`
 //! (the instance then enters the FMI Error state: `fmi2Reset` or restoring an FMU state
 //! recovers it). With the plant in the loop use `h = dt`: the drive must change every
 //! sample.
@@ -433,7 +441,7 @@ impl Model for FeedbackController {
             .ok_or_else(|| ModelError::new("do_step before initialisation"))?;
         for j in 0..m {
             let inputs = Inputs {
-                time: t + j as f64 * dt,
+                time: t + (j + 1) as f64 * dt,
                 transmission: self.transmission,
                 rho_true: self.rho_true,
                 rho_dot_true: self.rho_dot_true,
