@@ -1,0 +1,85 @@
+//! Fixed-seed drops of the closed loop, pinned bit for bit: the records (trigger, escape
+//! and dwell times, M, switches, ρ at the trigger, window energies) of whole drops in the
+//! 3D and 2D settings are folded into an FNV-1a digest of their exact (round-trip)
+//! decimal form. Recorded before the plant's refactoring; see
+//! `cavity-qed/tests/seeded_runs.rs`.
+
+use cavity_qed::{MotionMode, PlantParameters};
+use composer::{run_drop, LoopConfig};
+use feedback::{Level, Params, Strategy};
+
+fn digest(cfg: &LoopConfig, seeds: std::ops::RangeInclusive<u64>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for seed in seeds {
+        let r = run_drop(cfg, seed).unwrap();
+        for b in format!("{r:?}").bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn three_d(strategy: Strategy) -> LoopConfig {
+    let ctrl = Params {
+        strategy,
+        open_loop_period: 35e-6,
+        ..Params::default()
+    };
+    LoopConfig::new(PlantParameters::default(), ctrl).unwrap()
+}
+
+fn two_d(strategy: Strategy) -> LoopConfig {
+    let plant = PlantParameters {
+        motion: MotionMode::TwoD,
+        substeps: 30,
+        ..PlantParameters::default()
+    };
+    let ctrl = Params {
+        strategy,
+        level_high: Level::ExHi,
+        level_low: Level::Hi,
+        constant_level: Level::ExHi,
+        ..Params::default()
+    };
+    let mut cfg = LoopConfig::new(plant, ctrl).unwrap();
+    cfg.late_window = (1015e-6, 1215e-6);
+    cfg.max_time = 30e-3;
+    cfg
+}
+
+#[test]
+fn fixed_seed_drops_are_bit_identical_to_the_recorded_ones() {
+    let got = [
+        (
+            "3D wait_cycle",
+            digest(&three_d(Strategy::WaitCycle), 1..=40),
+        ),
+        (
+            "3D open_loop 35 us",
+            digest(&three_d(Strategy::OpenLoop), 1..=20),
+        ),
+        (
+            "2D constant exhi",
+            digest(&two_d(Strategy::Constant), 100..=115),
+        ),
+        (
+            "2D wait_cycle",
+            digest(&two_d(Strategy::WaitCycle), 100..=115),
+        ),
+    ];
+    // Seed 106 of the 2D sets stays through the late window: its M and window energies
+    // are part of the digest.
+    let expected: [u64; 4] = [
+        0x7e982253fb783c5c,
+        0xf20be8432f65598f,
+        0xd493d53dbe9a2c24,
+        0x583b6f44c882104b,
+    ];
+    for (name, g) in &got {
+        eprintln!("{g:#018x}, // {name}");
+    }
+    for ((name, g), e) in got.iter().zip(expected) {
+        assert_eq!(*g, e, "{name}");
+    }
+}
