@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the plant's integrator: one 3D dynamical substep (a trapped
 //! atom, conservative and with friction and diffusion), one 2D substep, one 1 µs
-//! communication step at the default substeps, and `Plant::new` with the table cache
+//! communication step at the default substep bound, and `Plant::new` with the table cache
 //! warm and cold.
 //!
 //! `cargo bench -p cavity-qed --bench plant`. The substep benches run one 1 µs sample of
@@ -21,7 +21,7 @@ const SUBSTEPS: u32 = 1000;
 fn trapped(motion: MotionMode, substeps: u32, dissipation: bool) -> PlantParameters {
     PlantParameters {
         motion,
-        substeps,
+        max_substep: DT / substeps as f64,
         dissipation,
         drop: None,
         position: [40e-9, 3e-6, 2e-6],
@@ -76,7 +76,8 @@ fn substeps(c: &mut Criterion) {
 }
 
 fn communication_step(c: &mut Criterion) {
-    let d = PlantParameters::default().substeps;
+    let d = cavity_qed::plant::substeps_per_step(DT, PlantParameters::default().max_substep)
+        .expect("a 1 us step");
     bench_steps(
         c,
         "1 us step",

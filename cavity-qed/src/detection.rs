@@ -94,8 +94,12 @@ pub struct EfficiencyCalibration {
     pub transmission: f64,
     /// |dT/dρ| there \[photons/m\].
     pub slope: f64,
-    /// The efficiency η that gives the target sensitivity there.
+    /// The efficiency η that gives the target sensitivity there (> 1 when the target is
+    /// below [`EfficiencyCalibration::best_sensitivity`]: unreachable).
     pub efficiency: f64,
+    /// The sensitivity at η = 1 there \[m/√Hz\], the best any detector reaches (infinite
+    /// without a signal, e.g. at zero drive).
+    pub best_sensitivity: f64,
 }
 
 /// Calibrates η so that the position sensitivity on the side of the mode (where the
@@ -127,5 +131,6 @@ pub fn calibrate_efficiency(
         transmission: t,
         slope: best,
         efficiency: efficiency_for_sensitivity(t, best, p.kappa, dt, target),
+        best_sensitivity: position_sensitivity(t, best, p.kappa, 1.0, dt),
     }
 }

@@ -4,10 +4,11 @@
 use crate::params::{ParameterError, K_B};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
 
 /// The distribution of atoms arriving at the cavity. The paper does not state these
 /// numbers; they are the model's free parameters (see the README on their calibration).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DropDistribution {
     /// Height of the MOT above the cavity axis H \[m\]: free fall from rest sets the mean
     /// vertical speed √(2 g (H − y_start)) at the start of the simulation.

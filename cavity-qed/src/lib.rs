@@ -1,7 +1,8 @@
 //! Cavity-QED physics core for the single-atom feedback simulation of Lynn, Birnbaum and
 //! Kimble (2005): the steady-state master equation at each atomic position, the mean
 //! dipole force, friction and momentum diffusion, coefficient tables over the coupling g,
-//! and the antinode maps T(ρ) and U(ρ).
+//! the antinode maps T(ρ) and U(ρ), the trap they form, and the plant: the atom's motion,
+//! drops, detection and escape.
 //!
 //! Conventions (see the README's physics section): rates in rad/s, ħ = 1 inside
 //! the Liouvillian, SI units everywhere else.
@@ -9,6 +10,8 @@
 
 pub mod banded;
 pub mod cache;
+#[cfg(feature = "clap")]
+pub mod cli;
 pub mod detection;
 pub mod drop;
 pub mod fock;
@@ -17,9 +20,9 @@ pub mod liouvillian;
 pub mod maps;
 pub mod params;
 pub mod plant;
-pub mod plot;
 pub mod steady;
 pub mod table;
+pub mod trap;
 
 pub use cache::shared_table;
 pub use drop::DropDistribution;
@@ -29,6 +32,9 @@ pub use maps::{antinode_map, AntinodeSample};
 pub use params::{
     validate_drive, ParameterError, Parameters, AMU as AMU_KG, HBAR, K_B, TWO_PI_MHZ,
 };
-pub use plant::{MotionMode, Plant, PlantParameters, Sample, SampleOutcome};
+pub use plant::{
+    MotionMode, Plant, PlantParameters, PlantState, Sample, SampleOutcome, StateError,
+};
 pub use steady::{Solver, SteadyState};
 pub use table::{CoefficientTable, Coefficients, DEFAULT_INTERVALS};
+pub use trap::Trap;

@@ -4,6 +4,7 @@
 //! The drive is not part of this value: it is the control input, passed to every
 //! evaluation, and is validated on its own by [`validate_drive`].
 
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -22,7 +23,7 @@ pub const MAX_FOCK_STATES: usize = 24;
 pub const MIN_FOCK_STATES: usize = 3;
 
 /// The physical parameters of the atom-cavity system.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Parameters {
     /// Peak atom-field coupling g0 (half the single-photon Rabi frequency) \[rad/s\].
     pub g0: f64,

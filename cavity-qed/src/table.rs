@@ -14,6 +14,7 @@ use crate::liouvillian::Rates;
 use crate::params::{validate_drive, ParameterError, Parameters, HBAR};
 use crate::steady::{Solver, SteadyState};
 use num_complex::Complex64 as C64;
+use rayon::prelude::*;
 
 /// Default number of grid intervals on \[0, g0\]; see the README for the measured
 /// interpolation error at this resolution.
@@ -71,27 +72,28 @@ fn hermite(f0: f64, d0: f64, f1: f64, d1: f64, h: f64) -> [f64; 4] {
     ]
 }
 
-/// Steady states at g = k·h, k = 0..count, solved on all available cores.
+/// Steady states at g = k·h, k = 0..count, solved on rayon's pool (one solver per worker
+/// task). Each node is an independent solve, so the result does not depend on the number
+/// of threads or on how the nodes are split among them.
+///
+/// Called from inside a rayon worker (an ensemble whose drops meet a drive level first),
+/// the nodes are solved on that thread alone: the table is built under the cache's
+/// per-key lock, and a worker waiting for its own parallel loop may steal a task that
+/// asks the cache for the same table, which would wait for itself.
 fn nodes(p: &Parameters, drive: f64, fock: usize, h: f64, count: usize) -> Vec<SteadyState> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 8);
-    let mut out = vec![SteadyState::default(); count];
-    let chunk = count.div_ceil(threads);
-    std::thread::scope(|s| {
-        for (c, part) in out.chunks_mut(chunk).enumerate() {
-            s.spawn(move || {
-                let mut solver = Solver::new(fock);
-                for (i, slot) in part.iter_mut().enumerate() {
-                    let g = (c * chunk + i) as f64 * h;
-                    *slot = solver
-                        .solve(&Rates::new(p, g, drive))
-                        .expect("the bordered Liouvillian is nonsingular");
-                }
-            });
-        }
-    });
-    out
+    let solve = |solver: &mut Solver, k: usize| {
+        solver
+            .solve(&Rates::new(p, k as f64 * h, drive))
+            .expect("the bordered Liouvillian is nonsingular")
+    };
+    if rayon::current_thread_index().is_some() {
+        let mut solver = Solver::new(fock);
+        return (0..count).map(|k| solve(&mut solver, k)).collect();
+    }
+    (0..count)
+        .into_par_iter()
+        .map_init(|| Solver::new(fock), solve)
+        .collect()
 }
 
 impl CoefficientTable {

@@ -54,6 +54,42 @@ fn bad_flags_get_one_line_naming_them_and_exit_2() {
         (vec!["coefficients", "--bogus", "1"], "--bogus"),
         (vec!["coefficients", "--drive"], "--drive"),
         (vec!["nonsense"], "nonsense"),
+        // Too many rows to solve (and, before the bound, to hold in memory).
+        (vec!["coefficients", "--points", "1000000000"], "--points"),
+        (
+            vec!["coefficients", "--g", "0.1", "--points", "3"],
+            "--points",
+        ),
+        // An unreachable sensitivity, and nothing to detect at zero drive (η = inf).
+        (
+            vec!["detection", "--sensitivity-nm", "1e-9"],
+            "--sensitivity-nm",
+        ),
+        (
+            vec!["detection", "--sensitivity-nm", "0"],
+            "--sensitivity-nm",
+        ),
+        (vec!["detection", "--drive", "0"], "--drive"),
+        // Flags another subcommand has are not silently ignored.
+        (vec!["trap", "--plot", "x.svg"], "--plot"),
+        (vec!["timing", "--plot", "x.svg"], "--plot"),
+        (vec!["detection", "--g", "0.5"], "--g"),
+        (vec!["detection", "--points", "5"], "--points"),
+        // A repeated flag is an error, not "the last one wins".
+        (
+            vec!["coefficients", "--drive", "0.3", "--drive", "0.05"],
+            "--drive",
+        ),
+        (
+            vec!["trap", "--waist-um", "14", "--waist-um", "15"],
+            "--waist-um",
+        ),
+        (vec!["timing", "--reps", "0"], "--reps"),
+        (vec!["timing", "--g", "2"], "--g"),
+        (
+            vec!["coefficients", "--plot", "/nonexistent-dir/x.svg"],
+            "--plot",
+        ),
     ] {
         let (code, out, err) = run(&args);
         assert_eq!(code, 2, "{args:?}");
@@ -129,4 +165,74 @@ fn detection_calibrates_the_efficiency_for_a_sensitivity() {
     );
     // The default efficiency is better than 20 nm/√Hz, and reported as such.
     assert!(v[6] > v[5] && v[7] < 20e-9);
+}
+
+#[test]
+fn errors_are_in_the_flags_own_units() {
+    for (args, expected) in [
+        (
+            vec!["coefficients", "--mass-amu", "-5"],
+            "--mass-amu: -5 is invalid",
+        ),
+        (
+            vec!["coefficients", "--kappa-mhz", "-1"],
+            "--kappa-mhz: -1 is invalid",
+        ),
+        (vec!["trap", "--waist-um", "0"], "--waist-um: 0 is invalid"),
+        (
+            vec!["detection", "--sensitivity-nm", "1e-9"],
+            "--sensitivity-nm: 1e-9 is invalid",
+        ),
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn every_subcommand_has_its_help_with_defaults_and_there_is_a_version() {
+    for (command, needles) in [
+        (
+            "coefficients",
+            vec!["--drive", "[default: 0.3]", "--points", "--plot"],
+        ),
+        ("trap", vec!["--drive", "--waist-um", "[default: 14]"]),
+        ("detection", vec!["--sensitivity-nm", "[default: 20]"]),
+        ("timing", vec!["--reps", "[default: 2000]", "--fock"]),
+    ] {
+        let (code, out, _) = run(&[command, "--help"]);
+        assert_eq!(code, 0, "{command}");
+        for n in needles {
+            assert!(out.contains(n), "{command} --help lacks {n}:\n{out}");
+        }
+    }
+    let (code, out, _) = run(&["--version"]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("cavity-qed "), "{out}");
+    // No subcommand: the help, and a failure.
+    let (code, _, err) = run(&[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("coefficients"), "{err}");
+}
+
+#[test]
+fn a_reader_that_stops_early_is_not_an_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cavity-qed"))
+        .args(["coefficients", "--points", "3000"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read the header line only, then close the pipe (as `| head -1` does).
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 16];
+    stdout.read_exact(&mut first).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
 }

@@ -99,8 +99,7 @@ fn a_restored_state_continues_bit_for_bit() {
     for k in 0..40 {
         original.step(drives[k % 4], DT).unwrap();
     }
-    let mut saved = Vec::new();
-    original.save_state(&mut saved);
+    let saved = original.state();
     let run = |plant: &mut Plant| -> Vec<([f64; 3], f64)> {
         (0..40)
             .map(|k| {
@@ -110,13 +109,12 @@ fn a_restored_state_continues_bit_for_bit() {
             .collect()
     };
     let expected = run(&mut original);
+    // Restored into a plant that has met none of the later drives' tables.
     let mut restored = Plant::new(p, 0.05).unwrap();
-    restored.load_state(&saved).unwrap();
+    restored.set_state(&saved).unwrap();
     assert_eq!(run(&mut restored), expected);
-    assert!(
-        restored.load_state(&saved[..saved.len() - 1]).is_err(),
-        "truncated state"
-    );
+    let mut again = Plant::from_state(p, &saved).unwrap();
+    assert_eq!(run(&mut again), expected);
 }
 
 #[test]
@@ -126,7 +124,7 @@ fn momentum_diffusion_grows_the_momentum_variance_at_2_d_t() {
     let mut base = at_rest(MotionMode::ThreeD, [30e-9, 4e-6, -3e-6], [0.0; 3]);
     base.cavity.mass *= 1e6;
     base.gravity = 0.0;
-    base.substeps = 50;
+    base.max_substep = DT / 50.0;
     base.shot_noise = false;
     let table = CoefficientTable::new(&base.cavity, 0.3).unwrap();
     let local = Mechanics::new(&base.cavity, &table).at(base.position);
@@ -182,7 +180,7 @@ fn momentum_diffusion_grows_the_momentum_variance_at_2_d_t() {
 fn energy_is_conserved_without_noise_and_friction_to_second_order() {
     let drift = |substeps: u32| {
         let p = PlantParameters {
-            substeps,
+            max_substep: DT / substeps as f64,
             dissipation: false,
             shot_noise: false,
             ..at_rest(MotionMode::ThreeD, [40e-9, 3e-6, 2e-6], [0.01, 0.03, -0.02])
@@ -220,7 +218,7 @@ fn halving_the_substep_leaves_the_mean_dwell_time_unchanged() {
         let times: Vec<f64> = (0..120u64)
             .map(|seed| {
                 let p = PlantParameters {
-                    substeps,
+                    max_substep: DT / substeps as f64,
                     seed,
                     ..at_rest(MotionMode::ThreeD, [0.0, 2e-6, 0.0], [0.0, 0.0, 0.05])
                 };

@@ -33,7 +33,10 @@ impl Digest {
 
 /// `p` with `n` dynamical substeps per 1 µs communication step.
 fn with_substeps(p: PlantParameters, n: u32) -> PlantParameters {
-    PlantParameters { substeps: n, ..p }
+    PlantParameters {
+        max_substep: DT / n as f64,
+        ..p
+    }
 }
 
 /// The drive schedule of a closed-loop-like run: exlo, then hi, then hi/lo switching.

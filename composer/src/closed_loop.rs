@@ -9,8 +9,8 @@
 //!
 //! So every decision uses only information from before it acts, as in the experiment.
 
-use cavity_qed::{Plant, PlantParameters, SampleOutcome};
-use feedback::{Controller, Inputs, LevelTables, Params};
+use cavity_qed::{shared_table, MotionMode, Plant, PlantParameters, SampleOutcome};
+use feedback::{Controller, Inputs, Level, LevelTables, Params};
 
 /// What a drop needs besides its seed.
 #[derive(Clone, Debug)]
@@ -32,19 +32,108 @@ pub struct LoopConfig {
 }
 
 impl LoopConfig {
-    /// The paper's 3D setting (Table I): default plant, the controller with `params`,
-    /// tables from the controller's own copy of the cavity parameters (the plant's here).
+    /// The paper's 3D windows (Table I) for `plant` and `controller`, with the
+    /// controller's lookup tables from its own copy of the cavity parameters (the
+    /// plant's here). The plant's coefficient tables of every level the controller can
+    /// put in force are built here, once, into the shared cache, so the drops of an
+    /// ensemble find them there.
     pub fn new(plant: PlantParameters, controller: Params) -> Result<Self, String> {
         let tables = feedback::cavity::level_tables(&controller, &plant.cavity)
             .map_err(|e| e.to_string())?;
+        for level in controller.reachable_levels() {
+            shared_table(
+                &plant.cavity,
+                controller.drive(level),
+                plant.table_intervals,
+            )
+            .map_err(|e| format!("the plant's table for level {level}: {e}"))?;
+        }
         Ok(Self {
             plant,
             controller,
             tables,
-            max_time: 5e-3,
-            early_window: (15e-6, 215e-6),
-            late_window: (415e-6, 615e-6),
+            max_time: THREE_D_MAX_TIME,
+            early_window: EARLY_WINDOW,
+            late_window: THREE_D_LATE_WINDOW,
         })
+    }
+}
+
+/// The early window of M and M′ (15–215 µs from the trigger) \[s\].
+pub const EARLY_WINDOW: (f64, f64) = (15e-6, 215e-6);
+/// The late window of the 3D figure of merit M (415–615 µs) \[s\].
+pub const THREE_D_LATE_WINDOW: (f64, f64) = (415e-6, 615e-6);
+/// The late window of the 2D figure of merit M′ (1015–1215 µs) \[s\].
+pub const TWO_D_LATE_WINDOW: (f64, f64) = (1015e-6, 1215e-6);
+/// Longest simulated time per drop in 3D \[s\] (lifetimes are ~100 µs).
+pub const THREE_D_MAX_TIME: f64 = 5e-3;
+/// Longest simulated time per drop in 2D \[s\] (lifetimes are ms).
+pub const TWO_D_MAX_TIME: f64 = 30e-3;
+
+/// One of the paper's simulation settings, before its tables are built: change any
+/// field, then [`Setting::build`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setting {
+    /// The plant's parameters (the seed is replaced per drop).
+    pub plant: PlantParameters,
+    /// The controller's parameters.
+    pub controller: Params,
+    /// See [`LoopConfig::max_time`] \[s\].
+    pub max_time: f64,
+    /// See [`LoopConfig::late_window`] \[s\].
+    pub late_window: (f64, f64),
+}
+
+impl Setting {
+    /// The 3D simulations of Table I: default plant and controller (levels hi/lo),
+    /// M over 415–615 µs, drops cut off at 5 ms.
+    pub fn three_d() -> Self {
+        Self {
+            plant: PlantParameters::default(),
+            controller: Params::default(),
+            max_time: THREE_D_MAX_TIME,
+            late_window: THREE_D_LATE_WINDOW,
+        }
+    }
+
+    /// The 2D simulations of section IV.E: x held at an antinode with the paper's 2D
+    /// step ([`PlantParameters::two_d`]), the levels exhi/hi (constant: exhi), M′ over
+    /// 1015–1215 µs, drops cut off at 30 ms.
+    pub fn two_d() -> Self {
+        let three_d = Self::three_d();
+        Self {
+            plant: three_d.plant.two_d(),
+            controller: Params {
+                level_high: Level::ExHi,
+                level_low: Level::Hi,
+                constant_level: Level::ExHi,
+                ..three_d.controller
+            },
+            max_time: TWO_D_MAX_TIME,
+            late_window: TWO_D_LATE_WINDOW,
+        }
+    }
+
+    /// The setting of a motion mode: [`Setting::three_d`], [`Setting::two_d`], or the 3D
+    /// setting with the atom frozen at its start (for checks of the loop).
+    pub fn for_motion(motion: MotionMode) -> Self {
+        match motion {
+            MotionMode::ThreeD => Self::three_d(),
+            MotionMode::TwoD => Self::two_d(),
+            MotionMode::Frozen => {
+                let mut s = Self::three_d();
+                s.plant.motion = MotionMode::Frozen;
+                s
+            }
+        }
+    }
+
+    /// The loop configuration: validates and builds the tables ([`LoopConfig::new`]).
+    pub fn build(self) -> Result<LoopConfig, String> {
+        let mut cfg = LoopConfig::new(self.plant, self.controller)?;
+        cfg.max_time = self.max_time;
+        cfg.late_window = self.late_window;
+        Ok(cfg)
     }
 }
 

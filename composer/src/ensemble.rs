@@ -2,8 +2,7 @@
 
 use crate::closed_loop::{run_drop, DropRecord, LoopConfig};
 use crate::stats::{estimate, exponential_lifetime, fraction, Estimate};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Mutex;
+use rayon::prelude::*;
 
 /// The statistics of an ensemble, as the paper reports them.
 #[derive(Clone, Debug)]
@@ -29,38 +28,30 @@ pub struct EnsembleSummary {
     pub early_energy: Estimate,
 }
 
-/// Runs drops with seeds `first_seed .. first_seed + drops` on `threads` threads.
+/// Runs drops with seeds `first_seed .. first_seed + drops` on a rayon pool of `threads`
+/// threads (at least one). Every drop is independent and the records are collected in
+/// seed order, so the result does not depend on the thread count; an error is that of
+/// the lowest failing seed.
 pub fn run_ensemble(
     cfg: &LoopConfig,
     first_seed: u64,
     drops: u64,
     threads: usize,
 ) -> Result<EnsembleSummary, String> {
-    let next = AtomicU64::new(0);
-    let results = Mutex::new(Vec::with_capacity(drops as usize));
-    let failure = Mutex::new(None::<String>);
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= drops || failure.lock().unwrap_or_else(|e| e.into_inner()).is_some() {
-                    break;
-                }
-                match run_drop(cfg, first_seed + i) {
-                    Ok(r) => results.lock().unwrap_or_else(|e| e.into_inner()).push(r),
-                    Err(e) => {
-                        *failure.lock().unwrap_or_else(|e| e.into_inner()) =
-                            Some(format!("drop with seed {}: {e}", first_seed + i))
-                    }
-                }
-            });
-        }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    let results: Vec<Result<DropRecord, String>> = pool.install(|| {
+        (0..drops)
+            .into_par_iter()
+            .map(|i| {
+                let seed = first_seed + i;
+                run_drop(cfg, seed).map_err(|e| format!("drop with seed {seed}: {e}"))
+            })
+            .collect()
     });
-    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        return Err(e);
-    }
-    let mut records = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    records.sort_by_key(|r| r.seed);
+    let records = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(summarise(records))
 }
 

@@ -12,5 +12,5 @@ pub mod closed_loop;
 pub mod ensemble;
 pub mod stats;
 
-pub use closed_loop::{run_drop, DropRecord, LoopConfig};
+pub use closed_loop::{run_drop, DropRecord, LoopConfig, Setting};
 pub use ensemble::{run_ensemble, EnsembleSummary};

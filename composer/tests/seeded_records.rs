@@ -4,9 +4,9 @@
 //! decimal form. Recorded before the plant's refactoring; see
 //! `cavity-qed/tests/seeded_runs.rs`.
 
-use cavity_qed::{MotionMode, PlantParameters};
-use composer::{run_drop, LoopConfig};
-use feedback::{Level, Params, Strategy};
+use cavity_qed::PlantParameters;
+use composer::{run_drop, LoopConfig, Setting};
+use feedback::{Params, Strategy};
 
 fn digest(cfg: &LoopConfig, seeds: std::ops::RangeInclusive<u64>) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -29,23 +29,12 @@ fn three_d(strategy: Strategy) -> LoopConfig {
     LoopConfig::new(PlantParameters::default(), ctrl).unwrap()
 }
 
+/// The 2D setting: the library's preset, which replaced the command line's own (motion
+/// two_d, 30 substeps per µs, levels exhi/hi, M′ over 1015–1215 µs, 30 ms) bit for bit.
 fn two_d(strategy: Strategy) -> LoopConfig {
-    let plant = PlantParameters {
-        motion: MotionMode::TwoD,
-        substeps: 30,
-        ..PlantParameters::default()
-    };
-    let ctrl = Params {
-        strategy,
-        level_high: Level::ExHi,
-        level_low: Level::Hi,
-        constant_level: Level::ExHi,
-        ..Params::default()
-    };
-    let mut cfg = LoopConfig::new(plant, ctrl).unwrap();
-    cfg.late_window = (1015e-6, 1215e-6);
-    cfg.max_time = 30e-3;
-    cfg
+    let mut s = Setting::two_d();
+    s.controller.strategy = strategy;
+    s.build().unwrap()
 }
 
 #[test]

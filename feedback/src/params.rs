@@ -4,20 +4,34 @@
 //! the controller counts samples as integers, so a duration that is not a whole number of
 //! samples would silently be rounded and the schedule would not be the one asked for.
 
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 use crate::error::Error;
 
 /// A drive level of the probe (paper section IV: `exlo`, `lo`, `hi`, and `exhi` in 2D).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[cfg_attr(feature = "clap", value(rename_all = "lower"))]
 pub enum Level {
     /// The weak detection probe in force before the trigger.
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "the weak detection probe before the trigger")
+    )]
     ExLo,
     /// The shallow trapping level.
+    #[cfg_attr(feature = "clap", value(help = "the shallow trapping level"))]
     Lo,
     /// The deep trapping level.
+    #[cfg_attr(feature = "clap", value(help = "the deep trapping level"))]
     Hi,
     /// The extra-deep trapping level of the 2D simulations (section IV.E).
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "the extra-deep level of the 2D simulations")
+    )]
     ExHi,
 }
 
@@ -53,17 +67,39 @@ impl fmt::Display for Level {
 }
 
 /// The switching strategy (paper sections III and IV, Table I).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[cfg_attr(feature = "clap", value(rename_all = "snake_case"))]
 pub enum Strategy {
     /// Hold [`Params::constant_level`] after the trigger.
+    #[cfg_attr(feature = "clap", value(help = "hold one level after the trigger"))]
     Constant,
     /// Switch high↔low every [`Params::open_loop_period`] after the trigger (O1–O4).
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "switch high/low at a fixed interval after the trigger (O1-O4)")
+    )]
     OpenLoop,
     /// Asymmetric hysteresis on ρ̇_est (section IV.B, Fig. 7).
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "hysteresis on the estimated rho-dot (Fig. 7)")
+    )]
     Naive,
     /// The same hysteresis on the true ρ̇ through a box filter (section IV.A, Fig. 6).
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "hysteresis on the true rho-dot through a box filter (Fig. 6)")
+    )]
     PerfectSensing,
     /// One forced switch, then wait (previous cycle − offset) after each crossing (C1/C2).
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            help = "one forced switch, then wait a cycle less an offset after each crossing (C1/C2)"
+        )
+    )]
     WaitCycle,
 }
 
@@ -96,7 +132,7 @@ impl Strategy {
 
 /// The controller's parameters (SI units). [`Params::default`] gives the paper's values for
 /// the 3D simulations with the C1/C2 strategy.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Params {
     /// Sampling interval Δt of the transmission record \[s\] (the paper samples at 1 MHz).
     pub dt: f64,

@@ -62,10 +62,18 @@ impl Settings {
             start_height: self.real(Var::DropStartHeight),
             aperture: self.real(Var::DropAperture),
         });
+        // TODO(FMU layer rewrite): the `substeps` variable is mapped onto max_substep as
+        // substeps per 1 µs until the variable declarations are regenerated.
+        if !(1..=1_000_000).contains(&self.substeps) {
+            return Err(ModelError::new(format!(
+                "substeps = {} is invalid: allowed 1..=1000000",
+                self.substeps
+            )));
+        }
         Ok(PlantParameters {
             cavity,
             motion,
-            substeps: self.substeps.max(0) as u32,
+            max_substep: 1e-6 / self.substeps as f64,
             seed: self.seed.max(0) as u64,
             shot_noise: self.shot_noise,
             detection_efficiency: self.real(Var::DetectionEfficiency),
@@ -249,9 +257,9 @@ impl Model for AtomCavity {
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
         log.event(&format!(
-            "initialised: motion {:?}, {} substeps per step, seed {}, drive {} photons ({} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
+            "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {} photons ({} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
             params.motion,
-            params.substeps,
+            params.max_substep,
             params.seed,
             self.drive,
             self.fock_states,
@@ -301,8 +309,7 @@ impl Model for AtomCavity {
                 w.bool(false);
             }
             Some(p) => {
-                let mut bytes = Vec::new();
-                p.save_state(&mut bytes);
+                let bytes = postcard::to_allocvec(&p.state()).expect("a plant state encodes");
                 w.bool(true).bytes(&bytes);
             }
         }
@@ -331,10 +338,9 @@ impl Model for AtomCavity {
             // A fresh plant with the saved parameters; its drop and drive are then
             // replaced by the saved motion, random stream and drive in force.
             let params = self.settings.plant_parameters()?;
-            let mut plant = Plant::new(params, self.drive)
-                .map_err(|e| ModelError::new(format!("FMU state: {e}")))?;
-            plant
-                .load_state(r.bytes("plant state")?)
+            let state = postcard::from_bytes(r.bytes("plant state")?)
+                .map_err(|e| ModelError::new(format!("FMU state: plant state: {e}")))?;
+            let plant = Plant::from_state(params, &state)
                 .map_err(|e| ModelError::new(format!("FMU state: {e}")))?;
             Some(plant)
         } else {

@@ -202,7 +202,7 @@ pub fn model_description() -> ModelDescription {
         enumeration(Var::Motion, "motion", "Motion").parameter().start_int(MOTION_THREE_D).describe("Which degrees of freedom move"),
         integer(Var::Seed, "seed").parameter().range_int(Some(0), None).start_int(p.seed as i32)
             .describe("Seed of the plant's one random stream (xoshiro256++ seeded by SplitMix64): drop, motion noise, shot noise"),
-        integer(Var::Substeps, "substeps").parameter().range_int(Some(1), Some(1_000_000)).start_int(p.substeps as i32)
+        integer(Var::Substeps, "substeps").parameter().range_int(Some(1), Some(1_000_000)).start_int((1e-6 / p.max_substep).round() as i32) // TODO(FMU layer rewrite): declare max_substep
             .describe("Dynamical substeps per communication step (stochastic velocity Verlet; the paper's Euler scheme used 3000 per us)"),
         boolean(Var::ShotNoise, "shot_noise").parameter().start_bool(p.shot_noise).describe("Add heterodyne shot noise to the detected transmission"),
         real(Var::DetectionEfficiency, "detection_efficiency").parameter().range(Some(0.0), Some(1.0)).start(p.detection_efficiency)
