@@ -281,3 +281,95 @@ fn the_papers_20_nm_per_root_hz_calibrates_to_the_documented_efficiency() {
         "default sensitivity {default:e} m/√Hz"
     );
 }
+
+/// Mean ± standard error.
+fn mean_se(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+#[test]
+fn the_physics_does_not_depend_on_the_communication_step() {
+    // The dynamical step is bounded by max_substep, not tied to the communication step:
+    // 1 µs, 10 µs and 1 ms steps give the same dwell and the same energy at escape,
+    // within their standard errors. (With a fixed 200 substeps per step, 1 ms steps
+    // took 5 µs substeps and gave several times the energy at escape.) The streams
+    // differ between the step sizes (shot noise is drawn once per step), so the three
+    // ensembles are independent samples of the same physics.
+    let total = 3e-3;
+    let ensemble = |dt: f64| -> (Vec<f64>, Vec<f64>) {
+        let (mut dwell, mut energy) = (Vec::new(), Vec::new());
+        for seed in 0..300u64 {
+            let p = PlantParameters {
+                seed,
+                ..at_rest(MotionMode::ThreeD, [0.0, 2e-6, 0.0], [0.0, 0.0, 0.05])
+            };
+            let mut plant = Plant::new(p, 0.3).unwrap();
+            for k in 0..(total / dt).round() as usize {
+                if let SampleOutcome::Escaped { fraction } = plant.step(0.3, dt).unwrap() {
+                    dwell.push((k as f64 + fraction) * dt);
+                    energy.push(plant.total_energy());
+                    break;
+                }
+            }
+        }
+        (dwell, energy)
+    };
+    let (d1, e1) = ensemble(1e-6);
+    assert!(d1.len() > 250, "most atoms escape within {total} s");
+    let (m_d1, s_d1) = mean_se(&d1);
+    let (m_e1, s_e1) = mean_se(&e1);
+    let k_uk = cavity_qed::K_B * 1e-6;
+    for dt in [10e-6, 1e-3] {
+        let (d, e) = ensemble(dt);
+        let (m_d, s_d) = mean_se(&d);
+        let (m_e, s_e) = mean_se(&e);
+        eprintln!(
+            "dt {dt:e}: {} escapes, dwell {m_d:e} ± {s_d:e} s (1 us: {m_d1:e} ± {s_d1:e}), \
+             energy at escape {:.1} ± {:.1} uK (1 us: {:.1} ± {:.1})",
+            d.len(),
+            m_e / k_uk,
+            s_e / k_uk,
+            m_e1 / k_uk,
+            s_e1 / k_uk
+        );
+        let fraction = |n: usize| n as f64 / 300.0;
+        let se_f = (fraction(d1.len()) * (1.0 - fraction(d1.len())) / 300.0).sqrt();
+        assert!(
+            (fraction(d.len()) - fraction(d1.len())).abs() < 4.0 * se_f.max(1.0 / 300.0),
+            "escape fraction at dt {dt:e}"
+        );
+        assert!(
+            (m_d - m_d1).abs() < 4.0 * s_d.hypot(s_d1),
+            "mean dwell at dt {dt:e}: {m_d:e} vs {m_d1:e}"
+        );
+        assert!(
+            (m_e - m_e1).abs() < 4.0 * s_e.hypot(s_e1),
+            "energy at escape at dt {dt:e}: {m_e:e} vs {m_e1:e}"
+        );
+    }
+}
+
+#[test]
+fn a_long_communication_step_conserves_energy_as_well_as_many_short_ones() {
+    // Without dissipation, 1 ms in one step and in 1000 steps of 1 µs take the same
+    // 5 ns substeps: both keep the energy to the integrator's accuracy.
+    let p = PlantParameters {
+        dissipation: false,
+        shot_noise: false,
+        ..at_rest(MotionMode::ThreeD, [40e-9, 3e-6, 2e-6], [0.01, 0.03, -0.02])
+    };
+    let drift = |dt: f64| {
+        let mut plant = Plant::new(p, 0.3).unwrap();
+        let e0 = plant.total_energy();
+        for _ in 0..(1e-3 / dt).round() as usize {
+            assert_eq!(plant.step(0.3, dt).unwrap(), SampleOutcome::Continue);
+        }
+        ((plant.total_energy() - e0) / plant.table().potential_at(p.cavity.g0)).abs()
+    };
+    let (short, long) = (drift(1e-6), drift(1e-3));
+    eprintln!("energy drift over 1 ms: 1 us steps {short:e}, one 1 ms step {long:e}");
+    assert!(short < 1e-4 && long < 1e-4, "{short:e}, {long:e}");
+}

@@ -214,4 +214,23 @@ mod tests {
         assert!(s.rng != good.rng);
         assert_eq!(plant.state(), good);
     }
+
+    #[test]
+    fn parameters_round_trip_through_postcard() {
+        for p in [
+            PlantParameters::default(),
+            PlantParameters::default().two_d(),
+            PlantParameters {
+                cavity: crate::Parameters {
+                    fock_states: Some(9),
+                    ..crate::Parameters::default()
+                },
+                motion: MotionMode::Frozen,
+                ..trapped(u64::MAX)
+            },
+        ] {
+            let bytes = postcard::to_allocvec(&p).unwrap();
+            assert_eq!(postcard::from_bytes::<PlantParameters>(&bytes).unwrap(), p);
+        }
+    }
 }
