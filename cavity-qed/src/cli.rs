@@ -138,6 +138,42 @@ pub fn finite_list(s: &str) -> Result<List, String> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct List(pub Vec<f64>);
 
+/// A finished run of a command-line binary, for the CLIs' tests.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The exit status (-1 if killed by a signal).
+    pub code: i32,
+    /// Standard output.
+    pub stdout: String,
+    /// Standard error.
+    pub stderr: String,
+}
+
+impl Outcome {
+    /// Runs the binary at `path` with `args` to its end.
+    pub fn of(path: &str, args: &[&str]) -> Self {
+        let out = std::process::Command::new(path)
+            .args(args)
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run {path}: {e}"));
+        Outcome {
+            code: out.status.code().unwrap_or(-1),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    }
+
+    /// Panics unless this is a usage error: status 2, nothing on standard output, one
+    /// line on standard error that contains `needle` (typically the flag).
+    pub fn assert_usage_error(&self, needle: &str) {
+        let (out, err) = (&self.stdout, &self.stderr);
+        assert_eq!(self.code, 2, "status {}: {err}", self.code);
+        assert!(out.is_empty(), "printed {out}");
+        assert_eq!(err.lines().count(), 1, "not one line: {err}");
+        assert!(err.contains(needle), "does not name {needle}: {err}");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

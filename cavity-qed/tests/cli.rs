@@ -1,17 +1,11 @@
 //! The `cavity-qed` command line: output format and error handling.
 
+use cavity_qed::cli::Outcome;
 use std::process::Command;
 
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cavity-qed"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    let o = Outcome::of(env!("CARGO_BIN_EXE_cavity-qed"), args);
+    (o.code, o.stdout, o.stderr)
 }
 
 #[test]
@@ -91,11 +85,8 @@ fn bad_flags_get_one_line_naming_them_and_exit_2() {
             "--plot",
         ),
     ] {
-        let (code, out, err) = run(&args);
-        assert_eq!(code, 2, "{args:?}");
-        assert!(out.is_empty(), "{args:?} printed {out}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
+        eprintln!("{args:?}");
+        Outcome::of(env!("CARGO_BIN_EXE_cavity-qed"), &args).assert_usage_error(needle);
     }
 }
 
@@ -184,9 +175,7 @@ fn errors_are_in_the_flags_own_units() {
             "--sensitivity-nm: 1e-9 is invalid",
         ),
     ] {
-        let (code, _, err) = run(&args);
-        assert_eq!(code, 2, "{args:?}");
-        assert!(err.contains(expected), "{args:?}: {err}");
+        Outcome::of(env!("CARGO_BIN_EXE_cavity-qed"), &args).assert_usage_error(expected);
     }
 }
 

@@ -1,17 +1,10 @@
 //! The `composer` command line: output, and bad inputs found by trying it as a new user.
 
-use std::process::Command;
+use cavity_qed::cli::Outcome;
 
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_composer"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    let o = Outcome::of(env!("CARGO_BIN_EXE_composer"), args);
+    (o.code, o.stdout, o.stderr)
 }
 
 #[test]
@@ -67,11 +60,8 @@ fn bad_inputs_get_one_line_naming_the_flag_and_exit_2_before_any_drop_runs() {
     ] {
         let mut argv = vec!["ensemble"];
         argv.extend(&args);
-        let (code, out, err) = run(&argv);
-        assert_eq!(code, 2, "{args:?}: {err}");
-        assert!(out.is_empty(), "{args:?} printed {out}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
+        eprintln!("{argv:?}");
+        Outcome::of(env!("CARGO_BIN_EXE_composer"), &argv).assert_usage_error(needle);
     }
 }
 

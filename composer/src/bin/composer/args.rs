@@ -214,24 +214,16 @@ impl EnsembleArgs {
                 format!("{} + {} drops overflows", self.seed, self.drops),
             )
         })?;
-        if self.open_loop_period_us.is_some() && self.strategy != Strategy::OpenLoop {
-            return Err(Failure::flag(
-                "--open-loop-period-us",
-                format!(
-                    "only used by --strategy open_loop (not {})",
-                    self.strategy_name()
-                ),
-            ));
-        }
-        if self.constant_level.is_some() && self.strategy != Strategy::Constant {
-            return Err(Failure::flag(
-                "--constant-level",
-                format!(
-                    "only used by --strategy constant (not {})",
-                    self.strategy_name()
-                ),
-            ));
-        }
+        self.only_with(
+            "--open-loop-period-us",
+            self.open_loop_period_us.is_some(),
+            Strategy::OpenLoop,
+        )?;
+        self.only_with(
+            "--constant-level",
+            self.constant_level.is_some(),
+            Strategy::Constant,
+        )?;
         if self.constant_level == Some(Level::ExLo) {
             return Err(Failure::invalid(
                 "--constant-level",
@@ -297,11 +289,26 @@ impl EnsembleArgs {
         Ok(s)
     }
 
-    fn strategy_name(&self) -> String {
-        use clap::ValueEnum;
-        self.strategy.to_possible_value().map_or_else(
-            || format!("{:?}", self.strategy),
-            |v| v.get_name().to_string(),
-        )
+    /// `flag`, if `given`, belongs to `strategy` only: an error under any other.
+    fn only_with(&self, flag: &str, given: bool, strategy: Strategy) -> Result<(), Failure> {
+        if given && self.strategy != strategy {
+            return Err(Failure::flag(
+                flag,
+                format!(
+                    "only used by --strategy {} (not {})",
+                    name(strategy),
+                    name(self.strategy)
+                ),
+            ));
+        }
+        Ok(())
     }
+}
+
+/// A strategy's name on the command line.
+fn name(strategy: Strategy) -> String {
+    use clap::ValueEnum;
+    strategy
+        .to_possible_value()
+        .map_or_else(|| format!("{strategy:?}"), |v| v.get_name().to_string())
 }
