@@ -20,10 +20,11 @@
 //!
 //! with ξ standard normal and Q^½ = diag(√0.4, √0.3, √0.3) the root of the emission
 //! pattern's second moment (3𝟙 + x̂x̂)/10. The conservative part is symplectic and second
-//! order, so the fast axial oscillation (1–2 MHz) is integrated accurately with far fewer
-//! substeps than the paper's 3000 per µs; the noise amplitude depends on position only,
-//! so Itô and Stratonovich readings coincide. The README gives the measured evidence
-//! that the statistics do not change when the substep is halved.
+//! order, so the fast axial oscillation (ω ≈ 1.7 × 10⁶ s⁻¹ at hi) is integrated
+//! accurately with far fewer substeps than the paper's 3000 per µs; the noise amplitude
+//! depends on position only, so Itô and Stratonovich readings coincide. The README gives
+//! the measured evidence that the statistics do not change when the substep is halved,
+//! nor when the communication step changes from 1 µs to 1 ms.
 //!
 //! ## Escape
 //! The atom is lost when it hits a mirror (|x| ≥ L/2) or leaves the mode: ρ ≥ the escape
