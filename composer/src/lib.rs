@@ -13,5 +13,5 @@ pub mod ensemble;
 pub mod master;
 pub mod stats;
 
-pub use closed_loop::{run_drop, DropRecord, LoopConfig};
+pub use closed_loop::{run_drop, DropRecord, LoopConfig, Setting};
 pub use ensemble::{run_ensemble, EnsembleSummary};

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{75ac5845-107d-1a05-c4e3-dcecaaac76b6}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{3c5e38d7-dacd-948e-7d05-f2737b484f32}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AtomCavity" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -94,8 +94,8 @@
       <Integer min="0" start="1"/>
     </ScalarVariable>
     <!-- 12 -->
-    <ScalarVariable name="substeps" valueReference="11" description="Dynamical substeps per communication step (stochastic velocity Verlet; the paper&apos;s Euler scheme used 3000 per us)" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="1000000" start="200"/>
+    <ScalarVariable name="max_substep" valueReference="31" description="Longest dynamical step: each communication step of h is split into the fewest equal substeps of at most this (stochastic velocity Verlet; 5 ns gives 200 per us; the paper&apos;s Euler scheme used 3000 per us), so any host step gives the same physics" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-12" max="1e-6" start="5e-9"/>
     </ScalarVariable>
     <!-- 13 -->
     <ScalarVariable name="shot_noise" valueReference="12" description="Add heterodyne shot noise to the detected transmission" causality="parameter" variability="fixed" initial="exact">

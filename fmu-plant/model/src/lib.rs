@@ -11,7 +11,7 @@
 
 pub mod cavity;
 
-use cavity_qed::{DropDistribution, MotionMode, Plant, PlantParameters, SampleOutcome};
+use cavity_qed::{DropDistribution, MotionMode, Plant, PlantParameters, PlantState, SampleOutcome};
 use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variable};
 use fmi2_export::StepOutcome;
 use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
@@ -109,7 +109,7 @@ struct SavedRef<'a> {
     settings: &'a Settings,
     drive: f64,
     fock_states: i32,
-    plant: Option<Vec<u8>>,
+    plant: Option<PlantState>,
 }
 
 /// The plant's part of an FMU state, owned for reading.
@@ -118,7 +118,7 @@ struct Saved {
     settings: Settings,
     drive: f64,
     fock_states: i32,
-    plant: Option<Vec<u8>>,
+    plant: Option<PlantState>,
 }
 
 impl cavity::HasCavity for AtomCavity {
@@ -150,8 +150,9 @@ impl Model for AtomCavity {
                 .describe("Which degrees of freedom move"),
             v.integer(10, "seed", field!(settings.plant.seed)).parameter().min(0.0)
                 .describe("Seed of the plant's one random stream (xoshiro256++ seeded by SplitMix64): drop, motion noise, shot noise"),
-            v.integer(11, "substeps", field!(settings.plant.substeps)).parameter().range(1.0, 1e6)
-                .describe("Dynamical substeps per communication step (stochastic velocity Verlet; the paper's Euler scheme used 3000 per us)"),
+            v.real(31, "max_substep", field!(settings.plant.max_substep)).parameter().unit("s")
+                .range(cavity_qed::plant::parameters::MIN_MAX_SUBSTEP, cavity_qed::plant::parameters::MAX_MAX_SUBSTEP)
+                .describe("Longest dynamical step: each communication step of h is split into the fewest equal substeps of at most this (stochastic velocity Verlet; 5 ns gives 200 per us; the paper's Euler scheme used 3000 per us), so any host step gives the same physics"),
             v.boolean(12, "shot_noise", field!(settings.plant.shot_noise)).parameter()
                 .describe("Add heterodyne shot noise to the detected transmission"),
             v.real(13, "detection_efficiency", field!(settings.plant.detection_efficiency)).parameter().range(0.0, 1.0)
@@ -255,9 +256,9 @@ impl Model for AtomCavity {
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
         log.event(&format!(
-            "initialised: motion {:?}, {} substeps per step, seed {}, drive {} photons ({} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
+            "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {} photons ({} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
             params.motion,
-            params.substeps,
+            params.max_substep,
             params.seed,
             self.drive,
             self.fock_states,
@@ -291,11 +292,7 @@ impl Model for AtomCavity {
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {
-        let plant = self.plant.as_ref().map(|p| {
-            let mut bytes = Vec::new();
-            p.save_state(&mut bytes);
-            bytes
-        });
+        let plant = self.plant.as_ref().map(Plant::state);
         let saved = SavedRef {
             settings: &self.settings,
             drive: self.drive,
@@ -312,14 +309,10 @@ impl Model for AtomCavity {
         self.fock_states = saved.fock_states;
         self.plant = match saved.plant {
             None => None,
-            Some(bytes) => {
-                // A fresh plant with the saved parameters; its drop and drive are then
-                // replaced by the saved motion, random stream and drive in force.
-                let params = self.settings.plant_parameters();
-                let mut plant = Plant::new(params, self.drive)
-                    .map_err(|e| ModelError::new(format!("FMU state: {e}")))?;
-                plant
-                    .load_state(&bytes)
+            Some(state) => {
+                // The saved parameters' tables, with the saved motion, random stream and
+                // drive in force.
+                let plant = Plant::from_state(self.settings.plant_parameters(), &state)
                     .map_err(|e| ModelError::new(format!("FMU state: {e}")))?;
                 Some(plant)
             }
