@@ -58,7 +58,7 @@ def test_variables_the_issue_names_exist_with_units(md):
     names = {v.name: v for v in md.modelVariables}
     for n in ["drive", "transmission", "transmission_ideal", "x", "y", "z", "rho", "rho_dot", "vx", "vy",
               "vz", "coupling", "excited", "force_x", "force_y", "force_z", "kinetic_energy",
-              "potential_energy", "escaped", "motion", "seed", "substeps", "shot_noise",
+              "potential_energy", "escaped", "motion", "seed", "max_substep", "shot_noise",
               "detection_efficiency", "drop", "x0", "y0", "z0", "vx0", "vy0", "vz0", "escape_radius",
               "g0", "kappa", "gamma", "detuning_cavity", "detuning_probe", "wavelength", "waist", "mass"]:
         assert n in names, n

@@ -110,6 +110,8 @@ fn shown(x: f64, unit: Option<&str>) -> String {
         Some("m") if x.abs() < 1e-6 => format!("{} nm", g(x * 1e9)),
         Some("m") if x.abs() < 1e-3 => format!("{} µm", g(x * 1e6)),
         Some("m") => format!("{} mm", g(x * 1e3)),
+        Some("s") if x.abs() < 1e-9 => format!("{} ps", g(x * 1e12)),
+        Some("s") if x.abs() < 1e-6 => format!("{} ns", g(x * 1e9)),
         Some("s") if x.abs() < 1e-3 => format!("{} µs", g(x * 1e6)),
         Some("Hz") if x.abs() >= 1e3 => format!("{} kHz", g(x / 1e3)),
         Some("kg") => format!("{} u", g(x / 1.660_539_066_60e-27)),
