@@ -6,17 +6,17 @@ use crate::state::{fnv1a_64, StateReader, StateWriter, FORMAT_VERSION, MAGIC};
 use crate::time::SimClock;
 use model_description::{Causality, ModelDescription, VarEnum, VarKind, Variability};
 use std::collections::HashMap;
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_int, c_void, CString};
 
 /// fmi2Status.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, PartialOrd, Ord)]
 #[repr(C)]
 pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
+    Ok = fmi2_sys::fmi2OK as isize,
+    Warning = fmi2_sys::fmi2Warning as isize,
+    Discard = fmi2_sys::fmi2Discard as isize,
+    Error = fmi2_sys::fmi2Error as isize,
+    Fatal = fmi2_sys::fmi2Fatal as isize,
 }
 
 /// A failed call: `fmi2Error` plus the message to log (panics, the only `fmi2Fatal`,
@@ -127,14 +127,7 @@ pub mod mask {
 }
 
 /// The importer's logger: `void logger(env, instanceName, status, category, message, ...)`.
-pub type LoggerFn = unsafe extern "C" fn(
-    env: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-    ...
-);
+pub type LoggerFn = fmi2_sys::fmi2CallbackLogger;
 
 /// Where log lines go: the importer's callback (if any) and the enabled categories.
 pub(crate) struct LogTarget {
@@ -234,6 +227,8 @@ pub struct Instance<M: Model> {
     model: M,
     /// Keeps the strings returned by fmi2GetString alive until the next call.
     pub(crate) string_buffer: Vec<CString>,
+    /// The FMU states handed out and not freed yet; freed with the instance.
+    pub(crate) fmu_states: crate::ffi::FmuStates,
 }
 
 impl<M: Model> std::fmt::Debug for Instance<M> {
@@ -312,6 +307,7 @@ impl<M: Model> Instance<M> {
             layer: LayerState::initial(),
             model,
             string_buffer: Vec::new(),
+            fmu_states: Default::default(),
         });
         if let Err(e) = inst.apply_start_values() {
             return Err((inst.log, e));

@@ -43,6 +43,8 @@ pub mod time;
 pub mod ffi;
 mod instance;
 
+/// The FMI 2.0 C ABI the exported functions are declared with.
+pub use fmi2_sys as sys;
 #[doc(hidden)]
 pub use instance::mask as __mask;
 pub use instance::{Instance, State, Status};

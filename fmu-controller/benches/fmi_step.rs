@@ -32,19 +32,21 @@ fn main() {
         Var::RhoDotTrue.value_reference(),
     ];
     let drive = Var::Drive.value_reference();
+    let set_real = common::raw().set_real;
+    let do_step = common::raw().do_step;
+    let get_real = common::raw().get_real;
+    let c = f.c();
     let mut sink = 0.0;
     let start = Instant::now();
     for k in 0..STEPS {
         let values = [transmission(k), 5e-6, 0.01];
         let mut d = 0.0;
-        // SAFETY: valid instance; 3 VRs with 3 values; 1 VR with 1 slot.
+        // SAFETY: valid instance; 3 VRs with 3 values; 1 VR with 1 slot. The raw calls
+        // are what an importer pays per step, without the safe API's checks.
         unsafe {
-            assert_eq!(
-                fmu_controller::fmi2SetReal(f.c, inputs.as_ptr(), 3, values.as_ptr()),
-                OK
-            );
-            assert_eq!(fmu_controller::fmi2DoStep(f.c, k as f64 * DT, DT, 1), OK);
-            assert_eq!(fmu_controller::fmi2GetReal(f.c, &drive, 1, &mut d), OK);
+            assert_eq!(set_real(c, inputs.as_ptr(), 3, values.as_ptr()), OK);
+            assert_eq!(do_step(c, k as f64 * DT, DT, 1), OK);
+            assert_eq!(get_real(c, &drive, 1, &mut d), OK);
         }
         sink += d;
     }

@@ -453,12 +453,9 @@ fn misuse_is_an_error_not_a_crash() {
     assert!(f.real(Var::TransmissionFiltered) < 0.0);
     assert!(f.boolean(Var::Clamped));
     // Unknown value reference.
-    let mut x = 0.0;
-    // SAFETY: one VR, one slot.
-    assert_eq!(
-        unsafe { fmu_controller::fmi2GetReal(f.c, &999, 1, &mut x) },
-        ERROR
-    );
+    let mut x = [0.0];
+    let e = f.0.get_real(&[999], &mut x).unwrap_err();
+    assert_eq!(e.status(), Some(ERROR));
     assert!(f.last().contains("999"), "{}", f.last());
 }
 
@@ -480,10 +477,10 @@ fn fmu_state_restores_the_run_exactly() {
     f.init(0.0);
     drive(&f, 0, 150);
     let s = f.get_state();
-    let bytes = f.serialize(s);
+    let bytes = f.serialize(&s);
     let first = drive(&f, 150, 400);
     assert!(first.iter().any(|o| o.triggered && o.window_ready));
-    assert_eq!(f.set_state(s), OK);
+    assert_eq!(f.set_state(&s), OK);
     assert_eq!(f.real(Var::Time), 150.0 * DT);
     let again = drive(&f, 150, 400);
     for (a, b) in first.iter().zip(&again) {
@@ -495,7 +492,7 @@ fn fmu_state_restores_the_run_exactly() {
     let g = Fmu::new();
     g.init(0.0);
     let s = g.deserialize(&bytes).unwrap();
-    assert_eq!(g.set_state(s), OK);
+    assert_eq!(g.set_state(&s), OK);
     assert_eq!(g.int(Var::Strategy), table::STRATEGY_NAIVE);
     let third = drive(&g, 150, 400);
     for (a, b) in first.iter().zip(&third) {

@@ -1,158 +1,97 @@
 //! The export layer tested through the C functions that `export_fmu!` generated for the
-//! example model, called exactly as an importer would.
+//! example model: its cdylib loaded by `fmi2-import` and called exactly as an importer
+//! would, deliberately illegal calls through the raw function table.
 
-use fmi2_example_fmu as fmu;
+use fmi2_import::sys::{fmi2Component, fmi2FMUstate, fmi2Status, Fmi2Functions};
+use fmi2_import::{find_cdylib, Fmu, Instance, InstanceOptions, RawStatus};
 use model_description::example::{self, Var};
 use model_description::VarEnum;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_int, CString};
 use std::ptr::null_mut;
-use std::sync::Mutex;
+use std::sync::OnceLock;
 
-const OK: c_int = 0;
-const DISCARD: c_int = 2;
-const ERROR: c_int = 3;
-const FATAL: c_int = 4;
+const OK: fmi2Status = fmi2_import::sys::fmi2OK;
+const DISCARD: fmi2Status = fmi2_import::sys::fmi2Discard;
+const ERROR: fmi2Status = fmi2_import::sys::fmi2Error;
+const FATAL: fmi2Status = fmi2_import::sys::fmi2Fatal;
 
-/// The log of one instance: (status, category, message).
-type Log = Mutex<Vec<(c_int, String, String)>>;
+/// The example FMU's freshly built cdylib, loaded once for all tests.
+fn fmu() -> &'static Fmu {
+    static FMU: OnceLock<Fmu> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let lib = find_cdylib("fmi2_example_fmu").unwrap();
+        Fmu::from_parts(lib, example::model_description()).unwrap()
+    })
+}
 
-/// A logger with the fmi2CallbackLogger's fixed arguments, declared non-variadic as
-/// fmpy does (Rust cannot define C-variadic functions): the layer passes no variadic
-/// argument, and on x86_64 SysV such a call is ABI-compatible with this definition.
-/// It must not panic (it cannot unwind): a bad format is recorded and asserted later.
-unsafe extern "C" fn test_logger(
-    env: *mut c_void,
-    _name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    format: *const c_char,
-) {
-    // SAFETY: env is the &Log we passed; the strings are NUL-terminated (layer contract).
-    unsafe {
-        let log = &*(env as *const Log);
-        let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
-        let format = CStr::from_ptr(format).to_string_lossy().into_owned();
-        let msg = if format.replace("%%", "").contains('%') {
-            format!("BAD FORMAT (printf directive): {format}")
-        } else {
-            format.replace("%%", "%")
+fn raw() -> &'static Fmi2Functions {
+    fmu().functions()
+}
+
+/// One instance, with helpers that return the raw status as the C functions do.
+struct Inst(Instance);
+
+fn status(r: fmi2_import::Result<fmi2_import::Status>) -> fmi2Status {
+    r.raw_status().expect("a status returned by the FMU")
+}
+
+impl Inst {
+    fn try_new(guid: &str, fmu_type: c_int) -> (Option<Inst>, Vec<String>) {
+        let options = InstanceOptions {
+            name: "inst".into(),
+            guid: Some(guid.into()),
+            fmu_type,
+            resource_location: Some("file:///tmp/some%20where/resources/".into()),
+            ..InstanceOptions::default()
         };
-        if let Ok(mut l) = log.lock() {
-            l.push((status, cat, msg));
+        match fmu().instantiate_with(&options) {
+            Ok(i) => {
+                let msgs = i.messages();
+                (Some(Inst(i)), msgs)
+            }
+            Err(fmi2_import::Error::Instantiate { log, .. }) => (None, log),
+            Err(e) => panic!("{e}"),
         }
     }
-}
-
-#[repr(C)]
-struct Callbacks {
-    logger: *const c_void,
-    allocate: *const c_void,
-    free: *const c_void,
-    step_finished: *const c_void,
-    env: *mut c_void,
-}
-
-struct Fmu {
-    c: *mut c_void,
-    log: Box<Log>,
-    _cb: Box<Callbacks>,
-}
-
-fn guid() -> CString {
-    CString::new(example::model_description().guid()).unwrap()
-}
-
-impl Fmu {
-    fn try_new(guid: &CStr, fmu_type: c_int) -> (Option<Fmu>, Vec<String>) {
-        let log: Box<Log> = Box::default();
-        let cb = Box::new(Callbacks {
-            logger: test_logger as *const c_void,
-            allocate: std::ptr::null(),
-            free: std::ptr::null(),
-            step_finished: std::ptr::null(),
-            env: &*log as *const Log as *mut c_void,
-        });
-        // SAFETY: valid strings and a callbacks struct laid out as fmi2CallbackFunctions.
-        let c = unsafe {
-            fmu::fmi2Instantiate(
-                c"inst".as_ptr(),
-                fmu_type,
-                guid.as_ptr(),
-                c"file:///tmp/some%20where/resources/".as_ptr(),
-                &*cb as *const Callbacks as *const _,
-                0,
-                0,
-            )
-        };
-        let msgs = log.lock().unwrap().iter().map(|m| m.2.clone()).collect();
-        if c.is_null() {
-            (None, msgs)
-        } else {
-            (Some(Fmu { c, log, _cb: cb }), msgs)
-        }
+    fn new() -> Inst {
+        Inst::try_new(fmu().guid(), 1).0.expect("instantiate")
     }
-    fn new() -> Fmu {
-        Fmu::try_new(&guid(), 1).0.expect("instantiate")
+    fn c(&self) -> fmi2Component {
+        self.0.raw()
     }
     fn messages(&self) -> Vec<String> {
-        self.log
-            .lock()
-            .unwrap()
-            .iter()
-            .map(|m| m.2.clone())
-            .collect()
+        self.0.messages()
     }
     fn last(&self) -> String {
-        self.messages().last().cloned().unwrap_or_default()
+        self.0.last_message()
     }
-    fn set_real(&self, v: Var, x: f64) -> c_int {
-        // SAFETY: one VR and one value.
-        unsafe { fmu::fmi2SetReal(self.c, &v.value_reference(), 1, &x) }
+    fn set_real(&self, v: Var, x: f64) -> fmi2Status {
+        status(self.0.set_real(&[v.value_reference()], &[x]))
     }
-    fn set_int(&self, v: Var, x: c_int) -> c_int {
-        // SAFETY: one VR and one value.
-        unsafe { fmu::fmi2SetInteger(self.c, &v.value_reference(), 1, &x) }
+    fn set_int(&self, v: Var, x: c_int) -> fmi2Status {
+        status(self.0.set_integer(&[v.value_reference()], &[x]))
     }
-    fn set_bool(&self, v: Var, x: bool) -> c_int {
-        // SAFETY: one VR and one value.
-        unsafe { fmu::fmi2SetBoolean(self.c, &v.value_reference(), 1, &(x as c_int)) }
+    fn set_bool(&self, v: Var, x: bool) -> fmi2Status {
+        status(self.0.set_boolean(&[v.value_reference()], &[x]))
     }
     fn real(&self, v: Var) -> f64 {
-        let mut x = f64::NAN;
-        // SAFETY: one VR and one slot.
-        assert_eq!(
-            unsafe { fmu::fmi2GetReal(self.c, &v.value_reference(), 1, &mut x) },
-            OK,
-            "{:?}",
-            self.last()
-        );
-        x
+        self.0.real(v.value_reference()).unwrap()
     }
     fn int(&self, v: Var) -> c_int {
-        let mut x = -1;
-        // SAFETY: one VR and one slot.
-        assert_eq!(
-            unsafe { fmu::fmi2GetInteger(self.c, &v.value_reference(), 1, &mut x) },
-            OK
-        );
-        x
+        self.0.integer(v.value_reference()).unwrap()
     }
     fn init(&self, t0: f64) {
-        // SAFETY: valid instance.
-        unsafe {
-            assert_eq!(fmu::fmi2SetupExperiment(self.c, 0, 0.0, t0, 0, 0.0), OK);
-            assert_eq!(fmu::fmi2EnterInitializationMode(self.c), OK);
-            assert_eq!(
-                fmu::fmi2ExitInitializationMode(self.c),
-                OK,
-                "{:?}",
-                self.messages()
-            );
-        }
+        assert_eq!(status(self.0.setup_experiment(None, t0, None)), OK);
+        assert_eq!(status(self.0.enter_initialization_mode()), OK);
+        assert_eq!(
+            status(self.0.exit_initialization_mode()),
+            OK,
+            "{:?}",
+            self.messages()
+        );
     }
-    fn step(&self, t: f64, h: f64) -> c_int {
-        // SAFETY: valid instance.
-        unsafe { fmu::fmi2DoStep(self.c, t, h, 1) }
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
+        status(self.0.do_step(t, h, true))
     }
     /// Runs n steps of h from t0, returning x after each.
     fn run(&self, t0: f64, h: f64, n: usize) -> Vec<f64> {
@@ -165,16 +104,9 @@ impl Fmu {
     }
 }
 
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        // SAFETY: instance from fmi2Instantiate, freed once.
-        unsafe { fmu::fmi2FreeInstance(self.c) }
-    }
-}
-
 #[test]
 fn start_values_reach_the_model_and_time_is_exact() {
-    let f = Fmu::new();
+    let f = Inst::new();
     f.init(0.0);
     assert_eq!(f.real(Var::K), 1e3);
     assert_eq!(f.real(Var::X), 1.0);
@@ -189,10 +121,10 @@ fn start_values_reach_the_model_and_time_is_exact() {
 
 #[test]
 fn instantiate_rejects_wrong_guid_and_type_with_a_log_line() {
-    let (f, log) = Fmu::try_new(c"{00000000-0000-0000-0000-000000000000}", 1);
+    let (f, log) = Inst::try_new("{00000000-0000-0000-0000-000000000000}", 1);
     assert!(f.is_none());
     assert!(log.iter().any(|m| m.contains("GUID mismatch")), "{log:?}");
-    let (f, log) = Fmu::try_new(&guid(), 0);
+    let (f, log) = Inst::try_new(fmu().guid(), 0);
     assert!(f.is_none());
     assert!(
         log.iter()
@@ -203,10 +135,11 @@ fn instantiate_rejects_wrong_guid_and_type_with_a_log_line() {
 
 #[test]
 fn null_callbacks_and_arguments_do_not_crash() {
-    let g = guid();
+    let g = CString::new(fmu().guid()).unwrap();
+    let f = raw();
     // SAFETY: null callbacks and resource location are legal inputs we must survive.
     unsafe {
-        let c = fmu::fmi2Instantiate(
+        let c = (f.instantiate)(
             c"x".as_ptr(),
             1,
             g.as_ptr(),
@@ -216,10 +149,10 @@ fn null_callbacks_and_arguments_do_not_crash() {
             1,
         );
         assert!(!c.is_null());
-        assert_eq!(fmu::fmi2DoStep(c, 0.0, 1e-6, 0), ERROR); // wrong state, no logger
-        assert_eq!(fmu::fmi2GetReal(c, std::ptr::null(), 3, null_mut()), ERROR);
-        fmu::fmi2FreeInstance(c);
-        assert!(fmu::fmi2Instantiate(
+        assert_eq!((f.do_step)(c, 0.0, 1e-6, 0), ERROR); // wrong state, no logger
+        assert_eq!((f.get_real)(c, std::ptr::null(), 3, null_mut()), ERROR);
+        (f.free_instance)(c);
+        assert!((f.instantiate)(
             c"x".as_ptr(),
             1,
             std::ptr::null(),
@@ -229,18 +162,16 @@ fn null_callbacks_and_arguments_do_not_crash() {
             0
         )
         .is_null());
-        assert_eq!(fmu::fmi2DoStep(null_mut(), 0.0, 1e-6, 0), ERROR);
-        fmu::fmi2FreeInstance(null_mut());
+        assert_eq!((f.do_step)(null_mut(), 0.0, 1e-6, 0), ERROR);
+        (f.free_instance)(null_mut());
     }
 }
 
 #[test]
 fn bad_sets_are_rejected_without_effect_and_named() {
-    let f = Fmu::new();
+    let f = Inst::new();
     // unknown value reference
-    let x = 1.0;
-    // SAFETY: one VR and one value.
-    assert_eq!(unsafe { fmu::fmi2SetReal(f.c, &999, 1, &x) }, ERROR);
+    assert_eq!(status(f.0.set_real(&[999], &[1.0])), ERROR);
     assert!(
         f.last().contains("unknown value reference 999"),
         "{}",
@@ -278,23 +209,31 @@ fn bad_sets_are_rejected_without_effect_and_named() {
         f.last()
     );
     assert_eq!(f.set_int(Var::Seed, -1), ERROR);
-    // a batch with one bad value sets nothing
-    let vrs = [Var::X0.value_reference(), Var::U.value_reference()];
-    let vals = [5.0, f64::INFINITY];
-    // SAFETY: two VRs and two values.
     assert_eq!(
-        unsafe { fmu::fmi2SetReal(f.c, vrs.as_ptr(), 2, vals.as_ptr()) },
+        status(f.0.set_string(&[Var::U.value_reference()], &["1"])),
         ERROR
     );
+    assert!(f.last().contains("set it with fmi2SetReal"), "{}", f.last());
+    // a batch with one bad value sets nothing
+    let vrs = [Var::X0.value_reference(), Var::U.value_reference()];
+    assert_eq!(status(f.0.set_real(&vrs, &[5.0, f64::INFINITY])), ERROR);
     // The instance is still usable and unchanged.
     f.init(0.0);
     assert_eq!(f.real(Var::X0), 1.0);
     assert_eq!(f.real(Var::U), 0.0);
+    // A read with the getter of another type is named too.
+    let e = f.0.get_string(&[Var::X.value_reference()]).unwrap_err();
+    assert_eq!(e.status(), Some(ERROR));
+    assert!(
+        f.last().contains("read it with fmi2GetReal"),
+        "{}",
+        f.last()
+    );
 }
 
 #[test]
 fn parameters_follow_their_variability() {
-    let f = Fmu::new();
+    let f = Inst::new();
     assert_eq!(f.set_real(Var::K, 500.0), OK); // before init: fine
     f.init(0.0);
     assert_eq!(f.set_real(Var::K, 2.0), ERROR);
@@ -310,7 +249,7 @@ fn parameters_follow_their_variability() {
 
 #[test]
 fn calls_in_the_wrong_state_name_call_and_state() {
-    let f = Fmu::new();
+    let f = Inst::new();
     assert_eq!(f.step(0.0, 1e-6), ERROR);
     assert!(
         f.last()
@@ -318,22 +257,27 @@ fn calls_in_the_wrong_state_name_call_and_state() {
         "{}",
         f.last()
     );
+    // The importer's error names the call, the status and the FMU's last log line.
+    let e = f.0.do_step(0.0, 1e-6, true).unwrap_err().to_string();
+    assert!(
+        e.starts_with("fmi2DoStep returned fmi2Error; the FMU logged: \"fmi2DoStep is not allowed"),
+        "{e}"
+    );
     let mut x = 0.0;
-    // SAFETY: one VR, one slot.
     assert_eq!(
-        unsafe { fmu::fmi2GetReal(f.c, &Var::X.value_reference(), 1, &mut x) },
+        status(f.0.get_real(&[Var::X.value_reference()], std::slice::from_mut(&mut x))),
         ERROR
     );
-    // SAFETY: valid instance.
-    assert_eq!(unsafe { fmu::fmi2ExitInitializationMode(f.c) }, ERROR);
+    assert_eq!(status(f.0.exit_initialization_mode()), ERROR);
     f.init(0.0);
-    // SAFETY: valid instance.
+    assert_eq!(status(f.0.enter_initialization_mode()), ERROR);
+    assert_eq!(status(f.0.cancel_step()), ERROR);
+    let r = raw();
+    // SAFETY: valid instance; zero-length arrays may be NULL.
     unsafe {
-        assert_eq!(fmu::fmi2EnterInitializationMode(f.c), ERROR);
-        assert_eq!(fmu::fmi2CancelStep(f.c), ERROR);
         assert_eq!(
-            fmu::fmi2GetDirectionalDerivative(
-                f.c,
+            (r.get_directional_derivative)(
+                f.c(),
                 std::ptr::null(),
                 0,
                 std::ptr::null(),
@@ -345,8 +289,8 @@ fn calls_in_the_wrong_state_name_call_and_state() {
         );
         assert!(f.last().contains("not supported"), "{}", f.last());
         assert_eq!(
-            fmu::fmi2SetRealInputDerivatives(
-                f.c,
+            (r.set_real_input_derivatives)(
+                f.c(),
                 std::ptr::null(),
                 0,
                 std::ptr::null(),
@@ -355,8 +299,8 @@ fn calls_in_the_wrong_state_name_call_and_state() {
             ERROR
         );
         assert_eq!(
-            fmu::fmi2GetRealOutputDerivatives(
-                f.c,
+            (r.get_real_output_derivatives)(
+                f.c(),
                 std::ptr::null(),
                 0,
                 std::ptr::null(),
@@ -364,15 +308,15 @@ fn calls_in_the_wrong_state_name_call_and_state() {
             ),
             ERROR
         );
-        assert_eq!(fmu::fmi2Terminate(f.c), OK);
-        assert_eq!(fmu::fmi2DoStep(f.c, 0.0, 1e-6, 0), ERROR);
-        assert!(f.last().contains("state Terminated"), "{}", f.last());
     }
+    assert_eq!(status(f.0.terminate()), OK);
+    assert_eq!(f.step(0.0, 1e-6), ERROR);
+    assert!(f.last().contains("state Terminated"), "{}", f.last());
 }
 
 #[test]
 fn do_step_checks_time_and_step_size() {
-    let f = Fmu::new();
+    let f = Inst::new();
     f.init(1.0);
     assert_eq!(f.step(1.0 + 1e-6, 1e-6), ERROR);
     let m = f.last();
@@ -393,56 +337,53 @@ fn do_step_checks_time_and_step_size() {
 
 #[test]
 fn early_end_is_discard_plus_terminated() {
-    let f = Fmu::new();
+    let f = Inst::new();
     assert_eq!(f.set_bool(Var::EndEarly, true), OK);
     assert_eq!(f.set_real(Var::TEnd, 2.5e-6), OK);
     f.init(0.0);
     assert_eq!(f.step(0.0, 1e-6), OK);
     assert_eq!(f.step(1e-6, 1e-6), OK);
     assert_eq!(f.step(2e-6, 1e-6), DISCARD);
-    let (mut term, mut last) = (0, 0.0);
-    // SAFETY: valid instance and out pointers.
-    unsafe {
-        assert_eq!(fmu::fmi2GetBooleanStatus(f.c, 3, &mut term), OK);
-        assert_eq!(fmu::fmi2GetRealStatus(f.c, 2, &mut last), OK);
-    }
-    assert_eq!(term, 1);
-    assert_eq!(last, 2.5e-6);
+    // Some(_): the status query returned fmi2OK with a value.
+    assert_eq!(f.0.terminated().unwrap(), Some(true));
+    assert_eq!(f.0.last_successful_time().unwrap(), Some(2.5e-6));
+    assert_eq!(f.0.do_step_status().unwrap(), Some(DISCARD));
+    assert_eq!(
+        f.0.pending_status().unwrap(),
+        None,
+        "fmi2Discard: not available"
+    );
     assert_eq!(f.real(Var::Time), 2.5e-6);
     assert!((f.real(Var::X) - (-2.5e-3f64).exp()).abs() < 1e-12);
     assert_eq!(f.step(2.5e-6, 1e-6), ERROR, "no stepping after the end");
-    // SAFETY: valid instance.
-    assert_eq!(unsafe { fmu::fmi2Terminate(f.c) }, OK);
+    assert_eq!(status(f.0.terminate()), OK);
 }
 
 #[test]
 fn model_errors_move_to_the_error_state() {
-    let f = Fmu::new();
+    let f = Inst::new();
     assert_eq!(f.set_bool(Var::EndEarly, true), OK);
     assert_eq!(f.set_real(Var::TEnd, 0.5), OK);
-    // SAFETY: valid instance.
-    unsafe {
-        assert_eq!(fmu::fmi2SetupExperiment(f.c, 0, 0.0, 1.0, 0, 0.0), OK);
-        assert_eq!(fmu::fmi2EnterInitializationMode(f.c), OK);
-        assert_eq!(fmu::fmi2ExitInitializationMode(f.c), ERROR);
-        assert!(
-            f.last()
-                .contains("t_end = 0.5 s lies before the start time 1 s"),
-            "{}",
-            f.last()
-        );
-        assert_eq!(fmu::fmi2DoStep(f.c, 1.0, 1e-6, 0), ERROR);
-        assert!(f.last().contains("state Error"));
-        // Reset recovers, with start values.
-        assert_eq!(fmu::fmi2Reset(f.c), OK);
-    }
+    assert_eq!(status(f.0.setup_experiment(None, 1.0, None)), OK);
+    assert_eq!(status(f.0.enter_initialization_mode()), OK);
+    assert_eq!(status(f.0.exit_initialization_mode()), ERROR);
+    assert!(
+        f.last()
+            .contains("t_end = 0.5 s lies before the start time 1 s"),
+        "{}",
+        f.last()
+    );
+    assert_eq!(status(f.0.do_step(1.0, 1e-6, false)), ERROR);
+    assert!(f.last().contains("state Error"));
+    // Reset recovers, with start values.
+    assert_eq!(status(f.0.reset()), OK);
     f.init(0.0);
     assert_eq!(f.real(Var::TEnd), 5e-4);
 }
 
 #[test]
 fn panics_become_fatal_and_never_unwind_into_the_host() {
-    let f = Fmu::new();
+    let f = Inst::new();
     assert_eq!(f.set_int(Var::PanicAtStep, 3), OK);
     f.init(0.0);
     assert_eq!(f.step(0.0, 1e-6), OK);
@@ -453,16 +394,13 @@ fn panics_become_fatal_and_never_unwind_into_the_host() {
         "{}",
         f.last()
     );
-    assert_eq!(f.log.lock().unwrap().last().unwrap().1, "logStatusFatal");
-    // SAFETY: valid instance.
-    unsafe {
-        assert_eq!(fmu::fmi2Reset(f.c), ERROR);
-    }
+    assert_eq!(f.0.log().last().unwrap().category, "logStatusFatal");
+    assert_eq!(status(f.0.reset()), ERROR);
     assert!(f.last().contains("state Fatal"));
 }
 
-fn noisy() -> Fmu {
-    let f = Fmu::new();
+fn noisy() -> Inst {
+    let f = Inst::new();
     assert_eq!(f.set_real(Var::Sigma, 3.0), OK);
     assert_eq!(f.set_int(Var::Seed, 1234), OK);
     f
@@ -473,55 +411,38 @@ fn fmu_state_restores_exactly_including_the_rng() {
     let f = noisy();
     f.init(0.0);
     f.run(0.0, 1e-6, 50);
-    let mut s: *mut c_void = null_mut();
-    // SAFETY: valid instance and state slot.
-    assert_eq!(unsafe { fmu::fmi2GetFMUstate(f.c, &mut s) }, OK);
+    let s = f.0.get_fmu_state().unwrap();
     let first = f.run(50e-6, 1e-6, 100);
-    // SAFETY: state from fmi2GetFMUstate.
-    assert_eq!(unsafe { fmu::fmi2SetFMUstate(f.c, s) }, OK);
+    assert_eq!(status(f.0.set_fmu_state(&s)), OK);
     assert_eq!(f.real(Var::Time), 50.0 * 1e-6); // t0 + n·h, exactly
     let again = f.run(50e-6, 1e-6, 100);
     assert_eq!(first, again);
 
     // Serialise, restore into a *fresh* instance, and continue identically.
-    let mut size = 0usize;
-    // SAFETY: valid pointers; buffer sized by fmi2SerializedFMUstateSize.
-    let buf = unsafe {
-        assert_eq!(fmu::fmi2SerializedFMUstateSize(f.c, s, &mut size), OK);
-        let mut buf = vec![0u8; size];
-        assert_eq!(
-            fmu::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), size),
-            OK
-        );
-        assert_eq!(
-            fmu::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), size - 1),
-            ERROR
-        );
-        assert_eq!(fmu::fmi2FreeFMUstate(f.c, &mut s), OK);
-        assert!(s.is_null());
-        buf
-    };
-    let g = Fmu::new(); // just instantiated, other parameters: the state carries them
-    let mut s2: *mut c_void = null_mut();
-    // SAFETY: valid buffer of `size` bytes.
-    unsafe {
-        assert_eq!(
-            fmu::fmi2DeSerializeFMUstate(g.c, buf.as_ptr(), size, &mut s2),
-            OK,
-            "{:?}",
-            g.last()
-        );
-        assert_eq!(fmu::fmi2SetFMUstate(g.c, s2), OK);
-        fmu::fmi2FreeFMUstate(g.c, &mut s2);
-    }
+    let buf = f.0.serialize_fmu_state(&s).unwrap();
+    let size = buf.len();
+    let mut short = vec![0u8; size - 1];
+    // SAFETY: a state of this instance and a buffer of `size - 1` bytes.
+    assert_eq!(
+        unsafe {
+            (raw().serialize_fmu_state)(f.c(), s.as_raw(), short.as_mut_ptr().cast(), size - 1)
+        },
+        ERROR
+    );
+    // Checks that the FMU set the state to NULL.
+    assert_eq!(status(f.0.free_fmu_state(s)), OK);
+    let g = Inst::new(); // just instantiated, other parameters: the state carries them
+    let s2 = g.0.deserialize_fmu_state(&buf).unwrap();
+    assert_eq!(status(g.0.set_fmu_state(&s2)), OK);
+    assert_eq!(status(g.0.free_fmu_state(s2)), OK);
     assert_eq!(g.run(50e-6, 1e-6, 100), first);
 
     // Malformed buffers: every truncation and a flipped byte are clean errors.
     for cut in [0, 4, 8, 20, size / 2, size - 1] {
-        let mut s3: *mut c_void = null_mut();
-        // SAFETY: `cut` readable bytes.
+        let mut s3: fmi2FMUstate = null_mut();
+        // SAFETY: `cut` readable bytes and a NULL state slot.
         assert_eq!(
-            unsafe { fmu::fmi2DeSerializeFMUstate(g.c, buf.as_ptr(), cut, &mut s3) },
+            unsafe { (raw().deserialize_fmu_state)(g.c(), buf.as_ptr().cast(), cut, &mut s3) },
             ERROR,
             "cut {cut}"
         );
@@ -529,13 +450,120 @@ fn fmu_state_restores_exactly_including_the_rng() {
     }
     let mut bad = buf.clone();
     bad[size / 2] ^= 0x40;
-    let mut s4: *mut c_void = null_mut();
-    // SAFETY: `size` readable bytes.
+    let mut s4: fmi2FMUstate = null_mut();
+    // SAFETY: `size` readable bytes and a NULL state slot.
     assert_eq!(
-        unsafe { fmu::fmi2DeSerializeFMUstate(g.c, bad.as_ptr(), size, &mut s4) },
+        unsafe { (raw().deserialize_fmu_state)(g.c(), bad.as_ptr().cast(), size, &mut s4) },
         ERROR
     );
+    assert!(s4.is_null());
     assert!(g.last().contains("checksum"), "{}", g.last());
+}
+
+/// Importers that mix up an FMU state and its address, pass a freed state, one of
+/// another instance, or an uninitialised variable get fmi2Error and a log line naming
+/// the problem, never a crash: the instance only looks pointers up in its registry.
+#[test]
+fn foreign_and_confused_state_pointers_are_errors_not_crashes() {
+    let f = Inst::new();
+    f.init(0.0);
+    let r = raw();
+    let mut s: fmi2FMUstate = null_mut();
+    // SAFETY: every pointer passed is either a valid slot or a value the
+    // FMU must only look up; the point is that it never dereferences the wrong ones.
+    unsafe {
+        assert_eq!((r.get_fmu_state)(f.c(), &mut s), OK);
+        assert!(!s.is_null());
+
+        // fmi2FreeFMUstate given the state itself instead of its address.
+        assert_eq!((r.free_fmu_state)(f.c(), s as *mut fmi2FMUstate), ERROR);
+        let m = f.last();
+        assert!(
+            m.contains("is an FMU state itself, not the address") && m.contains("fmi2FreeInstance"),
+            "{m}"
+        );
+        // ... and to fmi2GetFMUstate, which must not write into the state.
+        assert_eq!((r.get_fmu_state)(f.c(), s as *mut fmi2FMUstate), ERROR);
+        // The address of the variable where the state itself is expected.
+        let address = &mut s as *mut fmi2FMUstate as fmi2FMUstate;
+        assert_eq!((r.set_fmu_state)(f.c(), address), ERROR);
+        assert!(
+            f.last().contains("is not an FMU state of this instance"),
+            "{}",
+            f.last()
+        );
+        let mut size = 0usize;
+        assert_eq!(
+            (r.serialized_fmu_state_size)(f.c(), address, &mut size),
+            ERROR
+        );
+        let mut buf = [0u8; 16];
+        assert_eq!(
+            (r.serialize_fmu_state)(f.c(), address, buf.as_mut_ptr().cast(), buf.len()),
+            ERROR
+        );
+        // Made-up pointers, and an uninitialised (garbage) slot for fmi2GetFMUstate.
+        for bogus in [0x10usize, 0xdead_beef, usize::MAX & !7] {
+            assert_eq!((r.set_fmu_state)(f.c(), bogus as fmi2FMUstate), ERROR);
+            let mut garbage = bogus as fmi2FMUstate;
+            assert_eq!((r.get_fmu_state)(f.c(), &mut garbage), ERROR);
+            assert!(
+                f.last().contains("neither NULL nor an FMU state"),
+                "{}",
+                f.last()
+            );
+            assert_eq!((r.free_fmu_state)(f.c(), &mut garbage), ERROR);
+            assert_eq!(garbage, bogus as fmi2FMUstate, "the slot is left alone");
+        }
+        // A misaligned slot is refused before it is read.
+        assert_eq!(
+            (r.free_fmu_state)(f.c(), (address as usize + 1) as *mut fmi2FMUstate),
+            ERROR
+        );
+        assert!(f.last().contains("not aligned"), "{}", f.last());
+
+        // A state of another instance.
+        let g = Inst::new();
+        assert_eq!((r.set_fmu_state)(g.c(), s), ERROR);
+        assert_eq!((r.free_fmu_state)(g.c(), &mut s), ERROR);
+        assert!(
+            !s.is_null(),
+            "another instance's free leaves the slot alone"
+        );
+
+        // The state is intact after all that: restore, then a correct free.
+        assert_eq!((r.set_fmu_state)(f.c(), s), OK);
+        let stale = s;
+        assert_eq!((r.free_fmu_state)(f.c(), &mut s), OK);
+        assert!(s.is_null());
+        // Freed twice, and used after the free.
+        let mut again = stale;
+        assert_eq!((r.free_fmu_state)(f.c(), &mut again), ERROR);
+        assert!(f.last().contains("freed twice"), "{}", f.last());
+        assert_eq!((r.set_fmu_state)(f.c(), stale), ERROR);
+        // NULL slots and NULL states are ignored, as the standard says.
+        assert_eq!((r.free_fmu_state)(f.c(), null_mut()), OK);
+        assert_eq!((r.free_fmu_state)(f.c(), &mut s), OK);
+
+        // States never freed go with the instance (valgrind checks it in the leak
+        // check): one left in a live slot, one whose free was refused above.
+        assert_eq!((r.get_fmu_state)(f.c(), &mut s), OK);
+        let mut t: fmi2FMUstate = null_mut();
+        assert_eq!((r.get_fmu_state)(f.c(), &mut t), OK);
+        assert_eq!((r.free_fmu_state)(f.c(), t as *mut fmi2FMUstate), ERROR);
+    }
+    drop(f);
+}
+
+#[test]
+fn states_cannot_cross_instances_through_the_safe_api() {
+    let f = Inst::new();
+    let g = Inst::new();
+    f.init(0.0);
+    let s = f.0.get_fmu_state().unwrap();
+    let e = g.0.set_fmu_state(&s).unwrap_err();
+    assert!(e.to_string().contains("belongs to another instance"), "{e}");
+    assert_eq!(status(f.0.free_fmu_state(s)), OK);
 }
 
 #[test]
@@ -543,8 +571,7 @@ fn reset_returns_to_start_values() {
     let f = noisy();
     f.init(0.0);
     f.run(0.0, 1e-6, 10);
-    // SAFETY: valid instance.
-    assert_eq!(unsafe { fmu::fmi2Reset(f.c) }, OK);
+    assert_eq!(status(f.0.reset()), OK);
     f.init(0.0);
     assert_eq!(f.real(Var::Sigma), 0.0);
     assert_eq!(f.int(Var::Seed), 1);
@@ -554,36 +581,33 @@ fn reset_returns_to_start_values() {
 
 #[test]
 fn debug_logging_categories() {
-    let f = Fmu::new();
-    let cats = [c"logEvents".as_ptr()];
-    let bad = [c"logNonsense".as_ptr()];
-    // SAFETY: valid instance and category arrays.
-    unsafe {
-        assert_eq!(fmu::fmi2SetDebugLogging(f.c, 1, 1, bad.as_ptr()), ERROR);
-        assert!(
-            f.last().contains("unknown log category \"logNonsense\""),
-            "{}",
-            f.last()
-        );
-        f.init(0.0);
-        assert!(
-            !f.messages().iter().any(|m| m.starts_with("initialised")),
-            "events are off by default"
-        );
-        assert_eq!(fmu::fmi2Reset(f.c), OK);
-        assert_eq!(fmu::fmi2SetDebugLogging(f.c, 1, 1, cats.as_ptr()), OK);
-    }
-    f.init(0.0);
-    let log = f.log.lock().unwrap();
+    let f = Inst::new();
+    assert_eq!(status(f.0.set_debug_logging(true, &["logNonsense"])), ERROR);
     assert!(
-        log.iter()
-            .any(|(s, c, m)| *s == OK && c == "logEvents" && m.starts_with("initialised")),
+        f.last().contains("unknown log category \"logNonsense\""),
+        "{}",
+        f.last()
+    );
+    f.init(0.0);
+    assert!(
+        !f.messages().iter().any(|m| m.starts_with("initialised")),
+        "events are off by default"
+    );
+    assert_eq!(status(f.0.reset()), OK);
+    assert_eq!(status(f.0.set_debug_logging(true, &["logEvents"])), OK);
+    f.init(0.0);
+    let log = f.0.log();
+    assert!(
+        log.iter().any(|r| r.status == OK
+            && r.category == "logEvents"
+            && r.message.starts_with("initialised")),
         "{log:?}"
     );
     assert!(
-        !log.iter().any(|(_, c, _)| c == "logCalls"),
+        !log.iter().any(|r| r.category == "logCalls"),
         "logCalls not enabled"
     );
+    assert!(!log.iter().any(|r| r.has_printf_directive), "{log:?}");
 }
 
 #[test]
@@ -613,17 +637,6 @@ fn instances_on_many_threads_are_independent() {
 
 #[test]
 fn exported_strings() {
-    // SAFETY: static strings.
-    unsafe {
-        assert_eq!(
-            CStr::from_ptr(fmu::fmi2GetVersion()).to_str().unwrap(),
-            "2.0"
-        );
-        assert_eq!(
-            CStr::from_ptr(fmu::fmi2GetTypesPlatform())
-                .to_str()
-                .unwrap(),
-            "default"
-        );
-    }
+    assert_eq!(fmu().version(), "2.0");
+    assert_eq!(fmu().types_platform(), "default");
 }

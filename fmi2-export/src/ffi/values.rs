@@ -1,0 +1,201 @@
+//! `fmi2Get*` and `fmi2Set*`: one generic function each, over the four FMI value types.
+//! What differs between the types (the C element type, the accepted variable kinds, the
+//! conversion) is an [`FmiType`] implementation.
+
+use super::args::{null_args, slice_arg, slice_mut_arg, str_arg};
+use super::guard::guarded;
+use crate::instance::{c_string, mask, Instance, Value};
+use crate::model::{Model, ModelError};
+use fmi2_sys::{fmi2Component, fmi2Status, fmi2String, fmi2ValueReference};
+use model_description::ScalarVariable;
+use std::borrow::Cow;
+use std::cell::RefCell;
+use std::ffi::{c_int, CString};
+
+/// One FMI value type (Real, Integer, Boolean, String).
+pub(crate) trait FmiType {
+    /// The element of the importer's value array.
+    type C: Copy;
+    /// What a set hands the layer per value (the C value itself, or an owned string).
+    type Staged: Clone;
+    const GET: &'static str;
+    const SET: &'static str;
+    /// The variable kinds this type reads (`type_name`s of the table).
+    const KINDS: &'static [&'static str];
+    /// Whether a get keeps its results alive in the instance (strings).
+    const KEEPS_RESULTS: bool = false;
+
+    /// Reads one variable; a string is kept alive in `keep`.
+    fn read<M: Model>(
+        inst: &Instance<M>,
+        var: M::Var,
+        sv: &ScalarVariable,
+        keep: &RefCell<Vec<CString>>,
+    ) -> Result<Self::C, ModelError>;
+
+    /// The importer's values as the layer checks and sets them.
+    ///
+    /// # Safety
+    /// Every value is valid for its type (a string is NUL-terminated or null).
+    unsafe fn stage(values: &[Self::C]) -> Cow<'_, [Self::Staged]>;
+
+    fn value(x: &Self::Staged) -> Value<'_>;
+}
+
+pub(crate) enum Real {}
+pub(crate) enum Integer {}
+pub(crate) enum Boolean {}
+pub(crate) enum Str {}
+
+impl FmiType for Real {
+    type C = f64;
+    type Staged = f64;
+    const GET: &'static str = "fmi2GetReal";
+    const SET: &'static str = "fmi2SetReal";
+    const KINDS: &'static [&'static str] = &["Real"];
+    fn read<M: Model>(
+        inst: &Instance<M>,
+        var: M::Var,
+        sv: &ScalarVariable,
+        _: &RefCell<Vec<CString>>,
+    ) -> Result<f64, ModelError> {
+        inst.get_real_value(var, sv)
+    }
+    unsafe fn stage(values: &[f64]) -> Cow<'_, [f64]> {
+        Cow::Borrowed(values)
+    }
+    fn value(x: &f64) -> Value<'_> {
+        Value::Real(*x)
+    }
+}
+
+impl FmiType for Integer {
+    type C = c_int;
+    type Staged = c_int;
+    const GET: &'static str = "fmi2GetInteger";
+    const SET: &'static str = "fmi2SetInteger";
+    const KINDS: &'static [&'static str] = &["Integer", "Enumeration"];
+    fn read<M: Model>(
+        inst: &Instance<M>,
+        var: M::Var,
+        _: &ScalarVariable,
+        _: &RefCell<Vec<CString>>,
+    ) -> Result<c_int, ModelError> {
+        inst.model().get_integer(var)
+    }
+    unsafe fn stage(values: &[c_int]) -> Cow<'_, [c_int]> {
+        Cow::Borrowed(values)
+    }
+    fn value(x: &c_int) -> Value<'_> {
+        Value::Integer(*x)
+    }
+}
+
+impl FmiType for Boolean {
+    type C = c_int;
+    type Staged = c_int;
+    const GET: &'static str = "fmi2GetBoolean";
+    const SET: &'static str = "fmi2SetBoolean";
+    const KINDS: &'static [&'static str] = &["Boolean"];
+    fn read<M: Model>(
+        inst: &Instance<M>,
+        var: M::Var,
+        _: &ScalarVariable,
+        _: &RefCell<Vec<CString>>,
+    ) -> Result<c_int, ModelError> {
+        inst.model().get_boolean(var).map(c_int::from)
+    }
+    unsafe fn stage(values: &[c_int]) -> Cow<'_, [c_int]> {
+        Cow::Borrowed(values)
+    }
+    fn value(x: &c_int) -> Value<'_> {
+        Value::Boolean(*x != 0)
+    }
+}
+
+/// Strings returned by fmi2GetString stay valid until the next fmi2GetString.
+impl FmiType for Str {
+    type C = fmi2String;
+    type Staged = String;
+    const GET: &'static str = "fmi2GetString";
+    const SET: &'static str = "fmi2SetString";
+    const KINDS: &'static [&'static str] = &["String"];
+    const KEEPS_RESULTS: bool = true;
+    fn read<M: Model>(
+        inst: &Instance<M>,
+        var: M::Var,
+        _: &ScalarVariable,
+        keep: &RefCell<Vec<CString>>,
+    ) -> Result<fmi2String, ModelError> {
+        let s = c_string(&inst.model().get_string(var)?);
+        // The bytes stay where they are when the CString moves into the instance.
+        let p = s.as_ptr();
+        keep.borrow_mut().push(s);
+        Ok(p)
+    }
+    unsafe fn stage(values: &[fmi2String]) -> Cow<'_, [String]> {
+        values
+            .iter()
+            // SAFETY: NUL-terminated strings or null, per the contract.
+            .map(|p| {
+                unsafe { str_arg(*p) }
+                    .map(Cow::into_owned)
+                    .unwrap_or_default()
+            })
+            .collect()
+    }
+    fn value(x: &String) -> Value<'_> {
+        Value::String(x)
+    }
+}
+
+/// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean / fmi2GetString.
+///
+/// # Safety
+/// As for [`guarded`]; `vr` and `value` are null or point to `n` elements.
+pub(crate) unsafe fn get<M: Model, T: FmiType>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T::C,
+) -> fmi2Status {
+    // SAFETY: forwarded contract; slices per the FMI calling convention.
+    unsafe {
+        guarded::<M>(c, T::GET, mask::GET, |inst| {
+            let (Some(vr), Some(out)) = (slice_arg(vr, n), slice_mut_arg(value, n)) else {
+                return Err(null_args(T::GET));
+            };
+            let keep = RefCell::new(Vec::new());
+            let result = inst.get(vr, out, T::KINDS, T::GET, |i, var, sv| {
+                T::read(i, var, sv, &keep)
+            });
+            if T::KEEPS_RESULTS {
+                // Also after a failure, so no pointer written to `value` dangles.
+                inst.string_buffer = keep.into_inner();
+            }
+            result
+        })
+    }
+}
+
+/// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean / fmi2SetString.
+///
+/// # Safety
+/// As for [`guarded`]; `vr` and `value` are null or point to `n` elements.
+pub(crate) unsafe fn set<M: Model, T: FmiType>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T::C,
+) -> fmi2Status {
+    // SAFETY: forwarded contract; slices per the FMI calling convention.
+    unsafe {
+        guarded::<M>(c, T::SET, mask::SET, |inst| {
+            let (Some(vr), Some(v)) = (slice_arg(vr, n), slice_arg(value, n)) else {
+                return Err(null_args(T::SET));
+            };
+            let staged = T::stage(v);
+            inst.set(vr, &staged[..], T::SET, T::value)
+        })
+    }
+}

@@ -1,0 +1,688 @@
+//! [`Instance`]: one FMU instance behind a safe API, with its log.
+
+use crate::error::{Error, Result, Status};
+use crate::fmu::Fmu;
+use fmi2_sys::*;
+use std::collections::VecDeque;
+use std::ffi::{c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr::null_mut;
+use std::sync::{Mutex, MutexGuard};
+
+/// How to instantiate. The defaults are an importer's usual call; the overrides of the
+/// GUID and the FMU type exist to test an FMU's checks.
+#[derive(Clone, Debug)]
+pub struct InstanceOptions {
+    pub name: String,
+    pub visible: bool,
+    /// `loggingOn` (debug logging; errors are logged anyway by FMUs of this project).
+    pub logging_on: bool,
+    /// `fmuResourceLocation`; `None` is the archive's `resources/` URI (or NULL for an
+    /// FMU made with [`Fmu::from_parts`]).
+    pub resource_location: Option<String>,
+    /// `fmuGUID`; `None` is the model description's.
+    pub guid: Option<String>,
+    pub fmu_type: fmi2Type,
+    /// How many of the latest log lines the instance keeps.
+    pub log_capacity: usize,
+}
+
+impl Default for InstanceOptions {
+    fn default() -> Self {
+        InstanceOptions {
+            name: "instance".into(),
+            visible: false,
+            logging_on: false,
+            resource_location: None,
+            guid: None,
+            fmu_type: fmi2CoSimulation,
+            log_capacity: 1000,
+        }
+    }
+}
+
+/// One line the FMU logged.
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct LogRecord {
+    pub status: fmi2Status,
+    pub category: String,
+    /// The message: the format the FMU passed, with `%%` read as `%`. The logger is
+    /// declared without the variadic part (Rust cannot define C-variadic functions), so
+    /// an FMU that formats through printf directives shows its format, not the values.
+    pub message: String,
+    /// The format had a printf directive other than `%%`: an FMU that means its message
+    /// literally must double every `%` (a C importer's vsnprintf would read garbage).
+    pub has_printf_directive: bool,
+}
+
+/// The latest lines, and how many were logged in all (to tell a call's own lines).
+#[derive(Debug)]
+struct LogBuffer {
+    lines: VecDeque<LogRecord>,
+    capacity: usize,
+    count: u64,
+}
+
+/// The logger's environment: boxed, so its address stays fixed while the instance lives.
+#[derive(Debug)]
+struct LogSink(Mutex<LogBuffer>);
+
+impl LogSink {
+    fn lock(&self) -> MutexGuard<'_, LogBuffer> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+    fn mark(&self) -> u64 {
+        self.lock().count
+    }
+    /// The messages logged since `mark` that are still kept.
+    fn since(&self, mark: u64) -> Vec<String> {
+        let b = self.lock();
+        let n = usize::try_from(b.count - mark).unwrap_or(usize::MAX);
+        let skip = b.lines.len().saturating_sub(n);
+        b.lines
+            .iter()
+            .skip(skip)
+            .map(|r| r.message.clone())
+            .collect()
+    }
+    fn last_since(&self, mark: u64) -> Option<String> {
+        let b = self.lock();
+        (b.count > mark)
+            .then(|| b.lines.back().map(|r| r.message.clone()))
+            .flatten()
+    }
+    fn push(&self, record: LogRecord) {
+        let mut b = self.lock();
+        if b.capacity == 0 {
+            return;
+        }
+        if b.lines.len() == b.capacity {
+            b.lines.pop_front();
+        }
+        b.lines.push_back(record);
+        b.count += 1;
+    }
+}
+
+/// # Safety
+/// `s` is null or a NUL-terminated string valid for the call.
+unsafe fn lossy(s: fmi2String) -> String {
+    if s.is_null() {
+        String::new()
+    } else {
+        // SAFETY: non-null, NUL-terminated per the contract.
+        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
+    }
+}
+
+/// The logger, declared with the fixed arguments of `fmi2CallbackLogger` only. A call
+/// through the variadic type that passes no variadic argument reaches it correctly on
+/// the platforms FMUs are built for (x86-64 System V, AArch64): fixed arguments are
+/// passed the same way in variadic and non-variadic calls, and it reads nothing else.
+unsafe extern "C" fn logger(
+    env: fmi2ComponentEnvironment,
+    _instance_name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
+) {
+    if env.is_null() {
+        return;
+    }
+    // Nothing may unwind into the FMU.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `env` is the LogSink box of the instance, alive until after
+        // fmi2FreeInstance; the strings are null or NUL-terminated (FMI convention).
+        let (sink, category, format) =
+            unsafe { (&*(env as *const LogSink), lossy(category), lossy(message)) };
+        let has_printf_directive = format.replace("%%", "").contains('%');
+        sink.push(LogRecord {
+            status,
+            category,
+            message: format.replace("%%", "%"),
+            has_printf_directive,
+        });
+    }));
+}
+
+fn logger_fn() -> fmi2CallbackLogger {
+    type Fixed = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+    );
+    // SAFETY: both are function pointers of one size; the call compatibility is argued
+    // at `logger`.
+    unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(logger as Fixed) }
+}
+
+/// A saved FMU state of one instance. Free it with [`Instance::free_fmu_state`]; a
+/// state not freed is released by the FMU with its instance (`fmi2FreeInstance`).
+#[derive(Debug)]
+pub struct FmuState {
+    state: fmi2FMUstate,
+    owner: fmi2Component,
+}
+
+impl FmuState {
+    /// The raw `fmi2FMUstate`.
+    pub fn as_raw(&self) -> fmi2FMUstate {
+        self.state
+    }
+}
+
+/// One FMU instance; `fmi2FreeInstance` on drop. It may move to another thread, but is
+/// used by one thread at a time (it is not `Sync`), as FMI 2.0 requires.
+#[derive(Debug)]
+pub struct Instance {
+    c: fmi2Component,
+    name: String,
+    log: Box<LogSink>,
+    /// The FMU may keep the pointer until fmi2FreeInstance.
+    _callbacks: Box<fmi2CallbackFunctions>,
+    fmu: Fmu,
+}
+
+// SAFETY: the component is owned by this value alone and never used concurrently (no
+// `Sync`); the FMU keeps no thread affinity (FMUs of this project keep no thread-local
+// state, and FMI 2.0 allows calling an instance from the thread the importer chooses).
+// The logger's environment is a Mutex.
+unsafe impl Send for Instance {}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        // SAFETY: a live component of this library (kept loaded by `self.fmu`), freed
+        // exactly once; the logger environment and callbacks outlive the call.
+        unsafe { (self.fmu.functions().free_instance)(self.c) }
+    }
+}
+
+fn c_string(call: &'static str, what: &str, s: &str) -> Result<CString> {
+    CString::new(s).map_err(|_| Error::Argument {
+        call,
+        what: format!("{what} {s:?} contains a NUL byte"),
+    })
+}
+
+fn same_len(call: &'static str, vrs: usize, values: usize) -> Result<()> {
+    if vrs == values {
+        Ok(())
+    } else {
+        Err(Error::Argument {
+            call,
+            what: format!("{vrs} value references but {values} values"),
+        })
+    }
+}
+
+impl Instance {
+    pub(crate) fn new(fmu: Fmu, o: &InstanceOptions) -> Result<Instance> {
+        const CALL: &str = "fmi2Instantiate";
+        let name = c_string(CALL, "instanceName", &o.name)?;
+        let guid = c_string(CALL, "fmuGUID", o.guid.as_deref().unwrap_or(fmu.guid()))?;
+        let resources = o
+            .resource_location
+            .as_deref()
+            .or(fmu.resource_uri())
+            .map(|r| c_string(CALL, "fmuResourceLocation", r))
+            .transpose()?;
+        let log = Box::new(LogSink(Mutex::new(LogBuffer {
+            lines: VecDeque::new(),
+            capacity: o.log_capacity,
+            count: 0,
+        })));
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(logger_fn()),
+            allocateMemory: Some(libc::calloc),
+            freeMemory: Some(libc::free),
+            stepFinished: None,
+            componentEnvironment: &*log as *const LogSink as *mut c_void,
+        });
+        // SAFETY: NUL-terminated strings alive for the call (the FMU copies them); the
+        // callbacks and the logger's environment are boxed and live as long as the
+        // returned Instance, i.e. until after fmi2FreeInstance.
+        let c = unsafe {
+            (fmu.functions().instantiate)(
+                name.as_ptr(),
+                o.fmu_type,
+                guid.as_ptr(),
+                resources.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+                &*callbacks,
+                c_int::from(o.visible),
+                c_int::from(o.logging_on),
+            )
+        };
+        if c.is_null() {
+            return Err(Error::Instantiate {
+                model: fmu.model_description().model_name.clone(),
+                log: log.since(0),
+            });
+        }
+        Ok(Instance {
+            c,
+            name: o.name.clone(),
+            log,
+            _callbacks: callbacks,
+            fmu,
+        })
+    }
+
+    /// Runs one raw call and splits its status: an error names the call, the status and
+    /// the last line the FMU logged during it.
+    fn call(
+        &self,
+        name: &'static str,
+        f: impl FnOnce(&Fmi2Functions, fmi2Component) -> fmi2Status,
+    ) -> Result<Status> {
+        let mark = self.log.mark();
+        let raw = f(self.fmu.functions(), self.c);
+        Status::from_raw(raw).map_err(|status| Error::Call {
+            call: name,
+            status,
+            last_log: self.log.last_since(mark),
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn fmu(&self) -> &Fmu {
+        &self.fmu
+    }
+    /// The raw component, for calls through [`Fmu::functions`].
+    pub fn raw(&self) -> fmi2Component {
+        self.c
+    }
+
+    /// The lines kept (the latest [`InstanceOptions::log_capacity`]).
+    pub fn log(&self) -> Vec<LogRecord> {
+        self.log.lock().lines.iter().cloned().collect()
+    }
+    /// The messages kept, oldest first.
+    pub fn messages(&self) -> Vec<String> {
+        self.log
+            .lock()
+            .lines
+            .iter()
+            .map(|r| r.message.clone())
+            .collect()
+    }
+    /// The latest message, or `""`.
+    pub fn last_message(&self) -> String {
+        self.log
+            .lock()
+            .lines
+            .back()
+            .map(|r| r.message.clone())
+            .unwrap_or_default()
+    }
+    pub fn clear_log(&self) {
+        self.log.lock().lines.clear();
+    }
+
+    /// fmi2SetDebugLogging; no categories means all.
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Result<Status> {
+        const CALL: &str = "fmi2SetDebugLogging";
+        let owned = categories
+            .iter()
+            .map(|c| c_string(CALL, "category", c))
+            .collect::<Result<Vec<_>>>()?;
+        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        self.call(CALL, |f, c| {
+            // SAFETY: a live instance; `ptrs` holds `len` NUL-terminated strings.
+            unsafe { (f.set_debug_logging)(c, c_int::from(on), ptrs.len(), ptrs.as_ptr()) }
+        })
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<Status> {
+        self.call("fmi2SetupExperiment", |f, c| {
+            // SAFETY: a live instance, plain values.
+            unsafe {
+                (f.setup_experiment)(
+                    c,
+                    c_int::from(tolerance.is_some()),
+                    tolerance.unwrap_or(0.0),
+                    start,
+                    c_int::from(stop.is_some()),
+                    stop.unwrap_or(0.0),
+                )
+            }
+        })
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&self) -> Result<Status> {
+        self.call("fmi2EnterInitializationMode", |f, c| {
+            // SAFETY: a live instance.
+            unsafe { (f.enter_initialization_mode)(c) }
+        })
+    }
+    /// fmi2ExitInitializationMode.
+    pub fn exit_initialization_mode(&self) -> Result<Status> {
+        self.call("fmi2ExitInitializationMode", |f, c| {
+            // SAFETY: a live instance.
+            unsafe { (f.exit_initialization_mode)(c) }
+        })
+    }
+    /// fmi2Terminate.
+    pub fn terminate(&self) -> Result<Status> {
+        self.call("fmi2Terminate", |f, c| {
+            // SAFETY: a live instance.
+            unsafe { (f.terminate)(c) }
+        })
+    }
+    /// fmi2Reset.
+    pub fn reset(&self) -> Result<Status> {
+        self.call("fmi2Reset", |f, c| {
+            // SAFETY: a live instance.
+            unsafe { (f.reset)(c) }
+        })
+    }
+    /// fmi2CancelStep.
+    pub fn cancel_step(&self) -> Result<Status> {
+        self.call("fmi2CancelStep", |f, c| {
+            // SAFETY: a live instance.
+            unsafe { (f.cancel_step)(c) }
+        })
+    }
+    /// fmi2DoStep; `Ok(Status::Discard)` when the FMU could not complete the step.
+    pub fn do_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<Status> {
+        self.call("fmi2DoStep", |f, c| {
+            // SAFETY: a live instance, plain values.
+            unsafe { (f.do_step)(c, t, h, c_int::from(no_set_fmu_state_prior)) }
+        })
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> Result<Status> {
+        same_len("fmi2GetReal", vrs.len(), values.len())?;
+        self.call("fmi2GetReal", |f, c| {
+            // SAFETY: a live instance; both arrays have `vrs.len()` elements.
+            unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
+        })
+    }
+    /// fmi2GetInteger (Integer and Enumeration variables).
+    pub fn get_integer(&self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> Result<Status> {
+        same_len("fmi2GetInteger", vrs.len(), values.len())?;
+        self.call("fmi2GetInteger", |f, c| {
+            // SAFETY: as for get_real.
+            unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
+        })
+    }
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&self, vrs: &[fmi2ValueReference], values: &mut [bool]) -> Result<Status> {
+        same_len("fmi2GetBoolean", vrs.len(), values.len())?;
+        let mut raw = vec![fmi2False; vrs.len()];
+        let status = self.call("fmi2GetBoolean", |f, c| {
+            // SAFETY: as for get_real.
+            unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) }
+        })?;
+        for (v, r) in values.iter_mut().zip(raw) {
+            *v = r != fmi2False;
+        }
+        Ok(status)
+    }
+    /// fmi2GetString: the strings, copied.
+    pub fn get_string(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<String>> {
+        const CALL: &str = "fmi2GetString";
+        let mut raw: Vec<fmi2String> = vec![std::ptr::null(); vrs.len()];
+        self.call(CALL, |f, c| {
+            // SAFETY: as for get_real.
+            unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) }
+        })?;
+        raw.iter()
+            .map(|&p| {
+                if p.is_null() {
+                    return Err(Error::Protocol {
+                        call: CALL,
+                        what: "returned fmi2OK with a NULL string".into(),
+                    });
+                }
+                // SAFETY: a NUL-terminated string the FMU keeps valid until its next call.
+                Ok(unsafe { lossy(p) })
+            })
+            .collect()
+    }
+
+    /// One Real.
+    pub fn real(&self, vr: fmi2ValueReference) -> Result<f64> {
+        let mut v = [0.0];
+        self.get_real(&[vr], &mut v)?;
+        Ok(v[0])
+    }
+    /// One Integer or Enumeration.
+    pub fn integer(&self, vr: fmi2ValueReference) -> Result<i32> {
+        let mut v = [0];
+        self.get_integer(&[vr], &mut v)?;
+        Ok(v[0])
+    }
+    /// One Boolean.
+    pub fn boolean(&self, vr: fmi2ValueReference) -> Result<bool> {
+        let mut v = [false];
+        self.get_boolean(&[vr], &mut v)?;
+        Ok(v[0])
+    }
+    /// One String.
+    pub fn string(&self, vr: fmi2ValueReference) -> Result<String> {
+        Ok(self.get_string(&[vr])?.remove(0))
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> Result<Status> {
+        same_len("fmi2SetReal", vrs.len(), values.len())?;
+        self.call("fmi2SetReal", |f, c| {
+            // SAFETY: a live instance; both arrays have `vrs.len()` elements.
+            unsafe { (f.set_real)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        })
+    }
+    /// fmi2SetInteger (Integer and Enumeration variables).
+    pub fn set_integer(&self, vrs: &[fmi2ValueReference], values: &[i32]) -> Result<Status> {
+        same_len("fmi2SetInteger", vrs.len(), values.len())?;
+        self.call("fmi2SetInteger", |f, c| {
+            // SAFETY: as for set_real.
+            unsafe { (f.set_integer)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        })
+    }
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&self, vrs: &[fmi2ValueReference], values: &[bool]) -> Result<Status> {
+        same_len("fmi2SetBoolean", vrs.len(), values.len())?;
+        let raw: Vec<fmi2Boolean> = values.iter().map(|&b| c_int::from(b)).collect();
+        self.call("fmi2SetBoolean", |f, c| {
+            // SAFETY: as for set_real.
+            unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
+        })
+    }
+    /// fmi2SetString.
+    pub fn set_string(&self, vrs: &[fmi2ValueReference], values: &[&str]) -> Result<Status> {
+        const CALL: &str = "fmi2SetString";
+        same_len(CALL, vrs.len(), values.len())?;
+        let owned = values
+            .iter()
+            .map(|s| c_string(CALL, "value", s))
+            .collect::<Result<Vec<_>>>()?;
+        let ptrs: Vec<fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        self.call(CALL, |f, c| {
+            // SAFETY: as for set_real; the strings are NUL-terminated.
+            unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
+        })
+    }
+
+    fn owned(&self, call: &'static str, state: &FmuState) -> Result<()> {
+        if state.owner == self.c {
+            Ok(())
+        } else {
+            Err(Error::Argument {
+                call,
+                what: "the FMU state belongs to another instance".into(),
+            })
+        }
+    }
+
+    /// fmi2GetFMUstate into a new state.
+    pub fn get_fmu_state(&self) -> Result<FmuState> {
+        let mut state = FmuState {
+            state: null_mut(),
+            owner: self.c,
+        };
+        self.update_fmu_state(&mut state)?;
+        Ok(state)
+    }
+    /// fmi2GetFMUstate into an existing state (the FMU reuses it).
+    pub fn update_fmu_state(&self, state: &mut FmuState) -> Result<Status> {
+        const CALL: &str = "fmi2GetFMUstate";
+        self.owned(CALL, state)?;
+        let status = self.call(CALL, |f, c| {
+            // SAFETY: a live instance; the slot holds null or a state of this instance.
+            unsafe { (f.get_fmu_state)(c, &mut state.state) }
+        })?;
+        if state.state.is_null() {
+            return Err(Error::Protocol {
+                call: CALL,
+                what: "returned success but no state (NULL)".into(),
+            });
+        }
+        Ok(status)
+    }
+    /// fmi2SetFMUstate.
+    pub fn set_fmu_state(&self, state: &FmuState) -> Result<Status> {
+        const CALL: &str = "fmi2SetFMUstate";
+        self.owned(CALL, state)?;
+        self.call(CALL, |f, c| {
+            // SAFETY: a live instance and one of its states.
+            unsafe { (f.set_fmu_state)(c, state.state) }
+        })
+    }
+    /// fmi2FreeFMUstate; the FMU must set the state to NULL.
+    pub fn free_fmu_state(&self, mut state: FmuState) -> Result<Status> {
+        const CALL: &str = "fmi2FreeFMUstate";
+        self.owned(CALL, &state)?;
+        let status = self.call(CALL, |f, c| {
+            // SAFETY: a live instance and the slot of one of its states.
+            unsafe { (f.free_fmu_state)(c, &mut state.state) }
+        })?;
+        if !state.state.is_null() {
+            return Err(Error::Protocol {
+                call: CALL,
+                what: "did not set the freed state to NULL".into(),
+            });
+        }
+        Ok(status)
+    }
+    /// fmi2SerializedFMUstateSize.
+    pub fn serialized_fmu_state_size(&self, state: &FmuState) -> Result<usize> {
+        const CALL: &str = "fmi2SerializedFMUstateSize";
+        self.owned(CALL, state)?;
+        let mut size = 0usize;
+        self.call(CALL, |f, c| {
+            // SAFETY: a live instance, one of its states and a writable size.
+            unsafe { (f.serialized_fmu_state_size)(c, state.state, &mut size) }
+        })?;
+        Ok(size)
+    }
+    /// fmi2SerializedFMUstateSize then fmi2SerializeFMUstate: the bytes.
+    pub fn serialize_fmu_state(&self, state: &FmuState) -> Result<Vec<u8>> {
+        const CALL: &str = "fmi2SerializeFMUstate";
+        let size = self.serialized_fmu_state_size(state)?;
+        let mut bytes = vec![0u8; size];
+        self.call(CALL, |f, c| {
+            // SAFETY: a live instance, one of its states, a buffer of `size` bytes.
+            unsafe { (f.serialize_fmu_state)(c, state.state, bytes.as_mut_ptr().cast(), size) }
+        })?;
+        Ok(bytes)
+    }
+    /// fmi2DeSerializeFMUstate into a new state.
+    pub fn deserialize_fmu_state(&self, bytes: &[u8]) -> Result<FmuState> {
+        const CALL: &str = "fmi2DeSerializeFMUstate";
+        let mut state = FmuState {
+            state: null_mut(),
+            owner: self.c,
+        };
+        self.call(CALL, |f, c| {
+            // SAFETY: a live instance, `len` readable bytes, a NULL slot.
+            unsafe {
+                (f.deserialize_fmu_state)(c, bytes.as_ptr().cast(), bytes.len(), &mut state.state)
+            }
+        })?;
+        if state.state.is_null() {
+            return Err(Error::Protocol {
+                call: CALL,
+                what: "returned success but no state (NULL)".into(),
+            });
+        }
+        Ok(state)
+    }
+
+    /// One fmi2Get*Status call: `None` when the FMU answers fmi2Discard (not available).
+    fn status_of<T: Copy>(
+        &self,
+        call: &'static str,
+        init: T,
+        f: impl FnOnce(&Fmi2Functions, fmi2Component, *mut T) -> fmi2Status,
+    ) -> Result<Option<T>> {
+        let mut v = init;
+        let status = self.call(call, |fns, c| f(fns, c, &mut v))?;
+        Ok((status != Status::Discard).then_some(v))
+    }
+    /// fmi2GetStatus.
+    pub fn get_status(&self, kind: fmi2StatusKind) -> Result<Option<fmi2Status>> {
+        self.status_of("fmi2GetStatus", fmi2OK, |f, c, v| {
+            // SAFETY: a live instance and a writable value.
+            unsafe { (f.get_status)(c, kind, v) }
+        })
+    }
+    /// fmi2GetRealStatus.
+    pub fn get_real_status(&self, kind: fmi2StatusKind) -> Result<Option<f64>> {
+        self.status_of("fmi2GetRealStatus", 0.0, |f, c, v| {
+            // SAFETY: as for get_status.
+            unsafe { (f.get_real_status)(c, kind, v) }
+        })
+    }
+    /// fmi2GetIntegerStatus.
+    pub fn get_integer_status(&self, kind: fmi2StatusKind) -> Result<Option<i32>> {
+        self.status_of("fmi2GetIntegerStatus", 0, |f, c, v| {
+            // SAFETY: as for get_status.
+            unsafe { (f.get_integer_status)(c, kind, v) }
+        })
+    }
+    /// fmi2GetBooleanStatus.
+    pub fn get_boolean_status(&self, kind: fmi2StatusKind) -> Result<Option<bool>> {
+        let v = self.status_of("fmi2GetBooleanStatus", fmi2False, |f, c, v| {
+            // SAFETY: as for get_status.
+            unsafe { (f.get_boolean_status)(c, kind, v) }
+        })?;
+        Ok(v.map(|b| b != fmi2False))
+    }
+    /// fmi2GetStringStatus (the string copied).
+    pub fn get_string_status(&self, kind: fmi2StatusKind) -> Result<Option<String>> {
+        let v = self.status_of("fmi2GetStringStatus", std::ptr::null(), |f, c, v| {
+            // SAFETY: as for get_status.
+            unsafe { (f.get_string_status)(c, kind, v) }
+        })?;
+        // SAFETY: null or a NUL-terminated string valid until the FMU's next call.
+        Ok(v.map(|s| unsafe { lossy(s) }))
+    }
+    /// fmi2GetStatus(fmi2DoStepStatus).
+    pub fn do_step_status(&self) -> Result<Option<fmi2Status>> {
+        self.get_status(fmi2DoStepStatus)
+    }
+    /// fmi2GetStringStatus(fmi2PendingStatus).
+    pub fn pending_status(&self) -> Result<Option<String>> {
+        self.get_string_status(fmi2PendingStatus)
+    }
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> Result<Option<f64>> {
+        self.get_real_status(fmi2LastSuccessfulTime)
+    }
+    /// fmi2GetBooleanStatus(fmi2Terminated): the FMU ended the simulation.
+    pub fn terminated(&self) -> Result<Option<bool>> {
+        self.get_boolean_status(fmi2Terminated)
+    }
+}

@@ -1,0 +1,40 @@
+//! FMI 2.0 Co-Simulation import: the project's one importer, used by the leak check and
+//! the FFI tests (and by the composer's FMI slaves).
+//!
+//! * [`Fmu::open`] takes a `.fmu`: extracted once into a private temporary folder
+//!   ([`Archive`]; entries that would escape it are refused), `modelDescription.xml` read
+//!   with `model_description`'s reader (FMI 2.0 and Co-Simulation checked),
+//!   `binaries/linux64/<modelIdentifier>.so` loaded once with all 34 functions resolved.
+//! * [`Fmu::from_parts`] takes a bare binary and its [`ModelDescription`] instead: a
+//!   crate's freshly built cdylib ([`find_cdylib`]), without packaging.
+//! * An [`Fmu`] is an `Arc`: its clones and [`Instance`]s, on any threads, share the one
+//!   library.
+//! * [`Instance`] is the safe API: every call returns a non-error [`Status`] or an
+//!   [`Error`] naming the call, the status and the last line the FMU logged during it;
+//!   the log is kept per instance; drop frees the instance.
+//! * [`Fmu::functions`] is the raw table of the 34 functions ([`fmi2_sys::Fmi2Functions`]),
+//!   for deliberately illegal calls in tests.
+//!
+//! `unsafe` lives here and in `fmi2-export` only.
+//!
+//! ## Known trap: binaries that use libpython without linking it
+//!
+//! pythonfmu's binaries call into libpython but do not link it: in a Python host the
+//! symbols are already there, in a Rust host `dlopen` fails with `undefined symbol:
+//! Py...`. Loading such an FMU returns [`Error::NeedsLibpython`], which names the fix:
+//! load libpython into the global namespace first with [`preload_global`] (or
+//! `LD_PRELOAD`).
+
+mod archive;
+mod error;
+mod fmu;
+mod instance;
+mod library;
+
+pub use archive::{Archive, PLATFORM};
+pub use error::{status_name, Error, RawStatus, Result, Status};
+pub use fmi2_sys as sys;
+pub use fmu::{find_cdylib, Fmu};
+pub use instance::{FmuState, Instance, InstanceOptions, LogRecord};
+pub use library::{is_loaded, preload_global};
+pub use model_description::ModelDescription;
