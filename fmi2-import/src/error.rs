@@ -1,5 +1,6 @@
 //! The importer's errors, and the non-error statuses of a call.
 
+use crate::instance::LogRecord;
 use fmi2_sys::*;
 use std::fmt;
 use std::path::PathBuf;
@@ -61,8 +62,8 @@ fn quote(m: &Option<String>) -> Quoted<'_> {
     Quoted(m)
 }
 
-fn last(lines: &[String]) -> Option<String> {
-    lines.last().cloned()
+fn last(lines: &[LogRecord]) -> Option<String> {
+    lines.last().map(|r| r.message.clone())
 }
 
 /// Everything that can go wrong opening, loading or calling an FMU.
@@ -146,7 +147,7 @@ pub enum Error {
     Instantiate {
         model: String,
         /// Every line the FMU logged during the call.
-        log: Vec<String>,
+        log: Vec<LogRecord>,
     },
     #[error("{call} returned {}{}", status_name(*status), quote(last_log))]
     Call {
@@ -173,7 +174,7 @@ impl Error {
     pub fn last_log(&self) -> Option<&str> {
         match self {
             Error::Call { last_log, .. } => last_log.as_deref(),
-            Error::Instantiate { log, .. } => log.last().map(String::as_str),
+            Error::Instantiate { log, .. } => log.last().map(|r| r.message.as_str()),
             _ => None,
         }
     }

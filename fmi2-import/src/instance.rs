@@ -74,16 +74,12 @@ impl LogSink {
     fn mark(&self) -> u64 {
         self.lock().count
     }
-    /// The messages logged since `mark` that are still kept.
-    fn since(&self, mark: u64) -> Vec<String> {
+    /// The lines logged since `mark` that are still kept.
+    fn since(&self, mark: u64) -> Vec<LogRecord> {
         let b = self.lock();
         let n = usize::try_from(b.count - mark).unwrap_or(usize::MAX);
         let skip = b.lines.len().saturating_sub(n);
-        b.lines
-            .iter()
-            .skip(skip)
-            .map(|r| r.message.clone())
-            .collect()
+        b.lines.iter().skip(skip).cloned().collect()
     }
     fn last_since(&self, mark: u64) -> Option<String> {
         let b = self.lock();

@@ -49,7 +49,9 @@ impl Inst {
                 let msgs = i.messages();
                 (Some(Inst(i)), msgs)
             }
-            Err(fmi2_import::Error::Instantiate { log, .. }) => (None, log),
+            Err(fmi2_import::Error::Instantiate { log, .. }) => {
+                (None, log.into_iter().map(|r| r.message).collect())
+            }
             Err(e) => panic!("{e}"),
         }
     }

@@ -1,6 +1,6 @@
-//! `fmu-host`: a minimal FMI 2.0 Co-Simulation importer that loads an FMU the way fmpy
-//! does (extract the archive, `dlopen` `binaries/linux64/<id>.so`, `dlsym` all 34
-//! functions) and runs many instance lifecycles, for `cargo xtask leak-check`.
+//! `fmu-host`: runs many instance lifecycles of an FMU, for `cargo xtask leak-check`. A
+//! thin binary over `fmi2-import`, which loads the FMU the way fmpy does (extract the
+//! archive, `dlopen` `binaries/linux64/<id>.so`, resolve all 34 functions).
 //!
 //! ```text
 //! fmu-host <FMU.fmu> [--cycles N] [--steps S] [--warmup W] [--reloads R]
@@ -16,9 +16,10 @@
 //! fmi2Reset → initialise again → one step → fmi2Terminate → fmi2FreeInstance; then the
 //! error paths: a wrong GUID (NULL and a log line), fmi2SetReal after fmi2Terminate
 //! (fmi2Error and a log line), fmi2GetReal of an unknown value reference (fmi2Error and a
-//! log line naming it), fmi2Reset out of the Error state, and an instance freed without
-//! fmi2Terminate. Every status is checked; the logger records and rejects messages that
-//! are not printf-safe.
+//! log line naming it), fmi2Reset out of the Error state, an FMU state passed to
+//! fmi2FreeFMUstate instead of its address (fmi2Error and a log line), FMU states left for
+//! fmi2FreeInstance to release, and an instance freed without fmi2Terminate. Every status
+//! is checked; messages that are not printf-safe fail the run.
 //!
 //! Native evidence: the heap in use (glibc `mallinfo2`, which counts the FMU's
 //! allocations too: it shares the host's malloc) and the resident set size
@@ -29,16 +30,17 @@
 //!
 //! The library stays loaded until the process exits, as for an importer that keeps the
 //! FMU: cavity-qed's process-wide table cache is then "still reachable", by design.
-//! `--reloads R` first runs R × (dlopen, one cycle, dlclose) and reports whether the
-//! library was really unloaded.
+//! `--reloads R` first runs R × (dlopen, one cycle, dlclose) of the one extracted binary
+//! and reports whether the library was really unloaded.
 
 use anyhow::{bail, Context, Result};
+use fmi2_import::{Archive, Fmu};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 mod cycle;
-mod dl;
-mod unpack;
+mod info;
 
 #[derive(Debug)]
 struct Args {
@@ -164,22 +166,24 @@ fn run() -> Result<()> {
         return Ok(());
     }
     let args = parse_args()?;
-    let (_extracted, info) = unpack::open(&args.fmu)?;
+    let archive = Arc::new(Archive::extract(&args.fmu)?);
+    let info = info::read(archive.model_description())
+        .with_context(|| format!("reading {}", args.fmu.display()))?;
     let name = info.model_name.clone();
 
     for r in 0..args.reloads {
-        let lib = dl::Library::open(&info.binary)?;
+        let fmu = Fmu::from_archive(archive.clone())?;
         let mut tally = cycle::Tally::default();
         {
-            let mut host = cycle::Host::new(lib.api, &info)?;
+            let mut host = cycle::Host::new(fmu, &info);
             host.cycle(args.steps, &mut tally)
                 .with_context(|| format!("{name}: reload {r}"))?;
             host.error_paths(&mut tally)
                 .with_context(|| format!("{name}: reload {r}, error paths"))?;
         }
-        lib.close()?;
+        // The host and its instances are gone: this was the last handle, dlclose.
         if r == 0 {
-            let unloaded = !dl::Library::is_loaded(&info.binary);
+            let unloaded = !fmi2_import::is_loaded(archive.binary());
             println!(
                 "fmu-host: {name}: after dlclose the library is {}",
                 if unloaded {
@@ -199,12 +203,14 @@ fn run() -> Result<()> {
         );
     }
 
-    let lib = dl::Library::open(&info.binary)?;
-    let (version, platform) = lib.version_and_platform();
+    let fmu = Fmu::from_archive(archive.clone())?;
+    // Never dlclose'd (see the module docs).
+    fmu.keep_loaded_until_exit();
+    let (version, platform) = (fmu.version(), fmu.types_platform());
     if version != "2.0" || platform != "default" {
         bail!("{name}: fmi2GetVersion = {version:?}, fmi2GetTypesPlatform = {platform:?}; expected \"2.0\" and \"default\"");
     }
-    let mut host = cycle::Host::new(lib.api, &info)?;
+    let mut host = cycle::Host::new(fmu, &info);
     let mut tally = cycle::Tally::default();
     let start = Instant::now();
     let mut after_warmup = None;
@@ -282,9 +288,7 @@ fn run() -> Result<()> {
             );
         }
     }
-    // `lib` is not closed: the library stays loaded until exit (see the module docs).
     drop(host);
-    let _ = lib;
     Ok(())
 }
 

@@ -1,11 +1,10 @@
-//! An FMU as an importer sees it: the archive extracted to a temporary directory, its
-//! modelDescription.xml parsed, and the variables the cycles set and read.
+//! What the cycles need to know of an FMU, read from its modelDescription.xml: the
+//! variables they set and read.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use model_description::{Causality, ModelDescription, VarKind, Variability};
-use std::path::{Path, PathBuf};
 
-use crate::dl::Vr;
+pub type Vr = u32;
 
 /// A value the cycles write with fmi2Set*.
 #[derive(Clone, Debug)]
@@ -19,11 +18,6 @@ pub enum Value {
 #[derive(Debug)]
 pub struct FmuInfo {
     pub model_name: String,
-    pub guid: String,
-    /// `binaries/linux64/<modelIdentifier>.so` in the extracted archive.
-    pub binary: PathBuf,
-    /// `file:` URI of the extracted `resources/` directory.
-    pub resource_uri: String,
     /// The default experiment's step size \[s\].
     pub step: f64,
     pub can_get_set_state: bool,
@@ -41,60 +35,10 @@ pub struct FmuInfo {
     pub unknown_vr: Vr,
 }
 
-/// The temporary directory an FMU is extracted to; removed on drop.
-#[derive(Debug)]
-pub struct Extracted {
-    pub dir: PathBuf,
-}
-
-impl Drop for Extracted {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-/// Extracts `fmu` (a `.fmu` archive) to a fresh temporary directory and reads it.
-pub fn open(fmu: &Path) -> Result<(Extracted, FmuInfo)> {
-    let stem = fmu
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "fmu".into());
-    let dir = std::env::temp_dir().join(format!("fmu-host-{}-{stem}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let extracted = Extracted { dir };
-    let file = std::fs::File::open(fmu).with_context(|| format!("opening {}", fmu.display()))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .with_context(|| format!("{} is not a zip archive", fmu.display()))?;
-    zip.extract(&extracted.dir)
-        .with_context(|| format!("extracting {}", fmu.display()))?;
-    let info = read(&extracted.dir).with_context(|| format!("reading {}", fmu.display()))?;
-    Ok((extracted, info))
-}
-
-fn read(dir: &Path) -> Result<FmuInfo> {
-    let xml_path = dir.join("modelDescription.xml");
-    let xml = std::fs::read_to_string(&xml_path)
-        .with_context(|| format!("reading {}", xml_path.display()))?;
-    let parsed = ModelDescription::from_xml(&xml)?;
-    let md = &parsed.description;
-    let binary = dir
-        .join("binaries")
-        .join("linux64")
-        .join(format!("{}.so", md.model_identifier));
-    if !binary.exists() {
-        bail!(
-            "the archive has no binaries/linux64/{}.so",
-            md.model_identifier
-        );
-    }
-    let resources = dir.join("resources");
-    std::fs::create_dir_all(&resources)?;
+/// Classifies the variables of `md`.
+pub fn read(md: &ModelDescription) -> Result<FmuInfo> {
     let mut info = FmuInfo {
         model_name: md.model_name.clone(),
-        guid: parsed.guid.clone(),
-        binary,
-        resource_uri: format!("file://{}/", resources.display()),
         step: md.default_experiment.as_ref().map_or(1e-6, |d| d.step_size),
         can_get_set_state: md.co_simulation.can_get_and_set_fmu_state,
         can_serialize_state: md.co_simulation.can_serialize_fmu_state,
