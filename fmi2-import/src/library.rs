@@ -62,10 +62,7 @@ pub(crate) fn load(path: &Path) -> Result<Loaded> {
 /// A `dlopen` failure, recognising the missing-libpython case of pythonfmu binaries.
 fn load_error(path: &Path, e: libloading::Error) -> Error {
     let message = e.to_string();
-    let python = message.contains("libpython")
-        || message.contains("undefined symbol: Py")
-        || message.contains("undefined symbol: _Py");
-    if python {
+    if needs_libpython(&message) {
         Error::NeedsLibpython {
             path: path.to_path_buf(),
             message,
@@ -76,6 +73,14 @@ fn load_error(path: &Path, e: libloading::Error) -> Error {
             message,
         }
     }
+}
+
+/// Whether a `dlopen` error says the binary lacks libpython (its symbols are undefined,
+/// or the library itself was not found).
+fn needs_libpython(message: &str) -> bool {
+    message.contains("libpython")
+        || message.contains("undefined symbol: Py")
+        || message.contains("undefined symbol: _Py")
 }
 
 /// Loads a shared library into the global symbol namespace for the rest of the process
@@ -101,4 +106,21 @@ pub fn is_loaded(path: impl AsRef<Path>) -> bool {
     // released when `library` drops, right here.
     let library = unsafe { Library::open(Some(path.as_ref()), RTLD_NOW | libc::RTLD_NOLOAD) };
     library.is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::needs_libpython;
+
+    #[test]
+    fn missing_libpython_is_recognised() {
+        assert!(needs_libpython(
+            "/tmp/x/binaries/linux64/Model.so: undefined symbol: PyExc_RuntimeError"
+        ));
+        assert!(needs_libpython(
+            "libpython3.11.so.1.0: cannot open shared object file: No such file or directory"
+        ));
+        assert!(!needs_libpython("/tmp/x.so: invalid ELF header"));
+        assert!(!needs_libpython("/tmp/x.so: undefined symbol: cblas_dgemm"));
+    }
 }
