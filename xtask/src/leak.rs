@@ -2,9 +2,9 @@
 //! thousands of instantiate → initialise → step → FMU state → reset → terminate → free
 //! cycles of every packaged FMU leave nothing behind.
 //!
-//! The host is `tests/fmu-host`, a minimal importer that extracts each `target/fmu/*.fmu`,
-//! `dlopen`s its `binaries/linux64/<id>.so` and drives it through the C functions (cycles
-//! and error paths: see its crate docs). Two kinds of evidence:
+//! The host is `tests/fmu-host`, a thin binary over `fmi2-import` that extracts each
+//! `target/fmu/*.fmu`, loads its `binaries/linux64/<id>.so` and drives it through the C
+//! functions (cycles and error paths: see its crate docs). Two kinds of evidence:
 //!
 //! 1. **Native, many cycles**: the host measures the heap in use (glibc `mallinfo2`, the
 //!    FMU shares its malloc) and the RSS after a warm-up and at the end, and fails if
