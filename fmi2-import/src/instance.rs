@@ -202,6 +202,17 @@ fn c_string(call: &'static str, what: &str, s: &str) -> Result<CString> {
     })
 }
 
+/// A successful fmi2GetFMUstate or fmi2DeSerializeFMUstate must have set the state.
+fn handed_out(call: &'static str, state: &FmuState) -> Result<()> {
+    if state.state.is_null() {
+        return Err(Error::Protocol {
+            call,
+            what: "returned success but no state (NULL)".into(),
+        });
+    }
+    Ok(())
+}
+
 fn same_len(call: &'static str, vrs: usize, values: usize) -> Result<()> {
     if vrs == values {
         Ok(())
@@ -211,6 +222,21 @@ fn same_len(call: &'static str, vrs: usize, values: usize) -> Result<()> {
             what: format!("{vrs} value references but {values} values"),
         })
     }
+}
+
+/// The calls that take the instance alone; the method is named after the table's field.
+macro_rules! no_argument_calls {
+    ($($field:ident $name:literal;)*) => {
+        $(
+            #[doc = concat!("`", $name, "`.")]
+            pub fn $field(&self) -> Result<Status> {
+                self.call($name, |f, c| {
+                    // SAFETY: a live instance of this library.
+                    unsafe { (f.$field)(c) }
+                })
+            }
+        )*
+    };
 }
 
 impl Instance {
@@ -354,40 +380,12 @@ impl Instance {
         })
     }
 
-    /// fmi2EnterInitializationMode.
-    pub fn enter_initialization_mode(&self) -> Result<Status> {
-        self.call("fmi2EnterInitializationMode", |f, c| {
-            // SAFETY: a live instance.
-            unsafe { (f.enter_initialization_mode)(c) }
-        })
-    }
-    /// fmi2ExitInitializationMode.
-    pub fn exit_initialization_mode(&self) -> Result<Status> {
-        self.call("fmi2ExitInitializationMode", |f, c| {
-            // SAFETY: a live instance.
-            unsafe { (f.exit_initialization_mode)(c) }
-        })
-    }
-    /// fmi2Terminate.
-    pub fn terminate(&self) -> Result<Status> {
-        self.call("fmi2Terminate", |f, c| {
-            // SAFETY: a live instance.
-            unsafe { (f.terminate)(c) }
-        })
-    }
-    /// fmi2Reset.
-    pub fn reset(&self) -> Result<Status> {
-        self.call("fmi2Reset", |f, c| {
-            // SAFETY: a live instance.
-            unsafe { (f.reset)(c) }
-        })
-    }
-    /// fmi2CancelStep.
-    pub fn cancel_step(&self) -> Result<Status> {
-        self.call("fmi2CancelStep", |f, c| {
-            // SAFETY: a live instance.
-            unsafe { (f.cancel_step)(c) }
-        })
+    no_argument_calls! {
+        enter_initialization_mode "fmi2EnterInitializationMode";
+        exit_initialization_mode "fmi2ExitInitializationMode";
+        terminate "fmi2Terminate";
+        reset "fmi2Reset";
+        cancel_step "fmi2CancelStep";
     }
     /// fmi2DoStep; `Ok(Status::Discard)` when the FMU could not complete the step.
     pub fn do_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<Status> {
@@ -539,12 +537,7 @@ impl Instance {
             // SAFETY: a live instance; the slot holds null or a state of this instance.
             unsafe { (f.get_fmu_state)(c, &mut state.state) }
         })?;
-        if state.state.is_null() {
-            return Err(Error::Protocol {
-                call: CALL,
-                what: "returned success but no state (NULL)".into(),
-            });
-        }
+        handed_out(CALL, state)?;
         Ok(status)
     }
     /// fmi2SetFMUstate.
@@ -607,12 +600,7 @@ impl Instance {
                 (f.deserialize_fmu_state)(c, bytes.as_ptr().cast(), bytes.len(), &mut state.state)
             }
         })?;
-        if state.state.is_null() {
-            return Err(Error::Protocol {
-                call: CALL,
-                what: "returned success but no state (NULL)".into(),
-            });
-        }
+        handed_out(CALL, &state)?;
         Ok(state)
     }
 

@@ -47,70 +47,44 @@ pub(crate) enum Integer {}
 pub(crate) enum Boolean {}
 pub(crate) enum Str {}
 
-impl FmiType for Real {
-    type C = f64;
-    type Staged = f64;
-    const GET: &'static str = "fmi2GetReal";
-    const SET: &'static str = "fmi2SetReal";
-    const KINDS: &'static [&'static str] = &["Real"];
-    fn read<M: Model>(
-        inst: &Instance<M>,
-        var: M::Var,
-        sv: &ScalarVariable,
-        _: &RefCell<Vec<CString>>,
-    ) -> Result<f64, ModelError> {
-        inst.get_real_value(var, sv)
-    }
-    unsafe fn stage(values: &[f64]) -> Cow<'_, [f64]> {
-        Cow::Borrowed(values)
-    }
-    fn value(x: &f64) -> Value<'_> {
-        Value::Real(*x)
-    }
+/// The numeric types: the importer's values are set as they are.
+macro_rules! numeric {
+    ($($ty:ident: $c:ty, $get:literal, $set:literal, $kinds:expr,
+        read($inst:ident, $var:ident, $sv:ident) $read:expr, value($x:ident) $value:expr;)*) => {
+        $(
+            impl FmiType for $ty {
+                type C = $c;
+                type Staged = $c;
+                const GET: &'static str = $get;
+                const SET: &'static str = $set;
+                const KINDS: &'static [&'static str] = $kinds;
+                fn read<M: Model>(
+                    $inst: &Instance<M>,
+                    $var: M::Var,
+                    $sv: &ScalarVariable,
+                    _: &RefCell<Vec<CString>>,
+                ) -> Result<$c, ModelError> {
+                    $read
+                }
+                unsafe fn stage(values: &[$c]) -> Cow<'_, [$c]> {
+                    Cow::Borrowed(values)
+                }
+                fn value($x: &$c) -> Value<'_> {
+                    $value
+                }
+            }
+        )*
+    };
 }
 
-impl FmiType for Integer {
-    type C = c_int;
-    type Staged = c_int;
-    const GET: &'static str = "fmi2GetInteger";
-    const SET: &'static str = "fmi2SetInteger";
-    const KINDS: &'static [&'static str] = &["Integer", "Enumeration"];
-    fn read<M: Model>(
-        inst: &Instance<M>,
-        var: M::Var,
-        _: &ScalarVariable,
-        _: &RefCell<Vec<CString>>,
-    ) -> Result<c_int, ModelError> {
-        inst.model().get_integer(var)
-    }
-    unsafe fn stage(values: &[c_int]) -> Cow<'_, [c_int]> {
-        Cow::Borrowed(values)
-    }
-    fn value(x: &c_int) -> Value<'_> {
-        Value::Integer(*x)
-    }
-}
-
-impl FmiType for Boolean {
-    type C = c_int;
-    type Staged = c_int;
-    const GET: &'static str = "fmi2GetBoolean";
-    const SET: &'static str = "fmi2SetBoolean";
-    const KINDS: &'static [&'static str] = &["Boolean"];
-    fn read<M: Model>(
-        inst: &Instance<M>,
-        var: M::Var,
-        _: &ScalarVariable,
-        _: &RefCell<Vec<CString>>,
-    ) -> Result<c_int, ModelError> {
-        inst.model().get_boolean(var).map(c_int::from)
-    }
-    unsafe fn stage(values: &[c_int]) -> Cow<'_, [c_int]> {
-        Cow::Borrowed(values)
-    }
-    fn value(x: &c_int) -> Value<'_> {
-        Value::Boolean(*x != 0)
-    }
+numeric! {
+    Real: f64, "fmi2GetReal", "fmi2SetReal", &["Real"],
+        read(inst, var, sv) inst.get_real_value(var, sv), value(x) Value::Real(*x);
+    Integer: c_int, "fmi2GetInteger", "fmi2SetInteger", &["Integer", "Enumeration"],
+        read(inst, var, _sv) inst.model().get_integer(var), value(x) Value::Integer(*x);
+    Boolean: c_int, "fmi2GetBoolean", "fmi2SetBoolean", &["Boolean"],
+        read(inst, var, _sv) inst.model().get_boolean(var).map(c_int::from),
+        value(x) Value::Boolean(*x != 0);
 }
 
 /// Strings returned by fmi2GetString stay valid until the next fmi2GetString.
