@@ -297,7 +297,7 @@ pub unsafe fn do_step<M: Model>(
 /// The fmi2Get*Status functions: what is available is answered, the rest is fmi2Discard.
 ///
 /// # Safety
-/// As for [`guarded`]; `value` is null or writable.
+/// As for `guarded`; `value` is null or writable.
 unsafe fn status<M: Model, T>(
     c: fmi2Component,
     fname: &str,

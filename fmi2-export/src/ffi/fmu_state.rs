@@ -137,7 +137,7 @@ unsafe fn store<M: Model>(
 /// fmi2GetFMUstate.
 ///
 /// # Safety
-/// As for [`guarded`]; `state` is null or points to an `fmi2FMUstate`.
+/// As for `guarded`; `state` is null or points to an `fmi2FMUstate`.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const NAME: &str = "fmi2GetFMUstate";
     // SAFETY: forwarded contract.
@@ -153,7 +153,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// fmi2SetFMUstate.
 ///
 /// # Safety
-/// As for [`guarded`]; `state` is any pointer (only looked up, never dereferenced).
+/// As for `guarded`; `state` is any pointer (only looked up, never dereferenced).
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -169,7 +169,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 /// fmi2FreeFMUstate.
 ///
 /// # Safety
-/// As for [`guarded`]; `state` is null or points to an `fmi2FMUstate`.
+/// As for `guarded`; `state` is null or points to an `fmi2FMUstate`.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const NAME: &str = "fmi2FreeFMUstate";
     // SAFETY: forwarded contract.
@@ -199,7 +199,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// As for [`guarded`]; `size` is null or writable.
+/// As for `guarded`; `size` is null or writable.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -221,7 +221,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// fmi2SerializeFMUstate.
 ///
 /// # Safety
-/// As for [`guarded`]; `buf` is null or has `size` writable bytes.
+/// As for `guarded`; `buf` is null or has `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -251,7 +251,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 /// part) before handing out a state.
 ///
 /// # Safety
-/// As for [`guarded`]; `buf` is null or has `size` readable bytes; `state` is null or
+/// As for `guarded`; `buf` is null or has `size` readable bytes; `state` is null or
 /// points to an `fmi2FMUstate`.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,

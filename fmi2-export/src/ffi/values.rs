@@ -126,7 +126,7 @@ impl FmiType for Str {
 /// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean / fmi2GetString.
 ///
 /// # Safety
-/// As for [`guarded`]; `vr` and `value` are null or point to `n` elements.
+/// As for `guarded`; `vr` and `value` are null or point to `n` elements.
 pub(crate) unsafe fn get<M: Model, T: FmiType>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -155,7 +155,7 @@ pub(crate) unsafe fn get<M: Model, T: FmiType>(
 /// fmi2SetReal / fmi2SetInteger / fmi2SetBoolean / fmi2SetString.
 ///
 /// # Safety
-/// As for [`guarded`]; `vr` and `value` are null or point to `n` elements.
+/// As for `guarded`; `vr` and `value` are null or point to `n` elements.
 pub(crate) unsafe fn set<M: Model, T: FmiType>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
