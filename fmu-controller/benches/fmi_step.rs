@@ -6,11 +6,9 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{Fmu, OK};
+use common::{vr, Fmu, OK};
 use feedback::{Controller, Inputs, Params};
 use fmi2_export::Logger;
-use model_description::feedback_controller::Var;
-use model_description::VarEnum;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -26,25 +24,23 @@ fn transmission(k: usize) -> f64 {
 fn main() {
     let f = Fmu::new();
     f.init(0.0);
-    let inputs = [
-        Var::Transmission.value_reference(),
-        Var::RhoTrue.value_reference(),
-        Var::RhoDotTrue.value_reference(),
-    ];
-    let drive = Var::Drive.value_reference();
+    let inputs = [vr("transmission"), vr("rho_true"), vr("rho_dot_true")];
+    let drive = vr("drive");
+    let set_real = common::raw().set_real;
+    let do_step = common::raw().do_step;
+    let get_real = common::raw().get_real;
+    let c = f.c();
     let mut sink = 0.0;
     let start = Instant::now();
     for k in 0..STEPS {
         let values = [transmission(k), 5e-6, 0.01];
         let mut d = 0.0;
-        // SAFETY: valid instance; 3 VRs with 3 values; 1 VR with 1 slot.
+        // SAFETY: valid instance; 3 VRs with 3 values; 1 VR with 1 slot. The raw calls
+        // are what an importer pays per step, without the safe API's checks.
         unsafe {
-            assert_eq!(
-                fmu_controller::fmi2SetReal(f.c, inputs.as_ptr(), 3, values.as_ptr()),
-                OK
-            );
-            assert_eq!(fmu_controller::fmi2DoStep(f.c, k as f64 * DT, DT, 1), OK);
-            assert_eq!(fmu_controller::fmi2GetReal(f.c, &drive, 1, &mut d), OK);
+            assert_eq!(set_real(c, inputs.as_ptr(), 3, values.as_ptr()), OK);
+            assert_eq!(do_step(c, k as f64 * DT, DT, 1), OK);
+            assert_eq!(get_real(c, &drive, 1, &mut d), OK);
         }
         sink += d;
     }
@@ -52,7 +48,7 @@ fn main() {
 
     let params = Params::default();
     let tables =
-        fmu_controller::build_tables(&params, &Default::default(), &Logger::silent()).unwrap();
+        feedback_controller::build_tables(&params, &Default::default(), &Logger::silent()).unwrap();
     let mut c = Controller::new(params, tables).unwrap();
     let start = Instant::now();
     for k in 0..STEPS {

@@ -1,6 +1,4 @@
 //! `FeedbackController.fmu`: the binary of the controller model [`feedback_controller`].
 //! Only this crate expands `export_fmu!`, so the model library can be linked anywhere.
 
-pub use feedback_controller::*;
-
 fmi2_export::export_fmu!(feedback_controller::FeedbackController);

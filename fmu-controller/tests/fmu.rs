@@ -7,32 +7,32 @@ mod common;
 use cavity_qed::{shared_table, Mode, Parameters, DEFAULT_INTERVALS};
 use common::{Fmu, ERROR, OK};
 use feedback::{Controller, Inputs, Level, LevelTables, Outputs, Params, Strategy};
+use feedback_controller::{build_tables, samples_per_step, NOT_YET, TABLE_RHO_MAX_WAISTS};
+use feedback_controller::{LEVEL, STRATEGY};
 use fmi2_export::Logger;
-use fmu_controller::{build_tables, samples_per_step, NOT_YET, TABLE_RHO_MAX_WAISTS};
-use model_description::feedback_controller::{self as table, Var};
 use model_description::VarKind;
 
 const DT: f64 = 1e-6;
 
 /// Everything the FMU reports after a step, in the `feedback::Outputs` shape.
 fn read_outputs(f: &Fmu) -> Outputs {
-    let trigger_time = f.real(Var::TriggerTime);
-    let triggered = f.boolean(Var::Triggered);
-    let cycle = f.real(Var::CycleLength);
+    let trigger_time = f.real("trigger_time");
+    let triggered = f.boolean("triggered");
+    let cycle = f.real("cycle_length");
     Outputs {
-        drive: f.real(Var::Drive),
-        level: Level::from_index(f.int(Var::Level) as usize).unwrap(),
-        transmission_filtered: f.real(Var::TransmissionFiltered),
-        transmission_trigger: f.real(Var::TransmissionTrigger),
-        rho_est: f.real(Var::RhoEst),
-        rho_dot_est: f.real(Var::RhoDotEst),
-        rho_dot_true_filtered: f.real(Var::RhoDotTrueFiltered),
+        drive: f.real("drive"),
+        level: Level::from_index(f.int("level") as usize).unwrap(),
+        transmission_filtered: f.real("transmission_filtered"),
+        transmission_trigger: f.real("transmission_trigger"),
+        rho_est: f.real("rho_est"),
+        rho_dot_est: f.real("rho_dot_est"),
+        rho_dot_true_filtered: f.real("rho_dot_true_filtered"),
         triggered,
         trigger_time: if triggered { trigger_time } else { f64::NAN },
-        switch_count: f.int(Var::SwitchCount) as u64,
+        switch_count: f.int("switch_count") as u64,
         clamp: feedback::Clamp::None, // compared through `clamped` below
-        clamp_count: f.int(Var::ClampCount) as u64,
-        window_ready: f.boolean(Var::WindowReady),
+        clamp_count: f.int("clamp_count") as u64,
+        window_ready: f.boolean("window_ready"),
         cycle_length: (cycle != NOT_YET).then_some(cycle),
     }
 }
@@ -91,14 +91,15 @@ fn closed_loop(configure: impl Fn(&Fmu), params: Params, n: usize) -> Vec<Output
         // The transmission of the interval ending at t_k, under the drive then in force.
         let transmission = plant_tables.get(level).unwrap().t_of(rho);
         let t = k as f64 * DT;
-        assert_eq!(f.set_real(Var::Transmission, transmission), OK);
-        assert_eq!(f.set_real(Var::RhoTrue, rho), OK);
-        assert_eq!(f.set_real(Var::RhoDotTrue, rho_dot), OK);
+        assert_eq!(f.set_real("transmission", transmission), OK);
+        assert_eq!(f.set_real("rho_true", rho), OK);
+        assert_eq!(f.set_real("rho_dot_true", rho_dot), OK);
         assert_eq!(f.step(t, DT), OK, "{}", f.last());
         let got = read_outputs(&f);
+        // A step from t to t + dt is the controller's sample at t + dt.
         let want = reference
             .step(&Inputs {
-                time: t,
+                time: t + DT,
                 transmission,
                 rho_true: rho,
                 rho_dot_true: rho_dot,
@@ -108,7 +109,7 @@ fn closed_loop(configure: impl Fn(&Fmu), params: Params, n: usize) -> Vec<Output
             same(&got, &want),
             "sample {k}: FMU {got:?}\nreference {want:?}"
         );
-        assert_eq!(f.boolean(Var::Clamped), want.clamp != feedback::Clamp::None);
+        assert_eq!(f.boolean("clamped"), want.clamp != feedback::Clamp::None);
         level = got.level;
         out.push(got);
     }
@@ -123,8 +124,8 @@ fn trigger_index(out: &[Outputs]) -> usize {
 
 #[test]
 fn table_defaults_are_the_controllers_and_the_plants() {
-    let md = table::model_description();
-    let start = |v: Var| match &md.var(v).kind {
+    let md = common::model_description();
+    let start = |v: &str| match &md.variable_named(v).unwrap().kind {
         VarKind::Real { start, .. } => start.unwrap(),
         VarKind::Enumeration { start, .. } => start.unwrap() as f64,
         k => panic!("{k:?}"),
@@ -132,32 +133,32 @@ fn table_defaults_are_the_controllers_and_the_plants() {
     let p = Params::default();
     let c = Parameters::default();
     let expected = [
-        (Var::Dt, p.dt),
-        (Var::LowpassCutoff, p.lowpass_cutoff),
-        (Var::SlopeWindow, p.slope_window),
-        (Var::TriggerThreshold, p.trigger_threshold),
-        (Var::TriggerCutoff, p.trigger_cutoff),
-        (Var::NExlo, p.n_exlo),
-        (Var::NLo, p.n_lo),
-        (Var::NHi, p.n_hi),
-        (Var::NExhi, p.n_exhi),
-        (Var::OpenLoopPeriod, p.open_loop_period),
-        (Var::Lim, p.lim),
-        (Var::Delta, p.delta),
-        (Var::BoxFilter, p.box_filter),
-        (Var::InitialSwitchDelay, p.initial_switch_delay),
-        (Var::WaitOffset, p.wait_offset),
-        (Var::Strategy, p.strategy.index() as f64),
-        (Var::ConstantLevel, p.constant_level.index() as f64),
-        (Var::LevelHigh, p.level_high.index() as f64),
-        (Var::LevelLow, p.level_low.index() as f64),
-        (Var::G0, c.g0),
-        (Var::Kappa, c.kappa),
-        (Var::Gamma, c.gamma),
-        (Var::DetuningCavity, c.detuning_cavity),
-        (Var::DetuningProbe, c.detuning_probe),
-        (Var::Wavelength, c.wavelength),
-        (Var::Waist, c.waist),
+        ("dt", p.dt),
+        ("lowpass_cutoff", p.lowpass_cutoff),
+        ("slope_window", p.slope_window),
+        ("trigger_threshold", p.trigger_threshold),
+        ("trigger_cutoff", p.trigger_cutoff),
+        ("n_exlo", p.n_exlo),
+        ("n_lo", p.n_lo),
+        ("n_hi", p.n_hi),
+        ("n_exhi", p.n_exhi),
+        ("open_loop_period", p.open_loop_period),
+        ("lim", p.lim),
+        ("delta", p.delta),
+        ("box_filter", p.box_filter),
+        ("initial_switch_delay", p.initial_switch_delay),
+        ("wait_offset", p.wait_offset),
+        ("strategy", p.strategy.index() as f64),
+        ("constant_level", p.constant_level.index() as f64),
+        ("level_high", p.level_high.index() as f64),
+        ("level_low", p.level_low.index() as f64),
+        ("g0", c.g0),
+        ("kappa", c.kappa),
+        ("gamma", c.gamma),
+        ("detuning_cavity", c.detuning_cavity),
+        ("detuning_probe", c.detuning_probe),
+        ("wavelength", c.wavelength),
+        ("waist", c.waist),
     ];
     for (v, want) in expected {
         assert_eq!(start(v), want, "{v:?}");
@@ -174,20 +175,20 @@ fn table_defaults_are_the_controllers_and_the_plants() {
 fn start_values_reach_the_controller_and_initial_outputs_are_finite() {
     let f = Fmu::new();
     f.init(0.0);
-    assert_eq!(f.real(Var::Drive), 0.05);
-    assert_eq!(f.int(Var::Level), table::LEVEL_EXLO);
-    assert_eq!(f.int(Var::Strategy), table::STRATEGY_WAIT_CYCLE);
-    assert!(!f.boolean(Var::Triggered));
-    assert_eq!(f.real(Var::TriggerTime), NOT_YET);
-    assert_eq!(f.real(Var::CycleLength), NOT_YET);
-    assert_eq!(f.real(Var::TransmissionFiltered), 0.0);
-    assert_eq!(f.real(Var::TransmissionTrigger), 0.0);
-    assert_eq!(f.real(Var::TriggerCutoff), 10e3);
+    assert_eq!(f.real("drive"), 0.05);
+    assert_eq!(f.int("level"), LEVEL.to_fmi(Level::ExLo));
+    assert_eq!(f.int("strategy"), STRATEGY.to_fmi(Strategy::WaitCycle));
+    assert!(!f.boolean("triggered"));
+    assert_eq!(f.real("trigger_time"), NOT_YET);
+    assert_eq!(f.real("cycle_length"), NOT_YET);
+    assert_eq!(f.real("transmission_filtered"), 0.0);
+    assert_eq!(f.real("transmission_trigger"), 0.0);
+    assert_eq!(f.real("trigger_cutoff"), 10e3);
     assert_eq!(
-        f.real(Var::RhoEst),
+        f.real("rho_est"),
         TABLE_RHO_MAX_WAISTS * Parameters::default().waist
     );
-    assert_eq!(f.int(Var::SwitchCount), 0);
+    assert_eq!(f.int("switch_count"), 0);
 }
 
 #[test]
@@ -199,8 +200,11 @@ fn constant_holds_its_level_after_the_trigger() {
     };
     let out = closed_loop(
         |f| {
-            assert_eq!(f.set_int(Var::Strategy, table::STRATEGY_CONSTANT), OK);
-            assert_eq!(f.set_int(Var::ConstantLevel, table::LEVEL_EXHI), OK);
+            assert_eq!(
+                f.set_int("strategy", STRATEGY.to_fmi(Strategy::Constant)),
+                OK
+            );
+            assert_eq!(f.set_int("constant_level", LEVEL.to_fmi(Level::ExHi)), OK);
         },
         params,
         600,
@@ -213,7 +217,7 @@ fn constant_holds_its_level_after_the_trigger() {
     assert!(out[k0..]
         .iter()
         .all(|o| o.level == Level::ExHi && o.drive == 0.6 && o.switch_count == 1));
-    assert_eq!(out[k0].trigger_time, k0 as f64 * DT);
+    assert_eq!(out[k0].trigger_time, (k0 + 1) as f64 * DT);
 }
 
 #[test]
@@ -228,7 +232,7 @@ fn trigger_cutoff_reaches_the_controller_and_sets_the_trigger_sample() {
             ..Params::default()
         };
         let out = closed_loop(
-            |f| assert_eq!(f.set_real(Var::TriggerCutoff, fc), OK),
+            |f| assert_eq!(f.set_real("trigger_cutoff", fc), OK),
             params,
             300,
         );
@@ -252,8 +256,11 @@ fn open_loop_switches_every_period() {
     };
     let out = closed_loop(
         |f| {
-            assert_eq!(f.set_int(Var::Strategy, table::STRATEGY_OPEN_LOOP), OK);
-            assert_eq!(f.set_real(Var::OpenLoopPeriod, 35e-6), OK);
+            assert_eq!(
+                f.set_int("strategy", STRATEGY.to_fmi(Strategy::OpenLoop)),
+                OK
+            );
+            assert_eq!(f.set_real("open_loop_period", 35e-6), OK);
         },
         params,
         800,
@@ -278,7 +285,7 @@ fn naive_switches_on_the_estimated_velocity() {
         ..Params::default()
     };
     let out = closed_loop(
-        |f| assert_eq!(f.set_int(Var::Strategy, table::STRATEGY_NAIVE), OK),
+        |f| assert_eq!(f.set_int("strategy", STRATEGY.to_fmi(Strategy::Naive)), OK),
         params,
         1500,
     );
@@ -299,7 +306,7 @@ fn perfect_sensing_switches_on_the_true_velocity() {
     let out = closed_loop(
         |f| {
             assert_eq!(
-                f.set_int(Var::Strategy, table::STRATEGY_PERFECT_SENSING),
+                f.set_int("strategy", STRATEGY.to_fmi(Strategy::PerfectSensing)),
                 OK
             )
         },
@@ -351,7 +358,7 @@ fn a_multiple_of_dt_takes_that_many_samples_and_other_steps_are_errors() {
         let mut k = 0;
         while k < 600 {
             let x = 0.001 + 0.05 * ((k / 6) % 7) as f64 / 6.0;
-            assert_eq!(f.set_real(Var::Transmission, x), OK);
+            assert_eq!(f.set_real("transmission", x), OK);
             assert_eq!(
                 f.step(k as f64 * DT, h_samples as f64 * DT),
                 OK,
@@ -397,38 +404,38 @@ fn bad_parameters_name_themselves() {
         }
     };
     case(
-        &|f| assert_eq!(f.set_real(Var::SlopeWindow, 40.5e-6), OK),
+        &|f| assert_eq!(f.set_real("slope_window", 40.5e-6), OK),
         &["slope_window", "4.05e-5", "whole number of samples"],
     );
     case(
-        &|f| assert_eq!(f.set_int(Var::LevelLow, table::LEVEL_HI), OK),
+        &|f| assert_eq!(f.set_int("level_low", LEVEL.to_fmi(Level::Hi)), OK),
         &["level_low", "different from level_high"],
     );
     case(
-        &|f| assert_eq!(f.set_int(Var::LevelHigh, table::LEVEL_EXLO), OK),
+        &|f| assert_eq!(f.set_int("level_high", LEVEL.to_fmi(Level::ExLo)), OK),
         &["level_high", "exlo = 0"],
     );
     case(
-        &|f| assert_eq!(f.set_real(Var::NLo, 0.0), OK),
+        &|f| assert_eq!(f.set_real("n_lo", 0.0), OK),
         &["n_lo", "> 0"],
     );
     case(
-        &|f| assert_eq!(f.set_real(Var::Kappa, 0.0), OK),
+        &|f| assert_eq!(f.set_real("kappa", 0.0), OK),
         &["kappa", "> 0"],
     );
     case(
-        &|f| assert_eq!(f.set_real(Var::TriggerCutoff, 0.0), OK),
+        &|f| assert_eq!(f.set_real("trigger_cutoff", 0.0), OK),
         &["trigger_cutoff", "finite value > 0"],
     );
     // Out of the declared range: rejected by the layer at the set, naming the variable.
     let f = Fmu::new();
-    assert_eq!(f.set_real(Var::NHi, 7.0), ERROR);
+    assert_eq!(f.set_real("n_hi", 7.0), ERROR);
     assert!(f.last().contains("n_hi"), "{}", f.last());
-    assert_eq!(f.set_real(Var::Dt, -1e-6), ERROR);
+    assert_eq!(f.set_real("dt", -1e-6), ERROR);
     assert!(f.last().contains("dt"), "{}", f.last());
-    assert_eq!(f.set_real(Var::TriggerCutoff, -1e4), ERROR);
+    assert_eq!(f.set_real("trigger_cutoff", -1e4), ERROR);
     assert!(f.last().contains("trigger_cutoff"), "{}", f.last());
-    assert_eq!(f.set_int(Var::Strategy, 9), ERROR);
+    assert_eq!(f.set_int("strategy", 9), ERROR);
     assert!(f.last().contains("strategy"), "{}", f.last());
 }
 
@@ -437,28 +444,28 @@ fn misuse_is_an_error_not_a_crash() {
     let f = Fmu::new();
     f.init(0.0);
     // A fixed parameter after initialisation.
-    assert_eq!(f.set_real(Var::Lim, 0.1), ERROR);
+    assert_eq!(f.set_real("lim", 0.1), ERROR);
     assert!(f.last().contains("lim"), "{}", f.last());
-    assert_eq!(f.set_int(Var::Strategy, table::STRATEGY_NAIVE), ERROR);
-    // An output is not settable.
-    assert_eq!(f.set_real(Var::Drive, 0.1), ERROR);
-    // NaN / inf inputs, named.
-    assert_eq!(f.set_real(Var::Transmission, f64::NAN), ERROR);
-    assert!(f.last().contains("transmission"), "{}", f.last());
-    assert_eq!(f.set_real(Var::RhoDotTrue, f64::INFINITY), ERROR);
-    assert!(f.last().contains("rho_dot_true"), "{}", f.last());
-    // Negative transmission is legal.
-    assert_eq!(f.set_real(Var::Transmission, -0.3), OK);
-    assert_eq!(f.step(0.0, DT), OK);
-    assert!(f.real(Var::TransmissionFiltered) < 0.0);
-    assert!(f.boolean(Var::Clamped));
-    // Unknown value reference.
-    let mut x = 0.0;
-    // SAFETY: one VR, one slot.
     assert_eq!(
-        unsafe { fmu_controller::fmi2GetReal(f.c, &999, 1, &mut x) },
+        f.set_int("strategy", STRATEGY.to_fmi(Strategy::Naive)),
         ERROR
     );
+    // An output is not settable.
+    assert_eq!(f.set_real("drive", 0.1), ERROR);
+    // NaN / inf inputs, named.
+    assert_eq!(f.set_real("transmission", f64::NAN), ERROR);
+    assert!(f.last().contains("transmission"), "{}", f.last());
+    assert_eq!(f.set_real("rho_dot_true", f64::INFINITY), ERROR);
+    assert!(f.last().contains("rho_dot_true"), "{}", f.last());
+    // Negative transmission is legal.
+    assert_eq!(f.set_real("transmission", -0.3), OK);
+    assert_eq!(f.step(0.0, DT), OK);
+    assert!(f.real("transmission_filtered") < 0.0);
+    assert!(f.boolean("clamped"));
+    // Unknown value reference.
+    let mut x = [0.0];
+    let e = f.0.get_real(&[999], &mut x).unwrap_err();
+    assert_eq!(e.status(), Some(ERROR));
     assert!(f.last().contains("999"), "{}", f.last());
 }
 
@@ -468,23 +475,23 @@ fn fmu_state_restores_the_run_exactly() {
         (from..from + n)
             .map(|k| {
                 let x = 0.03 * (1.0 + (k as f64 * 0.37).sin()) - 0.005;
-                assert_eq!(f.set_real(Var::Transmission, x), OK);
-                assert_eq!(f.set_real(Var::RhoDotTrue, (k as f64).cos()), OK);
+                assert_eq!(f.set_real("transmission", x), OK);
+                assert_eq!(f.set_real("rho_dot_true", (k as f64).cos()), OK);
                 assert_eq!(f.step(k as f64 * DT, DT), OK, "{}", f.last());
                 read_outputs(f)
             })
             .collect()
     };
     let f = Fmu::new();
-    assert_eq!(f.set_int(Var::Strategy, table::STRATEGY_NAIVE), OK);
+    assert_eq!(f.set_int("strategy", STRATEGY.to_fmi(Strategy::Naive)), OK);
     f.init(0.0);
     drive(&f, 0, 150);
     let s = f.get_state();
-    let bytes = f.serialize(s);
+    let bytes = f.serialize(&s);
     let first = drive(&f, 150, 400);
     assert!(first.iter().any(|o| o.triggered && o.window_ready));
-    assert_eq!(f.set_state(s), OK);
-    assert_eq!(f.real(Var::Time), 150.0 * DT);
+    assert_eq!(f.set_state(&s), OK);
+    assert_eq!(f.real("time"), 150.0 * DT);
     let again = drive(&f, 150, 400);
     for (a, b) in first.iter().zip(&again) {
         assert!(same(a, b));
@@ -495,8 +502,8 @@ fn fmu_state_restores_the_run_exactly() {
     let g = Fmu::new();
     g.init(0.0);
     let s = g.deserialize(&bytes).unwrap();
-    assert_eq!(g.set_state(s), OK);
-    assert_eq!(g.int(Var::Strategy), table::STRATEGY_NAIVE);
+    assert_eq!(g.set_state(&s), OK);
+    assert_eq!(g.int("strategy"), STRATEGY.to_fmi(Strategy::Naive));
     let third = drive(&g, 150, 400);
     for (a, b) in first.iter().zip(&third) {
         assert!(same(a, b));
@@ -534,14 +541,14 @@ fn setup_logs_the_branch_inverted() {
 fn instances_on_many_threads_are_independent() {
     let run = |strategy: i32| {
         let f = Fmu::new();
-        assert_eq!(f.set_int(Var::Strategy, strategy), OK);
+        assert_eq!(f.set_int("strategy", strategy), OK);
         f.init(0.0);
         (0..500)
             .map(|k| {
                 let x = if (k / 50) % 2 == 1 { 0.05 } else { 0.0 };
-                assert_eq!(f.set_real(Var::Transmission, x), OK);
+                assert_eq!(f.set_real("transmission", x), OK);
                 assert_eq!(f.step(k as f64 * DT, DT), OK);
-                (f.real(Var::Drive), f.real(Var::RhoDotEst))
+                (f.real("drive"), f.real("rho_dot_est"))
             })
             .collect::<Vec<_>>()
     };

@@ -160,6 +160,9 @@ struct Run {
     controller: Controller,
     /// The outputs of the last sample (the initial ones before the first step).
     last: Outputs,
+    /// The experiment's start time t0 \[s\]: sample k is taken at t0 + k·dt + dt, from its
+    /// index, whatever step sizes the host chose.
+    start: f64,
 }
 
 /// The lookup tables of every level `params` can put in force, from the cavity
@@ -276,7 +279,7 @@ struct SavedRef<'a> {
     params: &'a Params,
     cavity: &'a Parameters,
     inputs: [f64; 3],
-    run: Option<(feedback::Snapshot, &'a Outputs)>,
+    run: Option<(feedback::Snapshot, &'a Outputs, f64)>,
 }
 
 /// The controller's part of an FMU state, owned for reading.
@@ -285,7 +288,7 @@ struct Saved {
     params: Params,
     cavity: Parameters,
     inputs: [f64; 3],
-    run: Option<(feedback::Snapshot, Outputs)>,
+    run: Option<(feedback::Snapshot, Outputs, f64)>,
 }
 
 impl Model for FeedbackController {
@@ -401,7 +404,7 @@ impl Model for FeedbackController {
 
     fn setup(
         &mut self,
-        _start_time: f64,
+        start_time: f64,
         _stop_time: Option<f64>,
         log: &Logger,
     ) -> Result<(), ModelError> {
@@ -422,11 +425,15 @@ impl Model for FeedbackController {
             self.params.trigger_cutoff,
             controller.trigger_lowpass_alpha()
         ));
-        self.run = Some(Run { controller, last });
+        self.run = Some(Run {
+            controller,
+            last,
+            start: start_time,
+        });
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<StepOutcome, ModelError> {
+    fn do_step(&mut self, _t: f64, h: f64, log: &Logger) -> Result<StepOutcome, ModelError> {
         let dt = self.params.dt;
         let m = samples_per_step(h, dt).ok_or_else(|| {
             ModelError::new(format!(
@@ -439,9 +446,12 @@ impl Model for FeedbackController {
             .run
             .as_mut()
             .ok_or_else(|| ModelError::new("do_step before initialisation"))?;
-        for j in 0..m {
+        for _ in 0..m {
+            // The end of the sample's interval, from its index (so a step of m·dt and m
+            // steps of dt give the same times, bit for bit).
+            let k = run.controller.sample_index();
             let inputs = Inputs {
-                time: t + (j + 1) as f64 * dt,
+                time: run.start + k as f64 * dt + dt,
                 transmission: self.transmission,
                 rho_true: self.rho_true,
                 rho_dot_true: self.rho_dot_true,
@@ -470,7 +480,7 @@ impl Model for FeedbackController {
         let run = self
             .run
             .as_ref()
-            .map(|run| (run.controller.snapshot(), &run.last));
+            .map(|run| (run.controller.snapshot(), &run.last, run.start));
         let saved = SavedRef {
             params: &self.params,
             cavity: &self.cavity,
@@ -487,7 +497,7 @@ impl Model for FeedbackController {
         [self.transmission, self.rho_true, self.rho_dot_true] = saved.inputs;
         self.run = match saved.run {
             None => None,
-            Some((snapshot, last)) => {
+            Some((snapshot, last, start)) => {
                 let controller = Controller::restore(snapshot)
                     .map_err(|e| ModelError::new(format!("FMU state: controller: {e}")))?;
                 if *controller.params() != self.params {
@@ -495,7 +505,11 @@ impl Model for FeedbackController {
                         "FMU state: the controller's parameters differ from the FMU's",
                     ));
                 }
-                Some(Run { controller, last })
+                Some(Run {
+                    controller,
+                    last,
+                    start,
+                })
             }
         };
         Ok(())
