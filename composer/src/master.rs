@@ -333,6 +333,9 @@ mod tests {
     use super::*;
     use std::sync::{Arc, Mutex};
 
+    /// The steps the mocks took, as (name, t, u).
+    type StepLog = Arc<Mutex<Vec<(&'static str, f64, f64)>>>;
+
     /// A slave with one input (vr 1) and one output (vr 2): y(t_n+1) = u + n_steps, logging
     /// every step as (name, t, u).
     struct Mock {
@@ -341,7 +344,7 @@ mod tests {
         steps: u32,
         end_after: Option<u32>,
         fail_at: Option<u32>,
-        log: Arc<Mutex<Vec<(&'static str, f64, f64)>>>,
+        log: StepLog,
     }
 
     impl Slave for Mock {
@@ -383,7 +386,7 @@ mod tests {
         scheme: Scheme,
         end_after: Option<u32>,
         fail_at: Option<u32>,
-    ) -> (Master, Arc<Mutex<Vec<(&'static str, f64, f64)>>>) {
+    ) -> (Master, StepLog) {
         let log = Arc::new(Mutex::new(Vec::new()));
         let mk = |name: &'static str, end_after, fail_at| Component {
             name: name.to_string(),
