@@ -11,6 +11,7 @@
 pub mod closed_loop;
 pub mod ensemble;
 pub mod stats;
+pub mod system;
 
 pub use closed_loop::{run_drop, DropRecord, LoopConfig};
 pub use ensemble::{run_ensemble, EnsembleSummary};

@@ -1,0 +1,24 @@
+// The naive closed loop (Lynn, Birnbaum & Kimble 2005, section IV.B and Fig. 7):
+// lo -> hi when the estimated rho_dot rises through +lim, hi -> lo when it falls through
+// -(lim + delta), with (lim, delta) = (0.05, 0.03) um/us.
+model Naive3D "Fig. 7: 3D motion, naive hysteresis on the estimated rho_dot"
+  parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  AtomCavity plant(
+    motion = Motion.three_d,
+    seed = seed,
+    drive = n_exlo) "the atom in the cavity; drive starts at exlo";
+  FeedbackController controller(
+    strategy = Strategy.naive,
+    n_exlo = n_exlo,
+    level_high = Level.hi,
+    level_low = Level.lo,
+    lim = 0.05,
+    delta = 0.03) "estimator and switching strategy";
+equation
+  connect(plant.transmission, controller.transmission);
+  connect(plant.rho, controller.rho_true);
+  connect(plant.rho_dot, controller.rho_dot_true);
+  connect(controller.drive, plant.drive);
+  annotation(experiment(StartTime = 0, StopTime = 5e-3, Interval = 1e-6));
+end Naive3D;

@@ -1,0 +1,22 @@
+// Data sets O3/O4 of Lynn, Birnbaum & Kimble (2005), Table I: 3D motion, open loop.
+// After the trigger the drive switches between hi and lo every 35 us.
+model OpenLoop35us3D "O3/O4: 3D motion, open loop, switching every 35 us"
+  parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  AtomCavity plant(
+    motion = Motion.three_d,
+    seed = seed,
+    drive = n_exlo) "the atom in the cavity; drive starts at exlo";
+  FeedbackController controller(
+    strategy = Strategy.open_loop,
+    n_exlo = n_exlo,
+    level_high = Level.hi,
+    level_low = Level.lo,
+    open_loop_period = 35e-6) "estimator and switching strategy";
+equation
+  connect(plant.transmission, controller.transmission);
+  connect(plant.rho, controller.rho_true);
+  connect(plant.rho_dot, controller.rho_dot_true);
+  connect(controller.drive, plant.drive);
+  annotation(experiment(StartTime = 0, StopTime = 5e-3, Interval = 1e-6));
+end OpenLoop35us3D;

@@ -1,0 +1,23 @@
+// Section IV.E of Lynn, Birnbaum & Kimble (2005): 2D motion, open loop, switching
+// between exhi and hi every 40 us after the trigger.
+model OpenLoop40us2D "IV.E: 2D motion, open loop between exhi and hi every 40 us"
+  parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  AtomCavity plant(
+    motion = Motion.two_d,
+    substeps = 30,
+    seed = seed,
+    drive = n_exlo) "the atom in the cavity; drive starts at exlo";
+  FeedbackController controller(
+    strategy = Strategy.open_loop,
+    n_exlo = n_exlo,
+    level_high = Level.exhi,
+    level_low = Level.hi,
+    open_loop_period = 40e-6) "estimator and switching strategy";
+equation
+  connect(plant.transmission, controller.transmission);
+  connect(plant.rho, controller.rho_true);
+  connect(plant.rho_dot, controller.rho_dot_true);
+  connect(controller.drive, plant.drive);
+  annotation(experiment(StartTime = 0, StopTime = 30e-3, Interval = 1e-6));
+end OpenLoop40us2D;

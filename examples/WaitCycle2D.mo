@@ -1,0 +1,25 @@
+// Section IV.E of Lynn, Birnbaum & Kimble (2005): motion in the transverse plane only
+// (x held at an antinode), levels exhi/hi, closed loop (wait a cycle). M' compares the
+// windows 15-215 us and 1015-1215 us after the trigger.
+model WaitCycle2D "IV.E: 2D motion, closed loop (wait a cycle) between exhi and hi"
+  parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  AtomCavity plant(
+    motion = Motion.two_d,
+    substeps = 30,
+    seed = seed,
+    drive = n_exlo) "the atom in the cavity; drive starts at exlo";
+  FeedbackController controller(
+    strategy = Strategy.wait_cycle,
+    n_exlo = n_exlo,
+    level_high = Level.exhi,
+    level_low = Level.hi,
+    initial_switch_delay = 45e-6,
+    wait_offset = 20e-6) "estimator and switching strategy";
+equation
+  connect(plant.transmission, controller.transmission);
+  connect(plant.rho, controller.rho_true);
+  connect(plant.rho_dot, controller.rho_dot_true);
+  connect(controller.drive, plant.drive);
+  annotation(experiment(StartTime = 0, StopTime = 30e-3, Interval = 1e-6));
+end WaitCycle2D;

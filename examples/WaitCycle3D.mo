@@ -1,0 +1,25 @@
+// Data sets C1/C2 of Lynn, Birnbaum & Kimble (2005), Table I: 3D motion, closed loop.
+// Wait a cycle (section IV.C): one forced hi -> lo switch 45 us after the trigger, then
+// each switch (previous cycle - 20 us) after a hysteresis crossing of the estimated
+// rho_dot.
+model WaitCycle3D "C1/C2: 3D motion, closed loop (wait a cycle)"
+  parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  AtomCavity plant(
+    motion = Motion.three_d,
+    seed = seed,
+    drive = n_exlo) "the atom in the cavity; drive starts at exlo";
+  FeedbackController controller(
+    strategy = Strategy.wait_cycle,
+    n_exlo = n_exlo,
+    level_high = Level.hi,
+    level_low = Level.lo,
+    initial_switch_delay = 45e-6,
+    wait_offset = 20e-6) "estimator and switching strategy";
+equation
+  connect(plant.transmission, controller.transmission);
+  connect(plant.rho, controller.rho_true);
+  connect(plant.rho_dot, controller.rho_dot_true);
+  connect(controller.drive, plant.drive);
+  annotation(experiment(StartTime = 0, StopTime = 5e-3, Interval = 1e-6));
+end WaitCycle3D;
