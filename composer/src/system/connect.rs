@@ -67,7 +67,8 @@ pub(crate) fn resolve(
             to: endpoint(&to),
         });
     }
-    if all_found {
+    // An input fed by a connection with an error would be reported twice.
+    if all_found && !diags.has_errors() {
         warn_unconnected(declared, components, &fed, source, diags);
     }
     connections

@@ -115,15 +115,15 @@ pub struct Diagnostic {
     pub severity: Severity,
     pub kind: Kind,
     /// One sentence: what is wrong.
-    pub message: String,
+    pub message: Box<str>,
     /// The text the span points into.
     pub source: Arc<Source>,
     /// The offending text.
     pub span: Span,
     /// What the underline says.
-    pub label: String,
+    pub label: Box<str>,
     /// How to fix it.
-    pub hint: Option<String>,
+    pub hint: Option<Box<str>>,
     /// Other places that explain this one (e.g. the first of two connections).
     pub notes: Vec<(Span, String)>,
 }
@@ -134,10 +134,10 @@ impl Diagnostic {
         Self {
             severity: Severity::Error,
             kind,
-            message: message.into(),
+            message: message.into().into_boxed_str(),
             source: Arc::clone(source),
             span,
-            label: String::new(),
+            label: "".into(),
             hint: None,
             notes: Vec::new(),
         }
@@ -153,19 +153,19 @@ impl Diagnostic {
 
     /// Sets the underline's text.
     pub fn label(mut self, label: impl Into<String>) -> Self {
-        self.label = label.into();
+        self.label = label.into().into_boxed_str();
         self
     }
 
     /// Sets the hint.
     pub fn hint(mut self, hint: impl Into<String>) -> Self {
-        self.hint = Some(hint.into());
+        self.hint = Some(hint.into().into_boxed_str());
         self
     }
 
     /// Sets the hint if there is one.
     pub fn maybe_hint(mut self, hint: Option<String>) -> Self {
-        self.hint = hint.or(self.hint);
+        self.hint = hint.map(String::into_boxed_str).or(self.hint);
         self
     }
 

@@ -58,8 +58,9 @@ pub(crate) fn resolve(
     }
     let [start, stop, interval, _tolerance] = values;
     let start = start.unwrap_or(0.0);
+    let misspelt = diags.len() > before;
     for (value, key) in [(stop, "StopTime"), (interval, "Interval")] {
-        if value.is_none() && !exp.args.iter().any(|a| a.name.name == key) {
+        if value.is_none() && !misspelt && !exp.args.iter().any(|a| a.name.name == key) {
             diags.push(
                 error(
                     exp.name.span.clone(),

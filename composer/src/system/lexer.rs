@@ -194,7 +194,7 @@ impl<'s> Lexer<'s> {
             if rest.starts_with("//") {
                 self.bump_while(|c| c != '\n');
             } else if rest.starts_with("/*") {
-                match rest[2..].find("*/") {
+                match rest.strip_prefix("/*").and_then(|r| r.find("*/")) {
                     Some(end) => self.pos += end + 4,
                     None => {
                         return Err(self.error(

@@ -34,15 +34,12 @@ enum Ctx {
     While(&'static str),
 }
 
-/// The parser's error: where it failed, the token found there, what would have fit.
+/// The parser's error: where it failed and what would have fitted there (the token
+/// found is looked up from `remaining` when the error is reported).
 #[derive(Clone, Debug)]
 pub(crate) struct SyntaxError {
     /// Tokens left at the failure (smaller: further into the file).
     remaining: usize,
-    found: Option<(TokenKind, String, Span)>,
-    previous: Option<Span>,
-    /// The identifiers just before the failure (a misspelt keyword shows there).
-    before: Vec<String>,
     expected: Vec<Expect>,
     reading: Option<&'static str>,
 }
@@ -53,16 +50,6 @@ impl<'i> ParserError<Tokens<'i>> for SyntaxError {
     fn from_input(input: &Tokens<'i>) -> Self {
         Self {
             remaining: input.eof_offset(),
-            found: input
-                .peek_token()
-                .map(|t| (t.kind, t.text.to_string(), t.span.clone())),
-            previous: input.previous_tokens().next().map(|t| t.span.clone()),
-            before: input
-                .previous_tokens()
-                .take(3)
-                .filter(|t| t.kind == TokenKind::Ident)
-                .map(|t| t.text.to_string())
-                .collect(),
             expected: Vec::new(),
             reading: None,
         }
@@ -148,15 +135,16 @@ fn model(i: &mut Tokens<'_>) -> PResult<Model> {
     let name = cut_err(ident_as("the model's name")).parse_next(i)?;
     let description = string_comment(i)?;
     let elements = repeat(0.., terminated(element, semi)).parse_next(i)?;
-    let connections = match opt(kw("equation")).parse_next(i)? {
-        Some(_) => repeat(0.., terminated(connect, semi)).parse_next(i)?,
-        None => Vec::new(),
+    let equation = opt(kw("equation")).parse_next(i)?.is_some();
+    let connections = match equation {
+        true => repeat(0.., terminated(connect, semi)).parse_next(i)?,
+        false => Vec::new(),
     };
     let annotation = opt(terminated(annotation, semi))
         .parse_next(i)?
         .unwrap_or_default();
     let end_expected = if annotation.is_empty() {
-        Expect::What(if connections.is_empty() {
+        Expect::What(if !equation {
             "a declaration, `equation`, `annotation` or `end`"
         } else {
             "`connect(...)`, `annotation` or `end`"
@@ -447,7 +435,7 @@ fn run<O>(
     let tokens = lex(source)?;
     let mut input = Tokens::new(&tokens);
     parser(&mut input).map_err(|e| match e {
-        ErrMode::Backtrack(e) | ErrMode::Cut(e) => report(source, e),
+        ErrMode::Backtrack(e) | ErrMode::Cut(e) => report(source, &tokens, e),
         ErrMode::Incomplete(_) => unreachable!("token slices are complete"),
     })
 }
@@ -481,18 +469,19 @@ fn render(e: &Expect) -> String {
     }
 }
 
-fn report(source: &Arc<Source>, e: SyntaxError) -> Diagnostic {
-    let (kind, text, span) = e.found.unwrap_or((
-        TokenKind::Eof,
-        String::new(),
-        source.text().len()..source.text().len(),
-    ));
-    let found = Token {
-        kind,
-        text: &text,
-        span: span.clone(),
-    }
-    .describe();
+fn report(source: &Arc<Source>, tokens: &[Token], e: SyntaxError) -> Diagnostic {
+    let at = tokens
+        .len()
+        .saturating_sub(e.remaining)
+        .min(tokens.len() - 1);
+    let (kind, text, span) = (tokens[at].kind, tokens[at].text, tokens[at].span.clone());
+    let found = tokens[at].describe();
+    let previous = at.checked_sub(1).map(|p| tokens[p].span.clone());
+    // The identifiers just before the failure, where a misspelt keyword shows.
+    let before = tokens[at.saturating_sub(3)..at]
+        .iter()
+        .filter(|t| t.kind == TokenKind::Ident)
+        .map(|t| t.text);
     let expected: Vec<String> = e.expected.iter().map(render).collect();
     let expected = match expected.split_last() {
         None => "something else".to_string(),
@@ -502,7 +491,7 @@ fn report(source: &Arc<Source>, e: SyntaxError) -> Diagnostic {
     let reading = e.reading.map_or(String::new(), |r| format!(" in {r}"));
     let message = format!("expected {expected}{reading}, found {found}");
     let on_new_line = |prev: &Span| source.line_col(prev.end).0 < source.line_col(span.start).0;
-    match &e.previous {
+    match &previous {
         // A forgotten `;` shows at the end of the line it belongs to, not on the next.
         Some(prev) if e.expected.contains(&Expect::Tok(";")) && on_new_line(prev) => {
             Diagnostic::error(Kind::Syntax, source, prev.clone(), message)
@@ -510,7 +499,7 @@ fn report(source: &Arc<Source>, e: SyntaxError) -> Diagnostic {
                 .hint("end every declaration and equation with `;`")
         }
         _ => {
-            let misspelt = e.before.iter().find_map(|w| {
+            let misspelt = before.clone().find_map(|w| {
                 did_you_mean(
                     w,
                     [
@@ -528,7 +517,7 @@ fn report(source: &Arc<Source>, e: SyntaxError) -> Diagnostic {
                 (Some((w, k)), _) => {
                     format!("`{w}` is read as a name here; did you mean the keyword `{k}`?")
                 }
-                (None, TokenKind::Keyword) if e.previous.as_ref().is_some_and(|p| &source.text()[p.clone()] == ".") => format!(
+                (None, TokenKind::Keyword) if previous.as_ref().is_some_and(|p| &source.text()[p.clone()] == ".") => format!(
                     "`{text}` is a reserved word of Modelica: write the name quoted, as in `Strategy.'{text}'`"
                 ),
                 (None, TokenKind::Keyword) => format!(
@@ -544,7 +533,11 @@ fn report(source: &Arc<Source>, e: SyntaxError) -> Diagnostic {
                     .to_string(),
             };
             Diagnostic::error(Kind::Syntax, source, span, message)
-                .label(format!("unexpected {found}"))
+                .label(if found.starts_with("a ") || found.starts_with("the ") {
+                    format!("{found} is not expected here")
+                } else {
+                    format!("unexpected {found}")
+                })
                 .hint(hint)
         }
     }

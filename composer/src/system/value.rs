@@ -117,7 +117,10 @@ pub(crate) fn to_declared(val: Val, ty: &str, name: &str) -> Result<Val, Misfit>
         (_, v) => Err(wrong_type(
             &v,
             &format!("the {ty} parameter `{name}`"),
-            format!("give `{name}` a {ty} value, or declare it with the type of its value"),
+            format!(
+                "give `{name}` {} {ty} value, or declare it with the type of its value",
+                article(ty)
+            ),
         )),
     }
 }
