@@ -82,6 +82,22 @@ fn check(d: &Diagnostic, text: &str, offending: &str, nth: usize, message: &str,
     }
 }
 
+/// `BASE` with `from` replaced by `to` fails with one error of `kind`, checked as
+/// [`check`] does; returns the edited text.
+fn case(
+    from: &str,
+    to: &str,
+    kind: Kind,
+    offending: &str,
+    nth: usize,
+    message: &str,
+    hint: &str,
+) -> String {
+    let text = edit(from, to);
+    check(&error(&text, kind), &text, offending, nth, message, hint);
+    text
+}
+
 #[test]
 fn the_base_system_loads() {
     let s = try_load(BASE).unwrap();
@@ -92,14 +108,10 @@ fn the_base_system_loads() {
 
 #[test]
 fn syntax_missing_semicolon_points_at_the_end_of_its_line() {
-    let text = edit(
+    case(
         r#"seed = 1 "the plant's seed";"#,
         r#"seed = 1 "the plant's seed""#,
-    );
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+        Kind::Syntax,
         r#""the plant's seed""#,
         0,
         "expected `;`, found keyword `parameter`",
@@ -109,11 +121,10 @@ fn syntax_missing_semicolon_points_at_the_end_of_its_line() {
 
 #[test]
 fn syntax_missing_comma_in_connect() {
-    let text = edit("connect(plant.rho, ", "connect(plant.rho ");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "connect(plant.rho, ",
+        "connect(plant.rho ",
+        Kind::Syntax,
         "controller",
         2,
         "expected `,` in a connect equation, found `controller`",
@@ -123,11 +134,10 @@ fn syntax_missing_comma_in_connect() {
 
 #[test]
 fn syntax_unclosed_parenthesis() {
-    let text = edit("n_exlo = 0.05;", "n_exlo = (0.05 * 2;");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "n_exlo = 0.05;",
+        "n_exlo = (0.05 * 2;",
+        Kind::Syntax,
         ";",
         1,
         "expected `)` in a parameter declaration, found `;`",
@@ -137,21 +147,19 @@ fn syntax_unclosed_parenthesis() {
 
 #[test]
 fn syntax_unterminated_comment_and_string() {
-    let text = edit("equation\n", "/* the equations\nequation\n");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "equation\n",
+        "/* the equations\nequation\n",
+        Kind::Syntax,
         "/*",
         0,
         "this comment is never closed",
         "close it with `*/`",
     );
-    let text = edit("plant.drive);", "plant.drive) \"the drive;");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "plant.drive);",
+        "plant.drive) \"the drive;",
+        Kind::Syntax,
         "\"",
         4,
         "this string is never closed",
@@ -161,11 +169,10 @@ fn syntax_unterminated_comment_and_string() {
 
 #[test]
 fn syntax_number_without_exponent_digits() {
-    let text = edit("StopTime = 1e-3", "StopTime = 1e-");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "StopTime = 1e-3",
+        "StopTime = 1e-",
+        Kind::Syntax,
         "1e-",
         0,
         "a number's exponent has no digits",
@@ -175,11 +182,10 @@ fn syntax_number_without_exponent_digits() {
 
 #[test]
 fn syntax_misspelt_keyword() {
-    let text = edit("  parameter Real n_exlo", "  paramter Real n_exlo");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "  parameter Real n_exlo",
+        "  paramter Real n_exlo",
+        Kind::Syntax,
         "n_exlo",
         0,
         "expected `;`",
@@ -189,11 +195,10 @@ fn syntax_misspelt_keyword() {
 
 #[test]
 fn syntax_reserved_word_as_an_enumeration_item_asks_for_quotes() {
-    let text = edit("Strategy.wait_cycle", "Strategy.constant");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "Strategy.wait_cycle",
+        "Strategy.constant",
+        Kind::Syntax,
         "constant",
         0,
         "found keyword `constant`",
@@ -212,21 +217,19 @@ fn syntax_reserved_word_as_an_enumeration_item_asks_for_quotes() {
 
 #[test]
 fn syntax_construct_outside_the_subset() {
-    let text = edit("equation\n", "equation\n  zz := 1;\n");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "equation\n",
+        "equation\n  zz := 1;\n",
+        Kind::Syntax,
         "zz",
         0,
         "expected `connect(...)`, `annotation` or `end`, found `zz`",
         "subset of Modelica",
     );
-    let text = edit("equation\n", "  zz := 1;\nequation\n");
-    let d = error(&text, Kind::Syntax);
-    check(
-        &d,
-        &text,
+    case(
+        "equation\n",
+        "  zz := 1;\nequation\n",
+        Kind::Syntax,
         ":=",
         0,
         "expected the component's name in a component declaration, found `:=`",
@@ -236,11 +239,10 @@ fn syntax_construct_outside_the_subset() {
 
 #[test]
 fn end_name_must_match() {
-    let text = edit("end T;", "end U;");
-    let d = error(&text, Kind::EndName);
-    check(
-        &d,
-        &text,
+    case(
+        "end T;",
+        "end U;",
+        Kind::EndName,
         "U",
         0,
         "`end U;` closes `model T`",
@@ -250,11 +252,10 @@ fn end_name_must_match() {
 
 #[test]
 fn unknown_type_suggests_a_known_one() {
-    let text = edit("AtomCavity plant", "AtomCaviti plant");
-    let d = error(&text, Kind::UnknownType);
-    check(
-        &d,
-        &text,
+    case(
+        "AtomCavity plant",
+        "AtomCaviti plant",
+        Kind::UnknownType,
         "AtomCaviti",
         0,
         "no FMU for the type `AtomCaviti`",
@@ -264,11 +265,10 @@ fn unknown_type_suggests_a_known_one() {
 
 #[test]
 fn unknown_component_in_connect() {
-    let text = edit("connect(plant.rho,", "connect(plnt.rho,");
-    let d = error(&text, Kind::UnknownComponent);
-    check(
-        &d,
-        &text,
+    case(
+        "connect(plant.rho,",
+        "connect(plnt.rho,",
+        Kind::UnknownComponent,
         "plnt",
         0,
         "unknown component `plnt`",
@@ -278,21 +278,19 @@ fn unknown_component_in_connect() {
 
 #[test]
 fn unknown_variable_in_a_modification_and_in_a_connect() {
-    let text = edit("drive = n_exlo)", "drive = n_exlo, substep = 3)");
-    let d = error(&text, Kind::UnknownVariable);
-    check(
-        &d,
-        &text,
+    case(
+        "drive = n_exlo)",
+        "drive = n_exlo, substep = 3)",
+        Kind::UnknownVariable,
         "substep",
         0,
         "AtomCavity has no variable `substep`",
         "did you mean `substeps`?",
     );
-    let text = edit("connect(plant.rho_dot,", "connect(plant.rho_dt,");
-    let d = error(&text, Kind::UnknownVariable);
-    check(
-        &d,
-        &text,
+    case(
+        "connect(plant.rho_dot,",
+        "connect(plant.rho_dt,",
+        Kind::UnknownVariable,
         "rho_dt",
         0,
         "AtomCavity has no variable `rho_dt`",
@@ -302,21 +300,19 @@ fn unknown_variable_in_a_modification_and_in_a_connect() {
 
 #[test]
 fn unknown_parameter_in_an_expression() {
-    let text = edit("seed = seed", "seed = sed");
-    let d = error(&text, Kind::UnknownParameter);
-    check(
-        &d,
-        &text,
+    case(
+        "seed = seed",
+        "seed = sed",
+        Kind::UnknownParameter,
         "sed",
         1,
         "unknown parameter `sed`",
         "did you mean `seed`?",
     );
-    let text = edit("seed = seed", "seed = plant");
-    let d = error(&text, Kind::UnknownParameter);
-    check(
-        &d,
-        &text,
+    case(
+        "seed = seed",
+        "seed = plant",
+        Kind::UnknownParameter,
         "plant",
         2,
         "`plant` is not a parameter of this system",
@@ -326,14 +322,10 @@ fn unknown_parameter_in_an_expression() {
 
 #[test]
 fn cyclic_parameters() {
-    let text = edit(
+    case(
         "  parameter Real n_exlo = 0.05;",
         "  parameter Real n_exlo = 0.05 * k;\n  parameter Real k = n_exlo / 2;",
-    );
-    let d = error(&text, Kind::CyclicParameter);
-    check(
-        &d,
-        &text,
+        Kind::CyclicParameter,
         "n_exlo",
         1,
         "parameter `n_exlo` depends on itself: n_exlo → k → n_exlo",
@@ -343,27 +335,19 @@ fn cyclic_parameters() {
 
 #[test]
 fn output_to_output_and_input_to_input() {
-    let text = edit(
+    case(
         "connect(plant.rho, controller.rho_true)",
         "connect(plant.rho, controller.drive)",
-    );
-    let d = error(&text, Kind::OutputToOutput);
-    check(
-        &d,
-        &text,
+        Kind::OutputToOutput,
         "controller.drive",
         0,
         "both ends of this connection are outputs",
         "connect an output to an input",
     );
-    let text = edit(
+    case(
         "connect(controller.drive, plant.drive)",
         "connect(controller.transmission, plant.drive)",
-    );
-    let d = error(&text, Kind::InputToInput);
-    check(
-        &d,
-        &text,
+        Kind::InputToInput,
         "plant.drive",
         0,
         "both ends of this connection are inputs",
@@ -373,14 +357,10 @@ fn output_to_output_and_input_to_input() {
 
 #[test]
 fn a_parameter_is_not_connectable() {
-    let text = edit(
+    case(
         "connect(plant.rho, controller.rho_true)",
         "connect(plant.seed, controller.rho_true)",
-    );
-    let d = error(&text, Kind::NotConnectable);
-    check(
-        &d,
-        &text,
+        Kind::NotConnectable,
         "plant.seed",
         0,
         "`plant.seed` is a parameter; only inputs and outputs can be connected",
@@ -390,14 +370,10 @@ fn a_parameter_is_not_connectable() {
 
 #[test]
 fn an_input_connected_twice() {
-    let text = edit(
+    case(
         "equation\n",
         "equation\n  connect(plant.transmission_ideal, controller.transmission);\n",
-    );
-    let d = error(&text, Kind::InputConnectedTwice);
-    check(
-        &d,
-        &text,
+        Kind::InputConnectedTwice,
         "controller.transmission",
         1,
         "the input `controller.transmission` is connected twice",
@@ -407,11 +383,10 @@ fn an_input_connected_twice() {
 
 #[test]
 fn type_mismatch_across_a_connection() {
-    let text = edit("connect(plant.transmission,", "connect(plant.escaped,");
-    let d = error(&text, Kind::TypeMismatch);
-    check(
-        &d,
-        &text,
+    case(
+        "connect(plant.transmission,",
+        "connect(plant.escaped,",
+        Kind::TypeMismatch,
         "controller.transmission",
         0,
         "joins a Boolean output to a Real input",
@@ -421,14 +396,10 @@ fn type_mismatch_across_a_connection() {
 
 #[test]
 fn unit_mismatch_across_a_connection() {
-    let text = edit(
+    case(
         "connect(plant.rho_dot, controller.rho_dot_true)",
         "connect(plant.rho, controller.rho_dot_true)",
-    );
-    let d = error(&text, Kind::UnitMismatch);
-    check(
-        &d,
-        &text,
+        Kind::UnitMismatch,
         "controller.rho_dot_true",
         0,
         "joins an output in m to an input in m/s",
@@ -462,21 +433,19 @@ fn an_unconnected_input_is_a_warning() {
 
 #[test]
 fn values_outside_min_max() {
-    let text = edit("drive = n_exlo", "drive = 7");
-    let d = error(&text, Kind::OutOfRange);
-    check(
-        &d,
-        &text,
+    case(
+        "drive = n_exlo",
+        "drive = 7",
+        Kind::OutOfRange,
         "7",
         0,
         "`plant.drive` = 7 is outside its range [0, 5]",
         "AtomCavity declares `drive` in [0, 5]",
     );
-    let text = edit("drive = n_exlo", "drive = n_exlo, substeps = 2 * seed - 2");
-    let d = error(&text, Kind::OutOfRange);
-    check(
-        &d,
-        &text,
+    case(
+        "drive = n_exlo",
+        "drive = n_exlo, substeps = 2 * seed - 2",
+        Kind::OutOfRange,
         "2 * seed - 2",
         0,
         "`plant.substeps` = 0 is outside its range [1, 1000000]",
@@ -486,21 +455,19 @@ fn values_outside_min_max() {
 
 #[test]
 fn values_not_in_the_enumeration() {
-    let text = edit("Motion.three_d", "Motion.three_D");
-    let d = error(&text, Kind::NotAnItem);
-    check(
-        &d,
-        &text,
+    case(
+        "Motion.three_d",
+        "Motion.three_D",
+        Kind::NotAnItem,
         "Motion.three_D",
         0,
         "`three_D` is not an item of the enumeration Motion of `plant.motion`",
         "did you mean `Motion.three_d`?",
     );
-    let text = edit("Strategy.wait_cycle", "Strategy.wait");
-    let d = error(&text, Kind::NotAnItem);
-    check(
-        &d,
-        &text,
+    case(
+        "Strategy.wait_cycle",
+        "Strategy.wait",
+        Kind::NotAnItem,
         "Strategy.wait",
         0,
         "not an item",
@@ -510,21 +477,19 @@ fn values_not_in_the_enumeration() {
 
 #[test]
 fn setting_an_output_or_a_calculated_parameter() {
-    let text = edit("drive = n_exlo)", "drive = n_exlo, rho = 1e-6)");
-    let d = error(&text, Kind::NotSettable);
-    check(
-        &d,
-        &text,
+    case(
+        "drive = n_exlo)",
+        "drive = n_exlo, rho = 1e-6)",
+        Kind::NotSettable,
         "rho",
         0,
         "`plant.rho` is an output of AtomCavity; it cannot be set",
         "connect(...)",
     );
-    let text = edit("drive = n_exlo)", "drive = n_exlo, fock_states = 8)");
-    let d = error(&text, Kind::NotSettable);
-    check(
-        &d,
-        &text,
+    case(
+        "drive = n_exlo)",
+        "drive = n_exlo, fock_states = 8)",
+        Kind::NotSettable,
         "fock_states",
         0,
         "`plant.fock_states` is a calculated parameter",
@@ -534,41 +499,37 @@ fn setting_an_output_or_a_calculated_parameter() {
 
 #[test]
 fn modifications_of_the_wrong_type() {
-    let text = edit("seed = seed", "seed = 1.5");
-    let d = error(&text, Kind::WrongType);
-    check(
-        &d,
-        &text,
+    case(
+        "seed = seed",
+        "seed = 1.5",
+        Kind::WrongType,
         "1.5",
         0,
         "a Real value (1.5) for the Integer variable `plant.seed`",
         "whole number",
     );
-    let text = edit("drive = n_exlo)", "drive = n_exlo, shot_noise = 1)");
-    let d = error(&text, Kind::WrongType);
-    check(
-        &d,
-        &text,
+    case(
+        "drive = n_exlo)",
+        "drive = n_exlo, shot_noise = 1)",
+        Kind::WrongType,
         "1",
         1,
         "an Integer value (1) for the Boolean variable `plant.shot_noise`",
         "Boolean value",
     );
-    let text = edit("Motion.three_d", "Strategy.naive");
-    let d = error(&text, Kind::WrongType);
-    check(
-        &d,
-        &text,
+    case(
+        "Motion.three_d",
+        "Strategy.naive",
+        Kind::WrongType,
         "Strategy.naive",
         0,
         "for the Motion variable `plant.motion`",
         "Motion.three_d",
     );
-    let text = edit("Integer seed = 1 ", "Integer seed = 10 / 2 ");
-    let d = error(&text, Kind::WrongType);
-    check(
-        &d,
-        &text,
+    case(
+        "Integer seed = 1 ",
+        "Integer seed = 10 / 2 ",
+        Kind::WrongType,
         "10 / 2",
         0,
         "a Real value (5) for the Integer parameter `seed`",
@@ -578,11 +539,10 @@ fn modifications_of_the_wrong_type() {
 
 #[test]
 fn arithmetic_without_a_finite_value() {
-    let text = edit("n_exlo = 0.05", "n_exlo = 0.05 / (seed - 1)");
-    let d = error(&text, Kind::BadValue);
-    check(
-        &d,
-        &text,
+    case(
+        "n_exlo = 0.05",
+        "n_exlo = 0.05 / (seed - 1)",
+        Kind::BadValue,
         "0.05 / (seed - 1)",
         0,
         "no finite value",
@@ -606,11 +566,10 @@ fn names_declared_or_modified_twice() {
         "`plant` is declared twice",
         "its own name",
     );
-    let text = edit("seed = seed,", "seed = seed, seed = 2,");
-    let d = error(&text, Kind::Duplicate);
-    check(
-        &d,
-        &text,
+    case(
+        "seed = seed,",
+        "seed = seed, seed = 2,",
+        Kind::Duplicate,
         "seed",
         4,
         "`plant.seed` is modified twice",
@@ -620,14 +579,10 @@ fn names_declared_or_modified_twice() {
 
 #[test]
 fn the_experiment_annotation() {
-    let text = edit(
+    case(
         "  annotation(experiment(StartTime = 0, StopTime = 1e-3, Interval = 1e-6));\n",
         "",
-    );
-    let d = error(&text, Kind::BadExperiment);
-    check(
-        &d,
-        &text,
+        Kind::BadExperiment,
         "T",
         0,
         "the model `T` has no experiment annotation",
@@ -644,21 +599,19 @@ fn the_experiment_annotation() {
         "`Intervall` is not an experiment setting",
         "did you mean `Interval`?",
     );
-    let text = edit("Interval = 1e-6", "Interval = 3e-4");
-    let d = error(&text, Kind::BadExperiment);
-    check(
-        &d,
-        &text,
+    case(
+        "Interval = 1e-6",
+        "Interval = 3e-4",
+        Kind::BadExperiment,
         "Interval = 3e-4",
         0,
         "is not a whole number of Intervals",
         "StopTime = StartTime + n · Interval",
     );
-    let text = edit("StopTime = 1e-3", "StopTime = -1");
-    let d = error(&text, Kind::BadExperiment);
-    check(
-        &d,
-        &text,
+    case(
+        "StopTime = 1e-3",
+        "StopTime = -1",
+        Kind::BadExperiment,
         "StopTime = -1",
         0,
         "the StopTime -1 is not after the StartTime 0",

@@ -43,15 +43,16 @@ pub(crate) fn resolve(
         }
         let key = (to.component, to.var.value_reference);
         if let Some(first) = fed.get(&key) {
+            let what = format!("the input `{}`", text(source, to.at));
             diags.push(
-                Diagnostic::error(
+                Diagnostic::twice(
                     Kind::InputConnectedTwice,
                     source,
+                    &what,
+                    "connected",
                     to.at.span.clone(),
-                    format!("the input `{}` is connected twice", text(source, to.at)),
+                    first.clone(),
                 )
-                .label("connected again here")
-                .note(first.clone(), "first connected here")
                 .hint("an input takes one signal: remove one of the two connections"),
             );
             continue;

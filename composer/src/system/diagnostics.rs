@@ -175,6 +175,21 @@ impl Diagnostic {
         self
     }
 
+    /// The second `what` of something allowed once ("`x` is declared twice"): `again`
+    /// is underlined, `first` marked; `verb` is the participle ("declared").
+    pub(crate) fn twice(
+        kind: Kind,
+        source: &Arc<Source>,
+        what: &str,
+        verb: &str,
+        again: Span,
+        first: Span,
+    ) -> Self {
+        Self::error(kind, source, again, format!("{what} is {verb} twice"))
+            .label(format!("{verb} again here"))
+            .note(first, format!("first {verb} here"))
+    }
+
     /// `file:line:column` of the start of the span.
     pub fn location(&self) -> String {
         let (line, column) = self.source.line_col(self.span.start);

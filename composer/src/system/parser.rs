@@ -348,22 +348,41 @@ fn expression(i: &mut Tokens<'_>) -> PResult<Expr> {
             };
         }
     }
-    let add = alt((
-        sym(TokenKind::Plus, "+").value(BinOp::Add),
-        sym(TokenKind::Minus, "-").value(BinOp::Sub),
-    ));
-    let rest: Vec<(BinOp, Expr)> = repeat(0.., (add, cut_err(term))).parse_next(i)?;
-    Ok(rest.into_iter().fold(lhs, |l, (op, r)| binary(op, l, r)))
+    binary_level(
+        i,
+        lhs,
+        [
+            (TokenKind::Plus, "+", BinOp::Add),
+            (TokenKind::Minus, "-", BinOp::Sub),
+        ],
+        term,
+    )
 }
 
 /// `factor {(*|/) factor}`
 fn term(i: &mut Tokens<'_>) -> PResult<Expr> {
     let lhs = factor(i)?;
-    let mul = alt((
-        sym(TokenKind::Star, "*").value(BinOp::Mul),
-        sym(TokenKind::Slash, "/").value(BinOp::Div),
-    ));
-    let rest: Vec<(BinOp, Expr)> = repeat(0.., (mul, cut_err(factor))).parse_next(i)?;
+    binary_level(
+        i,
+        lhs,
+        [
+            (TokenKind::Star, "*", BinOp::Mul),
+            (TokenKind::Slash, "/", BinOp::Div),
+        ],
+        factor,
+    )
+}
+
+/// `lhs {op operand}`, left-associative, for the two operators `ops`.
+fn binary_level(
+    i: &mut Tokens<'_>,
+    lhs: Expr,
+    ops: [(TokenKind, &'static str, BinOp); 2],
+    operand: fn(&mut Tokens<'_>) -> PResult<Expr>,
+) -> PResult<Expr> {
+    let [(k1, t1, op1), (k2, t2, op2)] = ops;
+    let op = alt((sym(k1, t1).value(op1), sym(k2, t2).value(op2)));
+    let rest: Vec<(BinOp, Expr)> = repeat(0.., (op, cut_err(operand))).parse_next(i)?;
     Ok(rest.into_iter().fold(lhs, |l, (op, r)| binary(op, l, r)))
 }
 

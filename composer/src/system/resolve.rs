@@ -166,15 +166,16 @@ fn check_unique_names(model: &Model, source: &Arc<Source>, diags: &mut Diagnosti
             Element::Component(c) => &c.name,
         };
         if let Some(first) = seen.insert(&name.name, name) {
+            let what = format!("`{}`", name.name);
             diags.push(
-                Diagnostic::error(
+                Diagnostic::twice(
                     Kind::Duplicate,
                     source,
+                    &what,
+                    "declared",
                     name.span.clone(),
-                    format!("`{}` is declared twice", name.name),
+                    first.span.clone(),
                 )
-                .label("declared again here")
-                .note(first.span.clone(), "first declared here")
                 .hint("give each parameter and component its own name"),
             );
         }
@@ -296,15 +297,16 @@ fn component(
     let mut mods: Vec<Modification> = Vec::new();
     for m in &c.modifications {
         if let Some(first) = mods.iter().find(|x| x.name.name == m.name.name) {
+            let what = format!("`{}.{}`", c.name.name, m.name.name);
             diags.push(
-                Diagnostic::error(
+                Diagnostic::twice(
                     Kind::Duplicate,
                     source,
+                    &what,
+                    "modified",
                     m.name.span.clone(),
-                    format!("`{}.{}` is modified twice", c.name.name, m.name.name),
+                    first.name.span.clone(),
                 )
-                .label("modified again here")
-                .note(first.name.span.clone(), "first modified here")
                 .hint("keep one of the two"),
             );
             continue;
