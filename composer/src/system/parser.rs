@@ -1,4 +1,4 @@
-//! The parser: winnow combinators over the lexer's tokens, building the [`ast`].
+//! The parser: winnow combinators over the lexer's tokens, building the [`super::ast`] nodes.
 //!
 //! A syntax error stops the parse at the first mistake (no cascade of follow-on
 //! errors): it names what was expected and what was found, where.
