@@ -63,55 +63,13 @@ pub(crate) fn resolve(
             source,
         })
         .collect();
-    let mut component_overrides: HashMap<&str, Vec<&Override>> = HashMap::new();
-    for o in overrides {
-        let span = o.target[0].span.start..o.target[o.target.len() - 1].span.end;
-        match o.target.as_slice() {
-            [p] => match bindings.iter_mut().find(|b| b.decl.name.name == p.name) {
-                Some(b) => {
-                    b.value = &o.value;
-                    b.source = &o.source;
-                }
-                None => diags.push(
-                    Diagnostic::error(
-                        Kind::UnknownParameter,
-                        &o.source,
-                        span,
-                        format!("unknown parameter `{}`", p.name),
-                    )
-                    .label("no parameter of this system has this name")
-                    .hint(if component_names.contains(&p.name.as_str()) {
-                        format!(
-                            "`{}` is a component: set one of its variables, as in `{}.seed=7`",
-                            p.name, p.name
-                        )
-                    } else {
-                        format!(
-                            "the system's parameters are {}",
-                            super::diagnostics::list(parameter_names.iter().copied(), "and")
-                        )
-                    })
-                    .maybe_hint(suggest(&p.name, parameter_names.iter().copied())),
-                ),
-            },
-            [c, _] => match component_names.iter().find(|n| **n == c.name) {
-                Some(n) => component_overrides.entry(n).or_default().push(o),
-                None => diags.push(unknown_component(&o.source, c, &component_names)),
-            },
-            _ => diags.push(
-                Diagnostic::error(
-                    Kind::UnknownVariable,
-                    &o.source,
-                    span,
-                    "expected `parameter` or `component.variable`",
-                )
-                .label("too many parts")
-                .hint(
-                    "set a system parameter (`seed=7`) or a component's variable (`plant.seed=7`)",
-                ),
-            ),
-        }
-    }
+    let mut component_overrides = sort_overrides(
+        overrides,
+        &mut bindings,
+        &component_names,
+        &parameter_names,
+        &mut diags,
+    );
     let mut env = Env::new(bindings, component_names.clone());
     let values: Vec<(String, Value)> = env
         .all(&mut diags)
@@ -146,6 +104,67 @@ pub(crate) fn resolve(
         origin: None,
     });
     (system, diags)
+}
+
+/// Puts each override in force: a system parameter's replaces its expression in
+/// `bindings`; a component variable's is returned under its component's name.
+fn sort_overrides<'a>(
+    overrides: &'a [Override],
+    bindings: &mut [Binding<'a>],
+    component_names: &[&'a str],
+    parameter_names: &[&str],
+    diags: &mut Diagnostics,
+) -> HashMap<&'a str, Vec<&'a Override>> {
+    let mut component_overrides: HashMap<&'a str, Vec<&'a Override>> = HashMap::new();
+    for o in overrides {
+        let span = o.target[0].span.start..o.target[o.target.len() - 1].span.end;
+        match o.target.as_slice() {
+            [p] => match bindings.iter_mut().find(|b| b.decl.name.name == p.name) {
+                Some(b) => {
+                    b.value = &o.value;
+                    b.source = &o.source;
+                }
+                None => diags.push(
+                    Diagnostic::error(
+                        Kind::UnknownParameter,
+                        &o.source,
+                        span,
+                        format!("unknown parameter `{}`", p.name),
+                    )
+                    .label("no parameter of this system has this name")
+                    .hint(if component_names.contains(&p.name.as_str()) {
+                        format!(
+                            "`{}` is a component: set one of its variables, as in `{}.seed=7`",
+                            p.name, p.name
+                        )
+                    } else {
+                        format!(
+                            "the system's parameters are {}",
+                            super::diagnostics::list(parameter_names.iter().copied(), "and")
+                        )
+                    })
+                    .maybe_hint(suggest(&p.name, parameter_names.iter().copied())),
+                ),
+            },
+            [c, _] => match component_names.iter().find(|n| **n == c.name) {
+                Some(&n) => component_overrides.entry(n).or_default().push(o),
+                None => diags.push(unknown_component(&o.source, c, component_names)),
+            },
+            _ => diags.push(
+                Diagnostic::error(
+                    Kind::UnknownVariable,
+                    &o.source,
+                    span,
+                    "expected `parameter` or `component.variable`",
+                )
+                .label("too many parts")
+                .hint(
+                    "set a system parameter (`seed=7`) or a component's variable (`plant.seed=7`)",
+                ),
+            ),
+        }
+    }
+    component_overrides
 }
 
 fn declared_value(v: Val) -> Value {
