@@ -12,6 +12,7 @@ pub mod closed_loop;
 pub mod ensemble;
 pub mod master;
 pub mod stats;
+pub mod system;
 
 pub use closed_loop::{run_drop, DropRecord, LoopConfig, Setting};
 pub use ensemble::{run_ensemble, EnsembleSummary};

@@ -382,11 +382,7 @@ mod tests {
         }
     }
 
-    fn pair(
-        scheme: Scheme,
-        end_after: Option<u32>,
-        fail_at: Option<u32>,
-    ) -> (Master, StepLog) {
+    fn pair(scheme: Scheme, end_after: Option<u32>, fail_at: Option<u32>) -> (Master, StepLog) {
         let log = Arc::new(Mutex::new(Vec::new()));
         let mk = |name: &'static str, end_after, fail_at| Component {
             name: name.to_string(),
