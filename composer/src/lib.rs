@@ -10,7 +10,9 @@
 
 pub mod closed_loop;
 pub mod ensemble;
+pub mod fmi_slave;
 pub mod master;
+pub mod run;
 pub mod stats;
 pub mod system;
 

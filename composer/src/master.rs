@@ -29,17 +29,8 @@
 //! reports. Any other failure is a [`MasterError`] naming the component, the call, the
 //! time and the slave's last log line.
 
+pub use crate::system::Value;
 use std::fmt;
-
-/// A value of an FMI variable.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Value {
-    Real(f64),
-    /// Integer and Enumeration values.
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
 
 /// The FMI base type of a variable, for typed connections.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,28 +39,6 @@ pub enum Kind {
     Integer,
     Boolean,
     String,
-}
-
-impl Value {
-    pub fn kind(&self) -> Kind {
-        match self {
-            Value::Real(_) => Kind::Real,
-            Value::Integer(_) => Kind::Integer,
-            Value::Boolean(_) => Kind::Boolean,
-            Value::String(_) => Kind::String,
-        }
-    }
-}
-
-impl fmt::Display for Value {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Value::Real(x) => write!(f, "{x}"),
-            Value::Integer(x) => write!(f, "{x}"),
-            Value::Boolean(b) => write!(f, "{}", u8::from(*b)),
-            Value::String(s) => write!(f, "{s}"),
-        }
-    }
 }
 
 /// How one step of a slave ended.
@@ -101,7 +70,8 @@ impl SlaveError {
     }
 }
 
-/// What the master needs of a co-simulation slave. Value references are the slave's own.
+/// What the master needs of a co-simulation slave. Value references are the slave's own;
+/// an [`Value::Enumeration`] is set as its Integer value.
 pub trait Slave: Send {
     /// Sets a parameter or input.
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), SlaveError>;

@@ -8,8 +8,8 @@ use composer::Setting;
 use feedback::{Level, Strategy};
 use std::path::PathBuf;
 
-/// Runs the atom-cavity plant and the feedback controller together in process and
-/// prints the paper's statistics
+/// Co-simulates systems of FMI 2.0 Co-Simulation FMUs described in Modelica: the
+/// atom-cavity plant and its feedback controller, or any other FMUs
 #[derive(Debug, Parser)]
 #[command(name = "composer", version, propagate_version = true)]
 pub struct Cli {
@@ -19,12 +19,71 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a system file through the FMI master and write its outputs as CSV
+    ///
+    /// Loads every component's FMU, sets the start values of the system file (and of
+    /// --set), steps them with the experiment's communication step (Gauss-Seidel in the
+    /// declared order, or --jacobi) and writes `time` and one `component.variable` column
+    /// per recorded variable, one row per communication point. Prints one summary line.
+    Run(RunArgs),
+    /// Check a system file against its FMUs without running it
+    Check(SystemArgs),
+    /// List the components of a system and their variables (causality, type, unit, start)
+    List(SystemArgs),
+    /// Draw a CSV written by `composer run` like the paper's Figs. 6-8 (SVG)
+    Plot(PlotArgs),
     /// Run atom drops with the controller in the loop and print the statistics
     ///
     /// Runs N drops (seeds S, S+1, ...) at 1 us information steps and prints the trigger
     /// fraction, the dwell statistics, the figure of merit M and the energy change. The
     /// results do not depend on --threads.
     Ensemble(EnsembleArgs),
+}
+
+/// A system file and where its FMUs are found.
+#[derive(Debug, Args)]
+pub struct SystemArgs {
+    /// The system file (a Modelica model; see the README's "System language")
+    #[arg(value_name = "SYSTEM.mo")]
+    pub system: PathBuf,
+    /// A folder searched for a component type's FMU (`<Type>.fmu` or an unpacked
+    /// `<Type>/`), before COMPOSER_FMU_PATH, the system file's folder and a checkout's
+    /// target/fmu/ (repeatable)
+    #[arg(long, value_name = "DIR")]
+    pub fmu_path: Vec<PathBuf>,
+    /// Set a parameter or input start value, as in the system file: `plant.seed=7`,
+    /// `controller.strategy=Strategy.naive`, or a system parameter `seed=7` (repeatable)
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// Stop time [s], instead of the experiment annotation's StopTime
+    #[arg(long, value_name = "T", value_parser = finite, allow_negative_numbers = true)]
+    pub stop_time: Option<f64>,
+    /// The CSV to write [default: SYSTEM.csv beside the system file]
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// The variables to record, `component.variable,...` [default: every output]
+    #[arg(long, value_name = "COMP.VAR,...", value_delimiter = ',')]
+    pub record: Vec<String>,
+    /// Couple by Jacobi (every input from the outputs of the previous communication
+    /// point: one step of delay on every connection) instead of Gauss-Seidel
+    #[arg(long)]
+    pub jacobi: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// A CSV written by `composer run`
+    #[arg(value_name = "FILE.csv")]
+    pub csv: PathBuf,
+    /// The SVG to write [default: FILE.svg beside the CSV]
+    #[arg(short = 'o', long = "out", value_name = "FILE.svg")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

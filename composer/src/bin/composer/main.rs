@@ -1,10 +1,14 @@
-//! `composer`: runs drops of the closed loop and prints the paper's statistics.
+//! `composer`: co-simulates a system file's FMUs, checks and lists systems, plots runs,
+//! and runs ensembles of drops with the paper's statistics.
 //!
 //! ```text
+//! composer run examples/WaitCycle3D.mo --set seed=7 --out drop7.csv
+//! composer plot drop7.csv -o drop7.svg
 //! composer ensemble --drops 2000 --strategy wait_cycle --motion three_d
 //! ```
 
 mod args;
+mod systems;
 
 use args::{Cli, Command, EnsembleArgs};
 use cavity_qed::cli::{self, print, Failure};
@@ -16,6 +20,10 @@ fn main() -> std::process::ExitCode {
     cli::finish(
         "composer",
         match cli.command {
+            Command::Run(a) => systems::run(&a),
+            Command::Check(a) => systems::check(&a),
+            Command::List(a) => systems::list(&a),
+            Command::Plot(a) => systems::plot(&a),
             Command::Ensemble(a) => ensemble(&a),
         },
     )

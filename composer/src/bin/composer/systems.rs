@@ -1,0 +1,154 @@
+//! The subcommands on system files: `run`, `check`, `list`, and `plot` of a run's CSV.
+
+use crate::args::{PlotArgs, RunArgs, SystemArgs};
+use cavity_qed::cli::{check_writable, print, Failure};
+use composer::master::Scheme;
+use composer::run::{run_to_file, FmuCache, RunOptions};
+use composer::system::{self, SearchPath, System};
+use model_description::{Causality, VarKind};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Diagnostics as the terminal shows them (colour only on a terminal).
+fn rendered(d: &system::Diagnostics) -> String {
+    d.render(std::io::stderr().is_terminal())
+}
+
+/// Loads the system with its `--set` overrides; prints its warnings.
+fn load(a: &SystemArgs) -> Result<System, Failure> {
+    let catalog = SearchPath::standard(&a.system, &a.fmu_path);
+    let mut s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
+    for assignment in &a.set {
+        s.set(assignment)
+            .map_err(|d| Failure::Usage(rendered(&d)))?;
+    }
+    if !s.warnings.is_empty() {
+        eprint!("{}", rendered(&s.warnings));
+    }
+    Ok(s)
+}
+
+/// `composer run`.
+pub fn run(a: &RunArgs) -> Result<(), Failure> {
+    let mut system = load(&a.system)?;
+    if let Some(t) = a.stop_time {
+        let e = &mut system.experiment;
+        if t <= e.start_time {
+            return Err(Failure::invalid(
+                "--stop-time",
+                t,
+                format!("a time after the start time {} s", e.start_time),
+            ));
+        }
+        e.stop_time = t;
+    }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| a.system.system.with_extension("csv"));
+    check_writable("--out", &out)?;
+    let options = RunOptions {
+        scheme: if a.jacobi {
+            Scheme::Jacobi
+        } else {
+            Scheme::GaussSeidel
+        },
+        record: a.record.clone(),
+    };
+    let mut cache = FmuCache::default();
+    let summary = run_to_file(&system, &mut cache, &options, &out).map_err(|e| match e {
+        composer::run::RunError::Record { .. } => Failure::Usage(e.to_string()),
+        other => Failure::Other(other.to_string()),
+    })?;
+    print(&format!(
+        "{}: {summary}; wrote {}\n",
+        system.name,
+        out.display()
+    ))
+}
+
+/// `composer check`.
+pub fn check(a: &SystemArgs) -> Result<(), Failure> {
+    let s = load(a)?;
+    let e = s.experiment;
+    print(&format!(
+        "{}: ok: {} components, {} connections, {} steps of {:e} s from {} s to {} s{}\n",
+        s.name,
+        s.components.len(),
+        s.connections.len(),
+        e.steps(),
+        e.interval,
+        e.start_time,
+        e.stop_time,
+        if s.warnings.is_empty() {
+            String::new()
+        } else {
+            format!(", {} warnings", s.warnings.len())
+        }
+    ))
+}
+
+/// `composer list`.
+pub fn list(a: &SystemArgs) -> Result<(), Failure> {
+    let s = load(a)?;
+    let mut out = String::new();
+    for c in &s.components {
+        out.push_str(&format!(
+            "{} : {} ({})\n",
+            c.name,
+            c.type_name,
+            c.fmu.display()
+        ));
+        out.push_str(
+            "  variable                  causality            type         unit    start\n",
+        );
+        for v in &c.model.variables {
+            if v.causality == Causality::Independent {
+                continue;
+            }
+            let (ty, unit) = match &v.kind {
+                VarKind::Real { unit, .. } => {
+                    ("Real".to_string(), unit.clone().unwrap_or_default())
+                }
+                VarKind::Enumeration { type_name, .. } => (type_name.clone(), String::new()),
+                k => (k.type_name().to_string(), String::new()),
+            };
+            let set = c.start_values.iter().find(|sv| sv.name == v.name);
+            let start = match (set, &v.kind) {
+                (Some(sv), _) => format!("{} (set)", sv.value),
+                (None, VarKind::Real { start: Some(x), .. }) => x.to_string(),
+                (None, VarKind::Integer { start: Some(x), .. }) => x.to_string(),
+                (None, VarKind::Boolean { start: Some(b) }) => b.to_string(),
+                (None, VarKind::String { start: Some(s) }) => format!("{s:?}"),
+                (
+                    None,
+                    VarKind::Enumeration {
+                        type_name,
+                        start: Some(x),
+                    },
+                ) => c
+                    .model
+                    .enumeration(type_name)
+                    .and_then(|e| e.items.iter().find(|i| i.value == *x))
+                    .map_or(x.to_string(), |i| i.name.clone()),
+                _ => String::new(),
+            };
+            out.push_str(&format!(
+                "  {:<25} {:<20} {:<12} {:<7} {}\n",
+                v.name,
+                v.causality.as_str(),
+                ty,
+                unit,
+                start
+            ));
+        }
+    }
+    print(&out)
+}
+
+/// `composer plot`.
+pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
+    let out: PathBuf = a.out.clone().unwrap_or_else(|| a.csv.with_extension("svg"));
+    let _ = (&out, &a.csv);
+    Err(Failure::Other("composer plot: not wired yet".into()))
+}
