@@ -7,7 +7,8 @@
 //! # Time
 //!
 //! Communication points are integer ticks: t_n = t_0 + n·h, computed from n every step,
-//! never by adding h up, so a million 1 µs steps end on exactly 1 s.
+//! never by adding h up, so a million 1 µs steps end on exactly 1 s; every step is passed
+//! the same h.
 //!
 //! # Coupling
 //!
@@ -250,8 +251,11 @@ impl Master {
         let exp = self.experiment;
         observe(0, exp.start, self)?;
         for n in 0..exp.steps() {
+            // The communication point from its index, the step size the constant h: a
+            // slave sees the same h every step, not (n+1)·h − n·h, which varies in its last
+            // bit and would move an FMU's substeps (and the physics) by round-off.
             let t = exp.time(n);
-            let h = exp.time(n + 1) - t;
+            let h = exp.step;
             if self.scheme == Scheme::Jacobi {
                 // Every input from the outputs at t before anyone steps: gather all the
                 // values first, then set them.

@@ -2,9 +2,10 @@
 //!
 //! 0. `cargo fmt --check` and `cargo clippy -- -D warnings` over the workspace (skip with
 //!    `--no-lint`);
-//! 1. `cargo test --workspace --release` (release: the statistical and time-integration
+//! 1. the FMUs, packaged by `cargo xtask fmu` (the composer's tests run the example
+//!    systems through them);
+//! 2. `cargo test --workspace --release` (release: the statistical and time-integration
 //!    tests are heavy, and the FMUs are built in the same profile, so nothing compiles twice);
-//! 2. the FMUs, packaged by `cargo xtask fmu`;
 //! 3. `cargo xtask leak-check --quick` (with the Rust part; skip with `--no-leak-check`):
 //!    every FMU cycled natively and under valgrind, under a minute on two cores (skipped
 //!    with a message where valgrind is not installed: `apt-get install -y valgrind`);
@@ -57,6 +58,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             "warnings",
         ]))?;
     }
+    // The FMUs, once, for the composer's FMI tests, the leak check and the cross-tool
+    // tests.
+    crate::fmu::run(root, &[])?;
     if rust {
         run_checked(Command::new(&cargo).current_dir(root).args([
             "test",
@@ -64,8 +68,6 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             "--release",
         ]))?;
     }
-    // The FMUs, once, for the leak check and the cross-tool tests.
-    crate::fmu::run(root, &[])?;
     if rust && !has("--no-leak-check") {
         crate::leak::run(root, &["--quick".to_string(), "--no-build".to_string()])?;
     }
