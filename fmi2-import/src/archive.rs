@@ -203,16 +203,19 @@ fn summary(contents: &[String]) -> Vec<String> {
     v
 }
 
+/// The bytes a `file:` URI path may carry unescaped: RFC 3986 unreserved characters and
+/// the path separator.
+const PATH: &percent_encoding::AsciiSet = &percent_encoding::NON_ALPHANUMERIC
+    .remove(b'/')
+    .remove(b'-')
+    .remove(b'.')
+    .remove(b'_')
+    .remove(b'~');
+
 /// `file://` + the percent-encoded absolute path + `/`.
 pub(crate) fn file_uri(path: &Path) -> String {
-    let mut uri = String::from("file://");
-    for &b in path.as_os_str().as_encoded_bytes() {
-        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
-            uri.push(b as char);
-        } else {
-            uri.push_str(&format!("%{b:02X}"));
-        }
-    }
+    let bytes = path.as_os_str().as_encoded_bytes();
+    let mut uri = format!("file://{}", percent_encoding::percent_encode(bytes, PATH));
     if !uri.ends_with('/') {
         uri.push('/');
     }

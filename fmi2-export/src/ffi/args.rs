@@ -63,23 +63,18 @@ pub fn resource_path(uri: &str) -> Option<PathBuf> {
     } else {
         rest
     };
-    let bytes = path.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            if i + 2 >= bytes.len() {
-                return None; // a '%' without two hex digits: malformed URI
-            }
-            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
+    // A '%' must start an escape of two hex digits (the decoder would keep a stray one).
+    let escapes_ok = path.match_indices('%').all(|(i, _)| {
+        path.get(i + 1..i + 3)
+            .is_some_and(|h| h.bytes().all(|b| b.is_ascii_hexdigit()))
+    });
+    if !escapes_ok {
+        return None;
     }
-    let s = String::from_utf8(out).ok()?;
+    let s = percent_encoding::percent_decode_str(path)
+        .decode_utf8()
+        .ok()?
+        .into_owned();
     let trimmed = if s.len() > 1 {
         s.trim_end_matches('/')
     } else {
