@@ -6,6 +6,7 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod drop;
 mod fmu;
 mod golden;
 mod leak;
@@ -20,6 +21,7 @@ fn main() -> Result<()> {
         Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
         Some("leak-check") => leak::run(&root, &args[1..]),
         Some("golden") => golden::run(&root),
+        Some("drop") => drop::run(&root, &args[1..]),
         Some("readme") => readme::run(&root),
         _ => {
             eprintln!(
@@ -27,6 +29,7 @@ fn main() -> Result<()> {
                  tasks:\n  \
                  test [--rust-only|--python-only|--no-lint|--no-leak-check] [-- PYTEST ARGS]\n\
                  \x20                                                  run the whole test suite\n  \
+                 drop [--seed N] [--system FILE.mo]              one atom drop of the closed loop: drop.csv, drop.svg\n  \
                  fmu                                              build target/fmu/*.fmu\n  \
                  golden                                           rewrite modelDescription/golden/ from the declarations\n  \
                  readme                                           rewrite the README's variable tables from the declarations\n  \
