@@ -111,3 +111,112 @@ fn help_with_defaults_and_version() {
     assert_eq!(code, 2);
     assert!(err.contains("ensemble"), "{err}");
 }
+
+/// The example system files and the checkout's packaged FMUs (`cargo xtask fmu`).
+fn example(name: &str) -> String {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let fmu = format!("{root}/target/fmu/AtomCavity.fmu");
+    assert!(
+        std::path::Path::new(&fmu).exists(),
+        "{fmu} is missing: run `cargo xtask fmu` first (`cargo xtask test` does)"
+    );
+    format!("{root}/examples/{name}.mo")
+}
+
+#[test]
+fn check_and_list_describe_a_system() {
+    let (code, out, err) = run(&["check", &example("WaitCycle3D")]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        out.trim(),
+        "WaitCycle3D: ok: 2 components, 4 connections, 5000 steps of 1e-6 s from 0 s to 0.005 s"
+    );
+    let (code, out, err) = run(&["list", &example("WaitCycle3D"), "--set", "seed=7"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("plant : AtomCavity ("), "{out}");
+    let seed = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("seed "))
+        .unwrap();
+    assert!(
+        seed.contains("parameter") && seed.ends_with("7 (set)"),
+        "{seed}"
+    );
+    let strategy = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("strategy "))
+        .unwrap();
+    assert!(
+        strategy.contains("Strategy") && strategy.ends_with("wait_cycle (set)"),
+        "{strategy}"
+    );
+}
+
+#[test]
+fn run_writes_the_csv_and_one_summary_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("drop8.csv");
+    let (code, out, err) = run(&[
+        "run",
+        &example("WaitCycle3D"),
+        "--set",
+        "seed=8",
+        "--record",
+        "plant.rho,controller.drive,controller.triggered",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("`plant` ended the run at t = 3.9462499999999996e-4 s (395 steps); triggered at 178.0 us, dwell 216.6 us, 4 switches after the trigger"),
+        "{out}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time,plant.rho,controller.drive,controller.triggered")
+    );
+    assert_eq!(lines.next().unwrap().split(',').next(), Some("0"));
+    // One row per communication point, the last at the escape.
+    assert_eq!(text.lines().count(), 1 + 395 + 1);
+    assert!(text
+        .lines()
+        .last()
+        .unwrap()
+        .starts_with("0.00039462499999999996,"));
+    assert!(!dir.path().join("drop8.csv.part").exists());
+}
+
+#[test]
+fn run_errors_name_the_mistake_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("x.csv");
+    let out = csv.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--record", "plant.rhoo"], "did you mean `rho`?"),
+        (vec!["--record", "pump.rho"], "no component `pump`"),
+        (vec!["--record", "rho"], "component.variable"),
+        (vec!["--set", "plant.seed=-1"], "outside its range"),
+        (
+            vec!["--set", "controller.strategy=Strategy.smart"],
+            "Strategy",
+        ),
+        (vec!["--stop-time", "0"], "--stop-time"),
+    ] {
+        let mut full = vec!["run", "", "--out", out];
+        let system = example("WaitCycle3D");
+        full[1] = &system;
+        full.extend(args.iter().copied());
+        let (code, _, err) = run(&full);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(
+            !csv.exists() && !dir.path().join("x.csv.part").exists(),
+            "{args:?}"
+        );
+    }
+    let (code, _, err) = run(&["check", "/nonexistent/System.mo"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot read the system file"), "{err}");
+}
