@@ -11,6 +11,7 @@
 pub mod closed_loop;
 pub mod ensemble;
 pub mod master;
+pub mod plot;
 pub mod stats;
 pub mod system;
 
