@@ -186,6 +186,12 @@ fn run_writes_the_csv_and_one_summary_line() {
         .unwrap()
         .starts_with("0.00039462499999999996,"));
     assert!(!dir.path().join("drop8.csv.part").exists());
+    let svg = dir.path().join("drop8.svg");
+    let (code, out, err) = run(&["plot", csv.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("397 rows") || out.contains("396 rows"), "{out}");
+    assert!(out.contains("panels: rho, drive"), "{out}");
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }
 
 #[test]

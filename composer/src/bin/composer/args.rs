@@ -84,6 +84,12 @@ pub struct PlotArgs {
     /// The SVG to write [default: FILE.svg beside the CSV]
     #[arg(short = 'o', long = "out", value_name = "FILE.svg")]
     pub out: Option<PathBuf>,
+    /// Radius of the mode-waist circle in the transverse-plane panel [um]
+    #[arg(long, value_name = "W", default_value_t = 14.0, value_parser = finite, allow_negative_numbers = true)]
+    pub waist_um: f64,
+    /// Title above the figure [default: the CSV's file name]
+    #[arg(long)]
+    pub title: Option<String>,
 }
 
 #[derive(Debug, Args)]

@@ -149,6 +149,28 @@ pub fn list(a: &SystemArgs) -> Result<(), Failure> {
 /// `composer plot`.
 pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
     let out: PathBuf = a.out.clone().unwrap_or_else(|| a.csv.with_extension("svg"));
-    let _ = (&out, &a.csv);
-    Err(Failure::Other("composer plot: not wired yet".into()))
+    if !(a.waist_um.is_finite() && a.waist_um > 0.0) {
+        return Err(Failure::invalid(
+            "--waist-um",
+            a.waist_um,
+            "a length > 0 in um",
+        ));
+    }
+    let options = composer::plot::PlotOptions {
+        waist: a.waist_um * 1e-6,
+        title: a.title.clone(),
+    };
+    let summary = composer::plot::plot_csv(&a.csv, &out, &options)
+        .map_err(|e| Failure::Other(e.to_string()))?;
+    let panels: Vec<String> = summary
+        .panel_kinds()
+        .iter()
+        .map(|p| p.to_string())
+        .collect();
+    print(&format!(
+        "wrote {} ({} rows; panels: {})\n",
+        out.display(),
+        summary.rows,
+        panels.join(", ")
+    ))
 }
