@@ -189,7 +189,7 @@ fn run_writes_the_csv_and_one_summary_line() {
     let svg = dir.path().join("drop8.svg");
     let (code, out, err) = run(&["plot", csv.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("397 rows") || out.contains("396 rows"), "{out}");
+    assert!(out.contains("396 rows"), "{out}");
     assert!(out.contains("panels: rho, drive"), "{out}");
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }
