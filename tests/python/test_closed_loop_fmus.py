@@ -1,100 +1,133 @@
-"""The two FMUs coupled by fmpy reproduce the in-process closed loop bit for bit.
+"""An fmpy master and `composer run` write the same CSV, bit for bit.
 
-An independent master written here with fmpy's low-level API steps AtomCavity.fmu and
-FeedbackController.fmu with 1 us communication steps, in the order the `composer`
-documents:
+The independent master is `examples/python/closed_loop.py`: fmpy's low-level API, the
+natural Gauss-Seidel master (both FMUs' clocks from the experiment's start time, the
+constant communication step h, the plant stepped first with the drive the controller
+chose, then the controller with the plant's outputs of that interval). It takes the
+system's start values from `composer list SYSTEM.mo` (the `(set)` ones), so nothing here
+restates an example file.
 
-1. the plant steps over [t_k, t_k+1] with the drive the controller chose;
-2. the controller takes the plant's detected transmission (and its true rho, rho_dot)
-   and steps over [t_k, t_k+1]: that is its sample at t_k+1, and it chooses the next
-   drive. Both clocks start at the experiment's start time (the natural Gauss-Seidel
-   master a user writes from the README).
-
-For several seeds, the trigger time, the escape time and the number of switches after
-the trigger must equal, exactly, what `composer ensemble --records` computes in
-process. This proves the FMU adapters carry the models unchanged through FMI.
+For every strategy example, 3D and 2D, and three seeds each (drops that trigger and one
+that does not; runs that end when the atom escapes, with composer's last row at
+fmi2LastSuccessfulTime, and runs that reach the stop time), the two CSVs have the same
+header and the same rows: every cell parsed to the same double (compared by its bits),
+and the same text. Both read with `fmpy.util.read_csv`.
 """
 
 import csv
+import pathlib
 import subprocess
+import sys
 
+import numpy as np
 import pytest
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description  # noqa: E402
-from fmpy.fmi2 import fmi2LastSuccessfulTime  # noqa: E402
+from fmpy.util import read_csv  # noqa: E402
 
-from fmi_helpers import Instance, stepped  # noqa: E402
-
-DT = 1e-6
-SEEDS = range(1, 13)
-MAX_STEPS = 5000  # composer's default max_time of 5 ms
+RECORD = [
+    "plant.transmission", "plant.rho", "plant.rho_dot", "controller.drive",
+    "controller.rho_est", "controller.rho_dot_est", "controller.triggered",
+    "controller.switch_count",
+]
+SEEDS_3D = (3, 7, 8)  # 3 does not trigger; 7 and 8 trigger (8 switches most)
+# 9 does not trigger; in WaitCycle2D, ConstantExhi2D and ConstantHi2D, 3 or 4 is still
+# trapped at the stop time
+SEEDS_2D = (3, 4, 9)
+STOP_2D = 3e-3  # the 2D examples run to 30 ms; a drop's first 3 ms keep the suite fast
+SYSTEMS = [
+    ("WaitCycle3D", SEEDS_3D, None),
+    ("OpenLoop45us3D", SEEDS_3D, None),
+    ("OpenLoop35us3D", SEEDS_3D, None),
+    ("Naive3D", SEEDS_3D, None),
+    ("PerfectSensing3D", SEEDS_3D, None),
+    ("WaitCycle2D", SEEDS_2D, STOP_2D),
+    ("ConstantExhi2D", SEEDS_2D, STOP_2D),
+    ("ConstantHi2D", SEEDS_2D, STOP_2D),
+    ("OpenLoop40us2D", SEEDS_2D, STOP_2D),
+]
 
 
 @pytest.fixture(scope="module")
-def fmus(fmu_dir, tmp_path_factory):
-    out = {}
-    for name in ("AtomCavity", "FeedbackController"):
-        path = str(fmu_dir / f"{name}.fmu")
-        md = read_model_description(path)
-        out[name] = (md, extract(path, unzipdir=str(tmp_path_factory.mktemp(name))),
-                     {v.name: v.valueReference for v in md.modelVariables})
-    return out
+def closed_loop(project_root):
+    sys.path.insert(0, str(project_root / "examples" / "python"))
+    try:
+        import closed_loop
+    finally:
+        sys.path.pop(0)
+    return closed_loop
 
 
 @pytest.fixture(scope="module")
-def reference(project_root, tmp_path_factory):
-    records = tmp_path_factory.mktemp("composer") / "records.csv"
-    subprocess.run(
-        [str(project_root / "target" / "release" / "composer"), "ensemble", "--drops", str(len(SEEDS)),
-         "--seed", str(SEEDS[0]), "--threads", "2", "--records", str(records)],
-        check=True, capture_output=True, text=True,
-    )
-    with open(records) as f:
-        return {int(r["seed"]): r for r in csv.DictReader(f)}
+def composer(project_root, fmu_dir):
+    exe = project_root / "target" / "release" / "composer"
+    for needed, how in [(exe, "cargo build --release -p composer --bins"),
+                        (fmu_dir / "AtomCavity.fmu", "cargo xtask fmu"),
+                        (fmu_dir / "FeedbackController.fmu", "cargo xtask fmu")]:
+        assert needed.exists(), f"{needed} is missing: run `{how}`"
+    return str(exe)
 
 
-def run_drop(fmus, seed):
-    pmd, pdir, pvr = fmus["AtomCavity"]
-    cmd, cdir, cvr = fmus["FeedbackController"]
-    with Instance(pmd, pdir, name=f"plant{seed}") as plant, Instance(cmd, cdir, name=f"ctrl{seed}") as ctrl:
-        p, c = plant.fmu, ctrl.fmu
-        p.setInteger([pvr["seed"]], [seed])
-        p.setReal([pvr["drive"]], [0.05])
-        plant.init(0.0)
-        ctrl.init(0.0)
-        drive = c.getReal([cvr["drive"]])[0]
-        trigger, escape, switches_at_trigger, switches = None, None, 0, 0
-        for k in range(MAX_STEPS):
-            p.setReal([pvr["drive"]], [drive])
-            if not stepped(p, k * DT, DT):
-                escape = p.getRealStatus(fmi2LastSuccessfulTime)
-                break
-            t_meas, rho, rho_dot = p.getReal([pvr["transmission"], pvr["rho"], pvr["rho_dot"]])
-            c.setReal([cvr["transmission"], cvr["rho_true"], cvr["rho_dot_true"]], [t_meas, rho, rho_dot])
-            c.doStep(currentCommunicationPoint=k * DT, communicationStepSize=DT)
-            drive, trigger_time = c.getReal([cvr["drive"], cvr["trigger_time"]])
-            (triggered,) = c.getBoolean([cvr["triggered"]])
-            (count,) = c.getInteger([cvr["switch_count"]])
-            if triggered and trigger is None:
-                trigger, switches_at_trigger = trigger_time, count
-            if trigger is not None:
-                switches = count - switches_at_trigger
-        return trigger, escape, switches
+@pytest.fixture(scope="module")
+def unzipdirs(fmu_dir, tmp_path_factory):
+    """Each FMU extracted once for all the runs of the module."""
+    return {
+        name: fmpy.extract(str(fmu_dir / f"{name}.fmu"), unzipdir=str(tmp_path_factory.mktemp(name)))
+        for name in ("AtomCavity", "FeedbackController")
+    }
 
 
-def parse(x):
-    return float(x) if x != "" else None
+def bits(text):
+    """A CSV cell as the bits of the double it reads as."""
+    return float(text).hex()
 
 
-def test_fmus_coupled_by_fmpy_reproduce_the_in_process_loop(fmus, reference):
-    triggered = 0
-    for seed in SEEDS:
-        trigger, escape, switches = run_drop(fmus, seed)
-        ref = reference[seed]
-        assert trigger == parse(ref["trigger_time_s"]), f"seed {seed}: trigger"
-        assert escape == parse(ref["escape_time_s"]), f"seed {seed}: escape"
-        if trigger is not None:
-            triggered += 1
-            assert switches == int(ref["switches"]), f"seed {seed}: switches"
-    assert triggered >= 2, f"only {triggered} of {len(SEEDS)} drops triggered: choose other seeds"
+def compare(ours: pathlib.Path, theirs: pathlib.Path, what: str):
+    with open(ours) as f:
+        mine = list(csv.reader(f))
+    with open(theirs) as f:
+        ref = list(csv.reader(f))
+    assert mine[0] == ref[0], f"{what}: header"
+    assert len(mine) == len(ref), f"{what}: {len(mine) - 1} rows, composer {len(ref) - 1}"
+    for i, (a, b) in enumerate(zip(mine[1:], ref[1:])):
+        for name, x, y in zip(ref[0], a, b):
+            assert bits(x) == bits(y), f"{what}: row {i} ({b[0]} s), {name}: fmpy {x}, composer {y}"
+    assert ours.read_bytes() == theirs.read_bytes(), f"{what}: same values, different text"
+    for path in (ours, theirs):
+        traj = read_csv(path)
+        assert list(traj.dtype.names) == ref[0], f"{what}: read_csv({path.name}) names"
+        assert len(traj) == len(ref) - 1
+        assert traj["time"][-1] == float(ref[-1][0])
+
+
+@pytest.mark.parametrize("system, seeds, stop_time", SYSTEMS, ids=[s[0] for s in SYSTEMS])
+def test_fmpy_master_writes_composers_csv_bit_for_bit(
+        system, seeds, stop_time, closed_loop, composer, project_root, fmu_dir, unzipdirs, tmp_path):
+    path = project_root / "examples" / f"{system}.mo"
+    start, default_stop, step = closed_loop.system_experiment(path, composer)
+    stop = stop_time or default_stop
+    triggered, endings = 0, set()
+    for seed in seeds:
+        what = f"{system} seed {seed}"
+        theirs, ours = tmp_path / f"composer{seed}.csv", tmp_path / f"fmpy{seed}.csv"
+        # composer runs on the other core while fmpy's master runs here.
+        run = subprocess.Popen(
+            [composer, "run", str(path), "--set", f"seed={seed}", "--stop-time", repr(stop),
+             "--out", str(theirs), "--record", ",".join(RECORD)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        starts = closed_loop.system_start_values(path, [f"seed={seed}"], composer)
+        assert starts["plant"]["seed"] == str(seed) and "motion" in starts["plant"], starts
+        assert "strategy" in starts["controller"], starts
+        header, rows, ended_by = closed_loop.simulate(
+            fmu_dir, starts, stop, start, step, RECORD, unzipdirs)
+        closed_loop.write_csv(ours, header, rows)
+        out, err = run.communicate()
+        assert run.returncode == 0, f"{what}: composer run failed: {err}"
+        assert (f"`{ended_by}` ended the run" if ended_by else "reached the stop time") in out, \
+            f"{what}: fmpy's master: ended by {ended_by}; composer: {out}"
+        compare(ours, theirs, what)
+        triggered += rows[-1][1 + RECORD.index("controller.triggered")]
+        endings.add(ended_by)
+    # The seeds must exercise the strategy and the last row of an escape.
+    assert 0 < triggered < len(seeds), f"{system}: {triggered} of {len(seeds)} drops triggered"
+    assert "plant" in endings, f"{system}: no drop escaped"
