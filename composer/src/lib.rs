@@ -12,6 +12,7 @@ pub mod closed_loop;
 pub mod ensemble;
 pub mod fmi_slave;
 pub mod master;
+pub mod python_fmu;
 pub mod run;
 pub mod stats;
 pub mod system;

@@ -32,10 +32,29 @@ impl FmuCache {
         if let Some(f) = self.fmus.get(path) {
             return Ok(f.clone());
         }
-        let fmu = Fmu::open(path).map_err(|e| RunError::Load {
+        let load = |message: String| RunError::Load {
             path: path.to_owned(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let fmu = match Fmu::open(path) {
+            // A binary that uses libpython without linking it (pythonfmu's): load the
+            // interpreter's library globally and try once more.
+            Err(fmi2_import::Error::NeedsLibpython { message, .. }) => {
+                let needs =
+                    format!("its binary needs libpython, which it does not link ({message})");
+                let lib = crate::python_fmu::preload_libpython().map_err(|why| {
+                    load(format!("{needs}; {why}; fix: {}", crate::python_fmu::FIX))
+                })?;
+                Fmu::open(path).map_err(|e| {
+                    load(format!(
+                        "{e} (with {} loaded globally); fix: {}",
+                        lib.display(),
+                        crate::python_fmu::FIX
+                    ))
+                })?
+            }
+            r => r.map_err(|e| load(e.to_string()))?,
+        };
         self.fmus.insert(path.to_owned(), fmu.clone());
         Ok(fmu)
     }
