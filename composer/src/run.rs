@@ -53,6 +53,20 @@ impl FmuCache {
                     ))
                 })?
             }
+            Err(fmi2_import::Error::MissingFile {
+                looked_for,
+                contents,
+                ..
+            }) if looked_for.starts_with("binaries/") => {
+                return Err(load(format!(
+                    "it has no binary for this platform: no {looked_for} (the archive \
+                     contains: {}); fix: build or export the FMU for {} (this project's \
+                     FMUs: `cargo xtask fmu`), or get one that ships binaries/{}/",
+                    contents.join(", "),
+                    fmi2_import::PLATFORM,
+                    fmi2_import::PLATFORM
+                )))
+            }
             r => r.map_err(|e| load(e.to_string()))?,
         };
         self.fmus.insert(path.to_owned(), fmu.clone());
