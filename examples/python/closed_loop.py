@@ -1,9 +1,9 @@
 """The closed loop of AtomCavity.fmu and FeedbackController.fmu, coupled with fmpy's
 low-level API exactly as `composer run` couples them.
 
-A master of about a hundred lines that any FMI importer can follow: it writes the same
-CSV as `composer run SYSTEM.mo` (the same columns, the same values bit for bit; the
-test suite checks it for every example system).
+A master that any FMI importer can follow: it writes the same CSV as `composer run
+SYSTEM.mo` (the same columns, the same values bit for bit; the test suite checks it for
+every strategy example).
 
 Usage, from a checkout after `cargo xtask fmu` (and `cargo build --release -p composer`
 for reading a system file)::
