@@ -13,6 +13,7 @@ pub mod ensemble;
 pub mod fmi_slave;
 pub mod master;
 pub mod plot;
+pub mod python_fmu;
 pub mod run;
 pub mod stats;
 pub mod system;
