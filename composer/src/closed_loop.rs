@@ -9,6 +9,7 @@
 //!
 //! So every decision uses only information from before it acts, as in the experiment.
 
+use crate::observe::{DropObserver, Sample};
 use cavity_qed::{shared_table, MotionMode, Plant, PlantParameters, SampleOutcome};
 use feedback::{Controller, Inputs, Level, LevelTables, Params};
 
@@ -163,27 +164,6 @@ pub struct DropRecord {
     pub energy_windows: Option<(f64, f64)>,
 }
 
-#[derive(Default)]
-struct WindowStats {
-    n: u64,
-    sum: f64,
-    sum_sq: f64,
-    energy: f64,
-}
-
-impl WindowStats {
-    fn add(&mut self, x: f64, e: f64) {
-        self.n += 1;
-        self.sum += x;
-        self.sum_sq += x * x;
-        self.energy += e;
-    }
-    fn variance(&self) -> f64 {
-        let n = self.n as f64;
-        (self.sum_sq - self.sum * self.sum / n) / (n - 1.0)
-    }
-}
-
 /// Simulates one drop with plant seed `seed`.
 pub fn run_drop(cfg: &LoopConfig, seed: u64) -> Result<DropRecord, String> {
     let dt = cfg.controller.dt;
@@ -192,19 +172,14 @@ pub fn run_drop(cfg: &LoopConfig, seed: u64) -> Result<DropRecord, String> {
     let mut plant = Plant::new(PlantParameters { seed, ..cfg.plant }, cfg.controller.n_exlo)
         .map_err(|e| e.to_string())?;
     let mut drive = cfg.controller.n_exlo;
-    let mut record = DropRecord {
-        seed,
-        ..DropRecord::default()
-    };
-    let (mut early, mut late) = (WindowStats::default(), WindowStats::default());
+    let mut observer = DropObserver::new(dt, cfg.early_window, &[cfg.late_window]);
+    let mut escape_time = None;
     let steps = (cfg.max_time / dt).round() as u64;
-    let mut switches_at_trigger = 0;
     for k in 0..steps {
         let t = k as f64 * dt;
         let outcome = plant.step(drive, dt).map_err(|e| e.to_string())?;
         if let SampleOutcome::Escaped { fraction } = outcome {
-            let at = t + fraction * dt;
-            record.escape_time = Some(at);
+            escape_time = Some(t + fraction * dt);
             break;
         }
         let out = controller
@@ -215,43 +190,47 @@ pub fn run_drop(cfg: &LoopConfig, seed: u64) -> Result<DropRecord, String> {
                 rho_dot_true: plant.rho_dot(),
             })
             .map_err(|e| e.to_string())?;
-        if out.triggered && record.trigger_time.is_none() {
-            record.trigger_time = Some(out.trigger_time);
-            record.rho_at_trigger = Some(plant.rho());
-            switches_at_trigger = out.switch_count;
-        }
-        if let Some(t0) = record.trigger_time {
-            let since = t + dt - t0;
-            let window = if since >= cfg.early_window.0 && since < cfg.early_window.1 {
-                Some(&mut early)
-            } else if since >= cfg.late_window.0 && since < cfg.late_window.1 {
-                Some(&mut late)
-            } else {
-                None
-            };
-            // The energy only where it is averaged: this loop runs once per 1 µs sample.
-            if let Some(w) = window {
-                w.add(out.rho_dot_est, plant.total_energy());
-            }
-            record.switches = out.switch_count - switches_at_trigger;
-        }
+        let sample = Sample {
+            triggered: out.triggered,
+            trigger_time: out.trigger_time,
+            switch_count: out.switch_count,
+            rho_dot_est: out.rho_dot_est,
+        };
+        // The energy only where it is averaged: this loop runs once per 1 µs sample.
+        observer.sample(t + dt, &sample, plant.rho(), || plant.total_energy());
         drive = out.drive;
     }
-    if let Some(t0) = record.trigger_time {
-        match record.escape_time {
-            Some(te) => record.dwell = Some(te - t0),
-            None => {
-                record.dwell = Some(cfg.max_time - t0);
-                record.censored = true;
-            }
-        }
-        let full =
-            |w: &WindowStats, win: (f64, f64)| w.n as f64 >= ((win.1 - win.0) / dt).round() - 0.5;
-        if full(&early, cfg.early_window) && full(&late, cfg.late_window) {
-            record.figure_of_merit = Some(early.variance() / late.variance());
-            record.energy_windows =
-                Some((early.energy / early.n as f64, late.energy / late.n as f64));
+    Ok(DropRecord::from_observer(
+        seed,
+        &observer,
+        escape_time,
+        cfg.max_time,
+    ))
+}
+
+impl DropRecord {
+    /// The record of a drop from its observer (late window 0 gives M), its escape time
+    /// (None: still trapped at `max_time`) and the cut-off `max_time` \[s\].
+    pub fn from_observer(
+        seed: u64,
+        o: &DropObserver,
+        escape_time: Option<f64>,
+        max_time: f64,
+    ) -> DropRecord {
+        let merit = o.merit(0);
+        let dwell = o
+            .trigger_time()
+            .map(|t0| escape_time.unwrap_or(max_time) - t0);
+        DropRecord {
+            seed,
+            trigger_time: o.trigger_time(),
+            escape_time,
+            dwell,
+            censored: o.trigger_time().is_some() && escape_time.is_none(),
+            figure_of_merit: merit.map(|m| m.ratio),
+            switches: o.switches(),
+            rho_at_trigger: o.rho_at_trigger(),
+            energy_windows: merit.map(|m| (m.energy_early, m.energy_late)),
         }
     }
-    Ok(record)
 }

@@ -9,10 +9,13 @@
 #![forbid(unsafe_code)]
 
 pub mod closed_loop;
+pub mod drops;
 pub mod ensemble;
 pub mod fmi_slave;
 pub mod master;
+pub mod observe;
 pub mod plot;
+pub mod report;
 pub mod run;
 pub mod stats;
 pub mod system;

@@ -181,6 +181,9 @@ pub struct Master {
     pub experiment: Experiment,
     /// Connections by target component, in `connections` order.
     by_target: Vec<Vec<usize>>,
+    /// Set when a component has ended the run, before the last observation: the
+    /// components after it in the order did not step.
+    ended: Option<Ended>,
 }
 
 impl Master {
@@ -200,6 +203,7 @@ impl Master {
             scheme,
             experiment,
             by_target,
+            ended: None,
         }
     }
 
@@ -283,13 +287,21 @@ impl Master {
                     .step(t, h)
                     .map_err(|e| self.fail(i, t, e))?;
                 if let Stepped::Terminated { at } = outcome {
+                    let ended = Ended::Terminated { component: i, at };
+                    self.ended = Some(ended);
                     observe(n + 1, at, self)?;
-                    return Ok(Ended::Terminated { component: i, at });
+                    return Ok(ended);
                 }
             }
             observe(n + 1, exp.time(n + 1), self)?;
         }
         Ok(Ended::StopTime)
+    }
+
+    /// How the run ended, once a component has ended it (during the last observation
+    /// too, so an observer can tell the end from a step that every component took).
+    pub fn ended(&self) -> Option<Ended> {
+        self.ended
     }
 
     /// Reads a variable of a component.

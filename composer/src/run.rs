@@ -21,7 +21,7 @@ pub fn kind_of(kind: &VarKind) -> Kind {
 }
 
 /// The FMUs of a process, each extracted and loaded once and shared by every instance.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct FmuCache {
     fmus: HashMap<PathBuf, Fmu>,
 }

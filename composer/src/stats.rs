@@ -40,14 +40,22 @@ pub fn estimate(values: &[f64]) -> Estimate {
 /// them censored (cut off while still trapped): τ = (total observed time) / (losses), with
 /// the standard error τ/√losses.
 pub fn exponential_lifetime(records: &[DropRecord]) -> Estimate {
-    let triggered: Vec<&DropRecord> = records.iter().filter(|r| r.dwell.is_some()).collect();
-    let total: f64 = triggered.iter().filter_map(|r| r.dwell).sum();
-    let losses = triggered.iter().filter(|r| !r.censored).count();
+    let dwells: Vec<(f64, bool)> = records
+        .iter()
+        .filter_map(|r| r.dwell.map(|d| (d, r.censored)))
+        .collect();
+    lifetime(&dwells)
+}
+
+/// The same from `(dwell [s], censored)` pairs.
+pub fn lifetime(dwells: &[(f64, bool)]) -> Estimate {
+    let total: f64 = dwells.iter().map(|d| d.0).sum();
+    let losses = dwells.iter().filter(|d| !d.1).count();
     let tau = total / losses as f64;
     Estimate {
         mean: tau,
         standard_error: tau / (losses as f64).sqrt(),
-        n: triggered.len(),
+        n: dwells.len(),
     }
 }
 

@@ -225,6 +225,8 @@ impl Model for AtomCavity {
                 .describe("Kinetic energy m|v|^2/2"),
             v.real_fn(56, "potential_energy", |m| Ok(m.plant()?.potential_energy())).output().unit("J")
                 .describe("Effective dipole potential U(g) for the drive in force (gravity excluded)"),
+            v.real_fn(58, "total_energy", |m| Ok(m.plant()?.total_energy())).output().unit("J")
+                .describe("Total energy m|v|^2/2 + U(g) + m g_grav y (kinetic, dipole for the drive in force, gravity)"),
             v.boolean_fn(57, "escaped", |m| Ok(m.plant()?.escaped())).output()
                 .describe("The atom has left the mode or hit a mirror (the run ends)"),
             v.integer_fn(60, "fock_states", |m| m.plant().map(|_| m.fock_states)).calculated_parameter()

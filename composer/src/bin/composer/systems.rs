@@ -1,6 +1,6 @@
 //! The subcommands on system files: `run`, `check`, `list`, and `plot` of a run's CSV.
 
-use crate::args::{PlotArgs, RunArgs, SystemArgs};
+use crate::args::{EnsembleArgs, PlotArgs, RunArgs, SystemArgs};
 use cavity_qed::cli::{check_writable, print, Failure};
 use composer::master::Scheme;
 use composer::run::{run_to_file, FmuCache, RunOptions};
@@ -173,4 +173,95 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
         summary.rows,
         panels.join(", ")
     ))
+}
+
+/// `composer ensemble`.
+pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
+    if a.drops == 0 {
+        return Err(Failure::invalid("--drops", 0, "a whole number >= 1"));
+    }
+    let jobs = a.jobs()?;
+    let system = load(&a.system)?;
+    let text = std::fs::read_to_string(&a.system.system)
+        .map_err(|e| Failure::Other(format!("{}: {e}", a.system.system.display())))?;
+    let spec = composer::drops::Spec {
+        drops: a.drops,
+        seed: a.seed,
+        jobs,
+        out: a.out.clone(),
+        resume: a.resume,
+    };
+    let bar = progress_bar(a.drops);
+    let start = std::time::Instant::now();
+    let rows =
+        composer::drops::run_ensemble(&system, &text, &a.system.set, &spec, &|done, total| {
+            bar(done, total)
+        })
+        .map_err(|e| match e {
+            composer::drops::EnsembleError::System(m)
+            | composer::drops::EnsembleError::Resume(m) => Failure::Usage(m),
+            other => Failure::Other(other.to_string()),
+        })?;
+    let wall = start.elapsed().as_secs_f64();
+    let manifest = composer::drops::Manifest::new(&system, &text, &a.system.set, a.seed, a.drops);
+    let s = composer::report::write(&a.out, &manifest, &rows).map_err(Failure::Other)?;
+    let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
+        (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
+        (Some(m), None) => format!("{:.1} us", m * 1e6),
+        _ => "-".into(),
+    };
+    let plain = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
+        (Some(m), Some(e)) => format!("{m:.3} ± {e:.3} (n = {})", x.n),
+        (Some(m), None) => format!("{m:.3} (n = {})", x.n),
+        _ => format!("- (n = {})", x.n),
+    };
+    print(&format!(
+        "{}: {} drops (seeds {}..{}), {jobs} jobs, {wall:.1} s\n\
+         triggered:        {} ({:.1} %)\n\
+         dwell >= 615 us:  {}\n\
+         mean dwell:       {}\n\
+         lifetime:         {} ({} losses)\n\
+         mean M:           {}\n\
+         mean M':          {}\n\
+         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n",
+        system.name,
+        a.drops,
+        a.seed,
+        a.seed + a.drops - 1,
+        s.triggers,
+        100.0 * s.trigger_fraction.mean.unwrap_or(0.0),
+        s.dwell_ge_615us,
+        us(&s.mean_dwell_s),
+        us(&s.lifetime_s.estimate),
+        s.lifetime_s.losses,
+        plain(&s.mean_m),
+        plain(&s.mean_m_prime),
+        a.out.display()
+    ))
+}
+
+/// Progress: a bar with rate and ETA on a terminal, a plain line every 10 % otherwise.
+fn progress_bar(total: u64) -> Box<dyn Fn(u64, u64) + Sync> {
+    if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(total);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} drops  {per_sec}  ETA {eta}",
+            )
+            .expect("a valid template"),
+        );
+        Box::new(move |done, _| {
+            bar.set_position(done);
+            if done == total {
+                bar.finish_and_clear();
+            }
+        })
+    } else {
+        let step = (total / 10).max(1);
+        Box::new(move |done, total| {
+            if done % step == 0 || done == total {
+                eprintln!("composer: {done}/{total} drops");
+            }
+        })
+    }
 }

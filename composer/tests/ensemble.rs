@@ -1,0 +1,172 @@
+//! `composer ensemble` on a system file through the FMI master: the results do not depend
+//! on the number of jobs, an interrupted run completed with `--resume` ends with the same
+//! bytes, the rows equal the in-process loop's drops, and mistakes are refused up front.
+//!
+//! Needs the packaged FMUs in `target/fmu/` (`cargo xtask fmu`, which `cargo xtask test`
+//! runs before the Rust tests).
+
+use cavity_qed::cli::Outcome;
+use composer::drops::{read_rows, HEADER};
+use composer::{run_drop, Setting};
+use std::path::Path;
+
+fn composer(args: &[&str]) -> Outcome {
+    Outcome::of(env!("CARGO_BIN_EXE_composer"), args)
+}
+
+fn example(name: &str) -> String {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let fmu = format!("{root}/target/fmu/AtomCavity.fmu");
+    assert!(
+        Path::new(&fmu).exists(),
+        "{fmu} is missing: run `cargo xtask fmu` first (`cargo xtask test` does)"
+    );
+    format!("{root}/examples/{name}.mo")
+}
+
+fn ensemble(out: &Path, jobs: &str, extra: &[&str]) -> Outcome {
+    let system = example("WaitCycle3D");
+    let mut args = vec![
+        "ensemble",
+        system.as_str(),
+        "--drops",
+        "24",
+        "--seed",
+        "3",
+        "--jobs",
+        jobs,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    composer(&args)
+}
+
+fn read(dir: &Path, file: &str) -> String {
+    std::fs::read_to_string(dir.join(file)).unwrap()
+}
+
+#[test]
+fn the_same_files_for_one_and_two_jobs_and_after_an_interrupted_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (one, two, resumed) = (
+        tmp.path().join("j1"),
+        tmp.path().join("j2"),
+        tmp.path().join("r"),
+    );
+    for (dir, jobs) in [(&one, "1"), (&two, "2")] {
+        let o = ensemble(dir, jobs, &[]);
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        assert!(o.stdout.contains("24 drops (seeds 3..26)"), "{}", o.stdout);
+    }
+    for f in ["drops.csv", "summary.json", "ensemble.json"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f}");
+    }
+    let csv = read(&one, "drops.csv");
+    assert_eq!(csv.lines().next(), Some(HEADER));
+    assert_eq!(csv.lines().count(), 25);
+
+    // An interrupted run: 9 rows finished out of order, one half-written, no summary.
+    let o = ensemble(&resumed, "2", &[]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    let mut cut = format!("{HEADER}\n");
+    for i in [5, 0, 17, 3, 4, 11, 23, 8, 1] {
+        cut.push_str(rows[i]);
+        cut.push('\n');
+    }
+    cut.push_str(&rows[2][..7]);
+    std::fs::write(resumed.join("drops.csv"), cut).unwrap();
+    std::fs::remove_file(resumed.join("summary.json")).unwrap();
+    let o = ensemble(&resumed, "2", &["--resume"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    for f in ["drops.csv", "summary.json", "ensemble.json"] {
+        assert_eq!(read(&one, f), read(&resumed, f), "{f} after --resume");
+    }
+    for f in ["m.svg", "m_prime.svg", "dwell.svg", "survival.svg"] {
+        assert!(read(&one, f).starts_with("<svg"), "{f}");
+    }
+}
+
+#[test]
+fn rows_equal_the_in_process_drops() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = ensemble(tmp.path(), "2", &[]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let cfg = Setting::three_d().build().unwrap();
+    let rows = read_rows(&tmp.path().join("drops.csv")).unwrap();
+    let mut triggered = 0;
+    for r in &rows {
+        assert_eq!(r.seed, 3 + r.drop);
+        let want = run_drop(&cfg, r.seed).unwrap();
+        let what = format!("{r:?} against {want:?}");
+        assert_eq!(r.trigger_time, want.trigger_time, "{what}");
+        assert_eq!(r.dwell_time, want.dwell, "{what}");
+        assert_eq!(r.m, want.figure_of_merit, "{what}");
+        assert_eq!(r.rho_at_trigger, want.rho_at_trigger, "{what}");
+        if r.trigger_time.is_some() {
+            triggered += 1;
+            assert_eq!(r.switches, Some(want.switches), "{what}");
+        }
+        assert_eq!(
+            r.escape_reason == "escaped",
+            want.escape_time.is_some(),
+            "{what}"
+        );
+    }
+    assert!(triggered >= 3, "only {triggered} of 24 drops triggered");
+}
+
+#[test]
+fn mistakes_are_refused_before_any_drop_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("e");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let too_many = (4 * cores + 1).to_string();
+    for (extra, jobs, needle) in [
+        (vec!["--resume"], "1", "holds no ensemble.json"),
+        (vec![], "0", "--jobs"),
+        (vec![], too_many.as_str(), "--jobs"),
+    ] {
+        let o = ensemble(&dir, jobs, &extra);
+        assert_eq!(o.code, 2, "{extra:?}: {}", o.stderr);
+        assert!(o.stderr.contains(needle), "{extra:?}: {}", o.stderr);
+    }
+    let o = composer(&[
+        "ensemble",
+        &example("WaitCycle3D"),
+        "--drops",
+        "0",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("--drops: 0 is invalid"), "{}", o.stderr);
+    assert!(!dir.exists(), "nothing written for a refused command line");
+
+    // A finished ensemble is not overwritten, nor resumed as another one.
+    let o = ensemble(&dir, "2", &[]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = ensemble(&dir, "2", &[]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("add --resume"), "{}", o.stderr);
+    let o = ensemble(&dir, "2", &["--resume", "--set", "controller.lim=0.04"]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("holds another ensemble"), "{}", o.stderr);
+
+    // A system without a `seed` parameter cannot vary its drops.
+    let o = composer(&[
+        "ensemble",
+        &example("FrozenAtom"),
+        "--drops",
+        "2",
+        "--out",
+        tmp.path().join("f").to_str().unwrap(),
+    ]);
+    assert_ne!(o.code, 0);
+    assert!(
+        o.stderr.contains("no parameter `seed`") || o.stderr.contains("an ensemble needs"),
+        "{}",
+        o.stderr
+    );
+}
