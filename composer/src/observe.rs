@@ -49,12 +49,20 @@ pub struct Merit {
     pub energy_late: f64,
 }
 
+/// A window `[start, stop)` in whole samples from the trigger.
+type Window = (i64, i64);
+
 /// The reduction of one drop (see the module docs).
+///
+/// Windows are counted in whole samples from the trigger sample, (t − t_trigger)/dt
+/// rounded: two paths whose sample times differ in their last bit (k·dt + dt against
+/// (k + 1)·dt) put every sample in the same window, and a window of 200 µs always holds
+/// 200 samples.
 #[derive(Clone, Debug)]
 pub struct DropObserver {
     dt: f64,
-    early: (f64, f64),
-    lates: Vec<(f64, f64)>,
+    early: Window,
+    lates: Vec<Window>,
     trigger_time: Option<f64>,
     rho_at_trigger: Option<f64>,
     switches_at_trigger: u64,
@@ -67,10 +75,11 @@ impl DropObserver {
     /// Windows in seconds from the trigger, `[start, stop)`; `dt` the sampling interval
     /// \[s\] (a window is complete when it holds all of its samples).
     pub fn new(dt: f64, early: (f64, f64), lates: &[(f64, f64)]) -> Self {
+        let samples = |w: (f64, f64)| ((w.0 / dt).round() as i64, (w.1 / dt).round() as i64);
         DropObserver {
             dt,
-            early,
-            lates: lates.to_vec(),
+            early: samples(early),
+            lates: lates.iter().map(|w| samples(*w)).collect(),
             trigger_time: None,
             rho_at_trigger: None,
             switches_at_trigger: 0,
@@ -89,8 +98,8 @@ impl DropObserver {
             self.switches_at_trigger = s.switch_count;
         }
         let Some(t0) = self.trigger_time else { return };
-        let since = time - t0;
-        let inside = |w: (f64, f64)| since >= w.0 && since < w.1;
+        let since = ((time - t0) / self.dt).round() as i64;
+        let inside = |w: Window| since >= w.0 && since < w.1;
         let window = if inside(self.early) {
             Some(&mut self.early_stats)
         } else {
@@ -118,9 +127,7 @@ impl DropObserver {
 
     /// The figure of merit against late window `i`, when both windows are complete.
     pub fn merit(&self, i: usize) -> Option<Merit> {
-        let full = |w: &WindowStats, win: (f64, f64)| {
-            w.n as f64 >= ((win.1 - win.0) / self.dt).round() - 0.5
-        };
+        let full = |w: &WindowStats, win: Window| w.n as i64 >= win.1 - win.0;
         let (early, late) = (&self.early_stats, &self.late_stats[i]);
         (self.trigger_time.is_some() && full(early, self.early) && full(late, self.lates[i])).then(
             || Merit {

@@ -58,12 +58,14 @@ fn fixed_seed_drops_are_bit_identical_to_the_recorded_ones() {
         ),
     ];
     // Seed 106 of the 2D sets stays through the late window: its M and window energies
-    // are part of the digest.
+    // are part of the digest. Re-based once when the windows became whole sample counts
+    // from the trigger (they had been compared as floats, t + dt − t_trigger against the
+    // window's bounds, which put a sample at a bound in or out by round-off).
     let expected: [u64; 4] = [
         0x7e982253fb783c5c,
         0xf20be8432f65598f,
-        0xd493d53dbe9a2c24,
-        0x583b6f44c882104b,
+        0x91f95bdacb70c0d9,
+        0xe656721cbc190c53,
     ];
     for (name, g) in &got {
         eprintln!("{g:#018x}, // {name}");
