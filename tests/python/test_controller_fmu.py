@@ -172,7 +172,8 @@ def test_slope_is_polyfit_of_rho_est_over_the_window(random_run):
     assert not triggered[:k0].any() and triggered[k0:].all()
     assert np.all(got[: k0 + 1] == 0.0), "no slope before two samples since the trigger"
     assert np.all(random_run["trigger_time"][:k0] == -1.0)
-    assert random_run["trigger_time"][k0] == pytest.approx(k0 * DT, rel=1e-12)
+    # Sample k is taken at the end of its step, (k + 1) dt.
+    assert random_run["trigger_time"][k0] == pytest.approx((k0 + 1) * DT, rel=1e-12)
     # numpy.polyfit (an SVD least-squares solve) has a rounding floor of its own, about
     # 1e-16 of the window's value scale per window length, max|y| / (N dt): on windows whose
     # slope is ~1000x below typical that floor is ~1e-13 relative to the slope, and polyfit
@@ -275,10 +276,11 @@ def test_open_loop_through_simulate_fmu(controller_fmu):
     )
     assert len(result) == 1001
     np.testing.assert_allclose(np.diff(result["time"]), DT, rtol=1e-9)
-    # Row i + 1 holds the outputs of the sample taken at row i's time.
+    # Row i + 1 holds the outputs of the sample taken over the step from row i's time to
+    # its own: the sample of time (i + 1) dt, the end of its step.
     level, drive = result["level"][1:], result["drive"][1:]
     k0 = int(np.argmax(result["triggered"][1:]))
-    assert result["trigger_time"][k0 + 1] == pytest.approx(k0 * DT, rel=1e-12)
+    assert result["trigger_time"][k0 + 1] == pytest.approx((k0 + 1) * DT, rel=1e-12)
     assert result["trigger_time"][k0] == -1.0
     check_open_loop(level, drive, k0, 35, 0.15, 0.3)
 
