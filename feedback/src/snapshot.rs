@@ -15,7 +15,7 @@ use crate::error::Error;
 use crate::lookup::{LevelTables, TransmissionMap};
 use crate::params::{Level, Params};
 use crate::slope::LsqSlope;
-use crate::strategy::{Pending, Switcher};
+use crate::strategy::{Crossing, Pending, Switcher};
 use serde::{Deserialize, Serialize};
 
 /// Everything a [`Controller`] is, as data.
@@ -31,7 +31,10 @@ pub struct Snapshot {
     pub(crate) slope: (Vec<f64>, usize, usize, Dd, Dd),
     /// Ring buffer, head, length and sum of the box filter.
     pub(crate) boxcar: (Vec<f64>, usize, usize, Dd),
-    pub hysteresis_prev: Option<f64>,
+    /// The hysteresis has seen a ready sample.
+    pub hysteresis_started: bool,
+    /// The side of the hysteresis band the signal was last beyond (the Schmitt state).
+    pub hysteresis_side: Option<Crossing>,
     pub last_up: Option<u64>,
     pub last_down: Option<u64>,
     pub cycle: Option<u64>,
@@ -64,7 +67,8 @@ impl Controller {
             trigger_lowpass: self.trigger_lowpass.output(),
             slope: (buf.to_vec(), head, len, s0, s1),
             boxcar: (bbuf.to_vec(), bhead, blen, bsum),
-            hysteresis_prev: s.hysteresis.prev,
+            hysteresis_started: s.hysteresis.started,
+            hysteresis_side: s.hysteresis.side,
             last_up: s.last_up,
             last_down: s.last_down,
             cycle: s.cycle,
@@ -113,8 +117,12 @@ impl Controller {
         }
         c.boxcar = BoxFilter::from_raw(buf, head, len, sum)
             .ok_or_else(|| corrupt("inconsistent box filter"))?;
+        if s.hysteresis_side.is_some() && !s.hysteresis_started {
+            return Err(corrupt("hysteresis side set before any sample"));
+        }
         let mut sw = Switcher::new(&s.params);
-        sw.hysteresis.prev = s.hysteresis_prev;
+        sw.hysteresis.started = s.hysteresis_started;
+        sw.hysteresis.side = s.hysteresis_side;
         sw.last_up = s.last_up;
         sw.last_down = s.last_down;
         sw.cycle = s.cycle;

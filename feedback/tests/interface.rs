@@ -3,6 +3,7 @@
 mod common;
 
 use common::model_tables;
+use feedback::strategy::Crossing;
 use feedback::{Controller, Error, Inputs, Level, Params, Snapshot, Strategy};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -326,6 +327,11 @@ fn save_load_is_bit_exact_and_continues_identically() {
         let mut rng = ChaCha8Rng::seed_from_u64(99);
         noisy_run(777, &mut c, &mut rng, 0);
         assert!(c.trigger_index().is_some(), "{strategy:?} triggered");
+        if matches!(strategy, Strategy::Naive | Strategy::WaitCycle) {
+            // The Schmitt trigger's state travels too.
+            let s = c.snapshot();
+            assert!(s.hysteresis_started && s.hysteresis_side.is_some());
+        }
         // Through the bytes of the FMUs' codec (postcard), as an FMU state travels.
         let bytes = postcard::to_allocvec(&c.snapshot()).unwrap();
         let snapshot: Snapshot = postcard::from_bytes(&bytes).unwrap();
@@ -369,6 +375,13 @@ fn inconsistent_or_altered_state_is_an_error_not_a_panic() {
     corrupt(
         &|s| s.trigger_lowpass = f64::INFINITY,
         "trigger low-pass state inf",
+    );
+    corrupt(
+        &|s| {
+            s.hysteresis_started = false;
+            s.hysteresis_side = Some(Crossing::Down);
+        },
+        "hysteresis side set before any sample",
     );
     // The table of the level in force missing: the parameters need it.
     let mut s = c.snapshot();

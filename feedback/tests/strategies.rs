@@ -19,14 +19,16 @@
 //! filter of the true ρ̇ is A ω D cos(ω(t_k − (M−1)Δt/2 − t0) + φ) with the Dirichlet gain
 //! D = sin(Mω Δt/2)/(M sin(ω Δt/2)). Crossing samples follow by solving cos θ = level on
 //! the rising (sin θ < 0) or falling (sin θ > 0) side and taking the first sample at or
-//! after the continuous solution.
+//! after the continuous solution. On such a sinusoid the crossings alternate up, down, up,
+//! so the hysteresis's Schmitt state never discards one: the closed forms are those of the
+//! plain edge test. The noisy signals at the end are where the state matters.
 
 mod common;
 
 use std::f64::consts::PI;
 
 use common::{run, switches, transparent, Record};
-use feedback::strategy::Crossing;
+use feedback::strategy::{Crossing, Hysteresis};
 use feedback::{Controller, Level, Params, Strategy};
 
 const DT: f64 = 1e-6;
@@ -388,7 +390,8 @@ fn perfect_sensing_switches_at_the_analytic_crossings_of_the_box_filtered_true_r
 }
 
 /// Wait-cycle reference: the reading documented in `strategy.rs`, applied to crossings
-/// computed independently of the controller.
+/// computed independently of the controller. Crossings up to the forced switch's sample
+/// only measure; after it, a crossing with no measured cycle yet switches at once.
 fn wait_cycle_switches(
     params: &Params,
     crossings: &[(u64, Crossing)],
@@ -409,16 +412,19 @@ fn wait_cycle_switches(
             cycle = Some(k - prev);
         }
         *last = Some(k);
-        if let Some(p) = cycle {
-            let target = if c == Crossing::Up {
-                params.level_high
-            } else {
-                params.level_low
-            };
-            // Same-kind crossing replaces a pending one of that kind.
-            scheduled.retain(|&(due, _, t)| !(t == target && due > k));
-            scheduled.push((k + p.saturating_sub(offset), i + 1, target));
+        if k <= K0 + delay {
+            continue;
         }
+        let target = if c == Crossing::Up {
+            params.level_high
+        } else {
+            params.level_low
+        };
+        // Same-kind crossing replaces a pending one of that kind (one not yet fired: a
+        // switch due at this very sample fires after the crossing is handled).
+        scheduled.retain(|&(due, _, t)| !(t == target && due >= k));
+        let wait = cycle.map_or(0, |p| p.saturating_sub(offset));
+        scheduled.push((k + wait, i + 1, target));
     }
     scheduled.sort();
     let mut level = params.level_high;
@@ -430,6 +436,17 @@ fn wait_cycle_switches(
         }
     }
     out
+}
+
+/// The first crossing after which wait-cycle knows a cycle: the second of one kind.
+fn first_cycle_crossing(crossings: &[(u64, Crossing)]) -> u64 {
+    crossings
+        .iter()
+        .enumerate()
+        .find(|(i, (_, c))| crossings[..*i].iter().any(|(_, d)| d == c))
+        .unwrap()
+        .1
+         .0
 }
 
 #[test]
@@ -445,31 +462,34 @@ fn wait_cycle_schedules_previous_cycle_minus_offset_after_each_crossing() {
         got,
         wait_cycle_switches(&params, &crossings, rec.len() as u64)
     );
-    // Concretely: the forced switch at K0 + 45, then every switch is exactly
-    // (50 − 20) = 30 samples after a crossing of its kind, same-kind switches 50 apart.
+    // Concretely: the forced switch at K0 + 45; until a cycle is known (the second
+    // crossing of one kind) each crossing switches at its own sample; from then on every
+    // switch is exactly (50 − 20) = 30 samples after a crossing of its kind, same-kind
+    // switches 50 apart.
+    let second = first_cycle_crossing(&crossings);
     assert_eq!(got[1], (K0 + 45, Level::Lo));
-    for &(k, level) in &got[2..] {
-        let kind = if level == Level::Hi {
+    let kind = |level: Level| {
+        if level == Level::Hi {
             Crossing::Up
         } else {
             Crossing::Down
-        };
+        }
+    };
+    let (naive, predicted): (Vec<_>, Vec<_>) = got[2..].iter().partition(|&&(k, _)| k < second);
+    assert!(!naive.is_empty() && predicted.len() > 50, "{got:?}");
+    for &(k, level) in &naive {
+        assert!(crossings.contains(&(k, kind(level))), "switch at {k}");
+    }
+    for &(k, level) in &predicted {
         assert!(
-            crossings.contains(&(k - 30, kind)),
+            crossings.contains(&(k - 30, kind(level))),
             "switch at {k} to {level}"
         );
     }
-    for w in got[2..].windows(3) {
+    for w in predicted.windows(3) {
         assert_eq!(w[2].0 - w[0].0, 50);
     }
     // The cycle is known from the second crossing of one kind on.
-    let second = crossings
-        .iter()
-        .enumerate()
-        .find(|(i, (_, c))| crossings[..*i].iter().any(|(_, d)| d == c))
-        .unwrap()
-        .1
-         .0;
     for r in &rec {
         assert_eq!(r.out.cycle_length.is_some(), r.k >= second, "k = {}", r.k);
     }
@@ -477,10 +497,13 @@ fn wait_cycle_schedules_previous_cycle_minus_offset_after_each_crossing() {
 }
 
 /// Crossings of the controller's own ρ̇_est, found independently from ρ_est by the direct
-/// least-squares formula.
+/// least-squares formula and the Schmitt rule: an edge through a limit counts unless the
+/// signal was last beyond that same limit (the first ready sample sets that side).
 fn direct_crossings(rec: &[Record], params: &Params) -> Vec<(u64, Crossing)> {
     let n = 40;
+    let (upper, lower) = (params.lim, -(params.lim + params.delta));
     let mut s_prev: Option<f64> = None;
+    let mut side: Option<Crossing> = None;
     let mut out = Vec::new();
     for r in &rec[(K0 as usize + n - 1)..] {
         let k = r.k as usize;
@@ -490,12 +513,17 @@ fn direct_crossings(rec: &[Record], params: &Params) -> Vec<(u64, Crossing)> {
             .collect();
         let s = common::direct_slope(&y, DT);
         if let Some(p) = s_prev {
-            if p < params.lim && s >= params.lim {
+            if p < upper && s >= upper && side != Some(Crossing::Up) {
                 out.push((r.k, Crossing::Up));
             }
-            if p > -(params.lim + params.delta) && s <= -(params.lim + params.delta) {
+            if p > lower && s <= lower && side != Some(Crossing::Down) {
                 out.push((r.k, Crossing::Down));
             }
+        }
+        if s >= upper {
+            side = Some(Crossing::Up);
+        } else if s <= lower {
+            side = Some(Crossing::Down);
         }
         s_prev = Some(s);
     }
@@ -541,23 +569,27 @@ fn wait_cycle_adapts_when_the_period_changes() {
                 .rev()
                 .find(|(_, &(kc, c))| c == kind && kc <= k)
                 .unwrap();
-            // The most recent measured cycle at crossing i.
-            let cycle = (0..=i)
-                .rev()
-                .find_map(|j| {
-                    let (kj, cj) = crossings[j];
-                    crossings[..j]
-                        .iter()
-                        .rev()
-                        .find(|(_, c)| *c == cj)
-                        .map(|(kp, _)| kj - kp)
-                })
-                .unwrap();
-            assert_eq!(k - kc, cycle - 20, "switch at {k}");
+            // The most recent measured cycle at crossing i (none yet: the switch is at
+            // the crossing).
+            let cycle = (0..=i).rev().find_map(|j| {
+                let (kj, cj) = crossings[j];
+                crossings[..j]
+                    .iter()
+                    .rev()
+                    .find(|(_, c)| *c == cj)
+                    .map(|(kp, _)| kj - kp)
+            });
+            assert_eq!(k - kc, cycle.map_or(0, |c| c - 20), "switch at {k}");
             (k, k - kc)
         })
         .collect();
-    let early: Vec<u64> = waits.iter().filter(|w| w.0 < 650).map(|w| w.1).collect();
+    let second = first_cycle_crossing(&crossings);
+    let early: Vec<u64> = waits
+        .iter()
+        .filter(|w| w.0 >= second && w.0 < 650)
+        .map(|w| w.1)
+        .collect();
+    assert!(waits.iter().filter(|w| w.0 < second).all(|w| w.1 == 0));
     let late: Vec<u64> = waits.iter().filter(|w| w.0 > 1000).map(|w| w.1).collect();
     assert!(early.iter().all(|&w| w == 30), "{early:?}");
     assert!(
@@ -568,8 +600,10 @@ fn wait_cycle_adapts_when_the_period_changes() {
 }
 
 #[test]
-fn wait_cycle_with_no_measured_cycle_only_makes_the_forced_switch() {
-    // ρ̇ crosses once each way, then the atom sits still: no cycle is ever measured.
+fn wait_cycle_with_no_measured_cycle_switches_at_the_crossings_after_the_forced_switch() {
+    // ρ̇ crosses once each way, then the atom sits still: no cycle is ever measured. After
+    // the forced switch each crossing switches at its own sample (the naive rule): the
+    // down-crossing finds the level already low, the up-crossing puts it high.
     let params = transparent(Strategy::WaitCycle);
     let t0 = K0 as f64 * DT;
     let rho = move |t: f64| {
@@ -580,9 +614,50 @@ fn wait_cycle_with_no_measured_cycle_only_makes_the_forced_switch() {
     let rec = run(&mut c, 1500, K0, rho, |_| 0.0);
     let crossings = direct_crossings(&rec, &params);
     assert_eq!(crossings.len(), 2, "{crossings:?}");
-    assert_ne!(crossings[0].1, crossings[1].1);
-    assert_eq!(switches(&rec), vec![(K0, Level::Hi), (K0 + 45, Level::Lo)]);
+    assert_eq!(
+        (crossings[0].1, crossings[1].1),
+        (Crossing::Down, Crossing::Up)
+    );
+    assert!(crossings[0].0 > K0 + 45);
+    assert_eq!(
+        switches(&rec),
+        vec![
+            (K0, Level::Hi),
+            (K0 + 45, Level::Lo),
+            (crossings[1].0, Level::Hi)
+        ]
+    );
     assert!(rec.iter().all(|r| r.out.cycle_length.is_none()));
+}
+
+#[test]
+fn wait_cycle_crossings_up_to_the_forced_switch_only_measure() {
+    // Phases of a 50 µs sinusoid that put crossings between the first ready sample
+    // (K0 + 39) and the forced switch (K0 + 45): the forced switch still fires at K0 + 45,
+    // exactly, and those crossings start the cycle measurement without switching.
+    let params = transparent(Strategy::WaitCycle);
+    let omega = 2.0 * PI / 50e-6;
+    let t0 = K0 as f64 * DT;
+    let mut early = [0, 0];
+    for i in 0..16 {
+        let phi = 0.05 + 2.0 * PI * i as f64 / 16.0;
+        let rho = move |t: f64| RHO0 + A * (omega * (t - t0) + phi).sin();
+        let mut c = controller(params);
+        let rec = run(&mut c, 1000, K0, rho, |_| 0.0);
+        let crossings = direct_crossings(&rec, &params);
+        let got = switches(&rec);
+        assert_eq!(
+            got,
+            wait_cycle_switches(&params, &crossings, rec.len() as u64),
+            "phase {phi}"
+        );
+        assert_eq!(got[1], (K0 + 45, Level::Lo), "phase {phi}");
+        for &(k, kind) in crossings.iter().filter(|(k, _)| *k < K0 + 45) {
+            early[(kind == Crossing::Up) as usize] += 1;
+            assert!(got.iter().all(|&(ks, _)| ks != k), "phase {phi}: {got:?}");
+        }
+    }
+    assert!(early[0] > 0 && early[1] > 0, "{early:?}");
 }
 
 #[test]
@@ -605,4 +680,215 @@ fn wait_cycle_wait_at_most_zero_switches_at_the_crossing() {
     for &(k, _) in &got[2..] {
         assert!(crossings.iter().any(|&(kc, _)| kc == k), "switch at {k}");
     }
+}
+
+/// Uniform noise in [−1, 1) as a pure function of the sample index (SplitMix64).
+fn noise(k: u64) -> f64 {
+    let mut z = k.wrapping_add(1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+/// The stateless two-threshold edge test (the detector before the Schmitt trigger).
+fn edge_events(signal: &[f64], upper: f64, lower: f64) -> Vec<(usize, Crossing)> {
+    let mut out = Vec::new();
+    for (k, w) in signal.windows(2).enumerate() {
+        if w[0] < upper && w[1] >= upper {
+            out.push((k + 1, Crossing::Up));
+        } else if w[0] > lower && w[1] <= lower {
+            out.push((k + 1, Crossing::Down));
+        }
+    }
+    out
+}
+
+fn hysteresis_crossings(h: &mut Hysteresis, signal: &[f64]) -> Vec<(usize, Crossing)> {
+    signal
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &s)| h.update(s).map(|c| (k, c)))
+        .collect()
+}
+
+#[test]
+fn a_dithering_sinusoid_gives_one_crossing_per_real_turning_point() {
+    // s_k = B cos(2π k/P) + u_k, u uniform in ±0.03 m/s: near each passage through a limit
+    // the noise carries s in and out of the band many times, but never across the whole
+    // band (0.13 m/s wide, more than twice the noise).
+    let (lim, delta) = (0.05, 0.03);
+    let (upper, lower) = (lim, -(lim + delta));
+    let (b, period, n) = (0.2, 400.0, 12_000);
+    let clean = |k: usize| b * (2.0 * PI * k as f64 / period).cos();
+    let signal: Vec<f64> = (0..n).map(|k| clean(k) + 0.03 * noise(k as u64)).collect();
+    // The real passages: where the clean signal crosses each limit (once per period each).
+    let real: Vec<(usize, Crossing)> =
+        edge_events(&(0..n).map(clean).collect::<Vec<_>>(), upper, lower);
+    // 30 periods from cos 0 = B, beyond +lim: a down-crossing, then an up-crossing in each.
+    assert_eq!(real.len(), 2 * (n / 400));
+    assert_eq!(real[0].1, Crossing::Down);
+    let edges = edge_events(&signal, upper, lower);
+    assert!(
+        edges.len() > 3 * real.len(),
+        "the noise makes {} edges of {} passages",
+        edges.len(),
+        real.len()
+    );
+    let got = hysteresis_crossings(&mut Hysteresis::new(lim, delta), &signal);
+    assert_eq!(got.len(), real.len(), "{got:?}");
+    for (&(k, c), &(kr, cr)) in got.iter().zip(&real) {
+        assert_eq!(c, cr);
+        // Within the dither zone of the real passage: where |clean − limit| < 0.03.
+        let limit = if c == Crossing::Up { upper } else { lower };
+        assert!(
+            (clean(k) - limit).abs() < 0.03,
+            "crossing at {k}, real at {kr}"
+        );
+        // The first edge of its kind in that zone, i.e. the stateless test's first one.
+        assert!(edges.contains(&(k, c)));
+    }
+}
+
+#[test]
+fn the_hysteresis_starts_on_the_side_of_its_first_sample() {
+    let (upper, lower) = (0.05, -0.08);
+    // First sample beyond +lim: a dip into the band and back is no crossing; the first
+    // crossing is the down-crossing.
+    let above = [0.06, 0.04, 0.07, 0.0, 0.06, -0.09, -0.07, -0.1, 0.06];
+    // First sample beyond −(lim + δ): the same, mirrored.
+    let below = [-0.09, -0.07, -0.1, 0.0, -0.09, 0.06, 0.04, 0.07, -0.09];
+    // First sample inside the band: either crossing may come first.
+    let inside_up = [0.0, 0.06, 0.04, 0.07, -0.09];
+    let inside_down = [0.0, -0.09, -0.07, -0.1, 0.06];
+    for (signal, expected) in [
+        (&above[..], vec![(5, Crossing::Down), (8, Crossing::Up)]),
+        (&below[..], vec![(5, Crossing::Up), (8, Crossing::Down)]),
+        (&inside_up[..], vec![(1, Crossing::Up), (4, Crossing::Down)]),
+        (
+            &inside_down[..],
+            vec![(1, Crossing::Down), (4, Crossing::Up)],
+        ),
+    ] {
+        let mut h = Hysteresis::new(upper, -lower - upper);
+        assert_eq!((h.upper, h.lower), (upper, lower));
+        assert_eq!(hysteresis_crossings(&mut h, signal), expected, "{signal:?}");
+    }
+    // Exactly at a limit counts as beyond it (the edge s_{k−1} < +lim ≤ s_k).
+    let mut h = Hysteresis::new(0.05, 0.03);
+    assert_eq!(h.update(0.0), None);
+    assert_eq!(h.update(0.05), Some(Crossing::Up));
+    assert_eq!(h.update(-0.08), Some(Crossing::Down));
+}
+
+#[test]
+fn perfect_sensing_ignores_a_dither_back_across_the_limit_it_starts_beyond() {
+    // The box is full at the trigger, where ρ̇ is already below −(lim + δ) = −0.08 m/s:
+    // the hysteresis starts on the down side and the level stays high through a dither
+    // back into the band and out again (the stateless edge test took the second exit for
+    // a down-crossing and switched low). The first real turning points then switch as
+    // usual: up through +lim (already high), down through −(lim + δ) to low.
+    let params = transparent(Strategy::PerfectSensing);
+    let t0 = K0 as f64 * DT;
+    let rho_dot = move |t: f64| {
+        let us = (t - t0) * 1e6;
+        match us {
+            u if u < 40.0 => -0.1,
+            u if u < 80.0 => -0.07, // inside the band
+            u if u < 120.0 => -0.1, // out again: no crossing
+            u if u < 160.0 => 0.1,  // up-crossing: high, already in force
+            _ => -0.1,              // down-crossing: low
+        }
+    };
+    let mut c = controller(params);
+    let rec = run(&mut c, 400, K0, |_| RHO0, rho_dot);
+    // Each step of ρ̇ reaches the 10-sample box output over 10 samples; the crossing
+    // samples are where the box mean passes the limits.
+    let box_crosses = |from: f64, to: f64, limit: f64, step_at: u64| {
+        let frac = (limit - from) / (to - from);
+        step_at + (frac * 10.0).ceil() as u64 - 1
+    };
+    let down = box_crosses(0.1, -0.1, -0.08, K0 + 160);
+    assert_eq!(switches(&rec), vec![(K0, Level::Hi), (down, Level::Lo)]);
+    let dither = box_crosses(-0.07, -0.1, -0.08, K0 + 80);
+    assert!(rec[dither as usize].out.rho_dot_true_filtered <= -0.08);
+    assert!(rec[dither as usize - 1].out.rho_dot_true_filtered > -0.08);
+}
+
+#[test]
+fn wait_cycle_on_a_noisy_sinusoid_registers_one_crossing_per_turning_point() {
+    // ρ = 14 µm + 3 µm sin(2π t/117 µs) plus white noise uniform in ±3 µm: ρ̇_est, its
+    // 40-sample slope, carries ≈ 0.024 m/s rms of noise, and at about a third of the limit
+    // passages it goes in and out of the band more than once (as in the model's drops).
+    // The crossings the controller registers are one per passage of the noise-free ρ̇_est,
+    // and every measured cycle is the true one to within the crossings' jitter.
+    let params = transparent(Strategy::WaitCycle);
+    let period = 117e-6;
+    let omega = 2.0 * PI / period;
+    let t0 = K0 as f64 * DT;
+    let rho_at = move |a: f64| {
+        move |t: f64| {
+            let k = (t / DT).round() as u64;
+            14e-6 + 3e-6 * (omega * (t - t0) + PHI).sin() + a * noise(k)
+        }
+    };
+    let end = 12_000;
+    let (upper, lower) = (params.lim, -(params.lim + params.delta));
+    let run_with = |a: f64| {
+        let mut c = controller(params);
+        let rec = run(&mut c, end, K0, rho_at(a), |_| 0.0);
+        let ready: Vec<(u64, f64)> = rec
+            .iter()
+            .filter(|r| r.out.window_ready)
+            .map(|r| (r.k, r.out.rho_dot_est))
+            .collect();
+        let signal: Vec<f64> = ready.iter().map(|r| r.1).collect();
+        let edges: Vec<(u64, Crossing)> = edge_events(&signal, upper, lower)
+            .into_iter()
+            .map(|(i, c)| (ready[i].0, c))
+            .collect();
+        (rec, edges)
+    };
+    let (_, real) = run_with(0.0);
+    let (rec, edges) = run_with(3e-6);
+    let repeats = edges.windows(2).filter(|w| w[0].1 == w[1].1).count();
+    assert!(
+        repeats * 4 > edges.len(),
+        "{repeats} repeats of {} edges",
+        edges.len()
+    );
+    // The registered crossings, as the controller measures them: its cycle_length changes
+    // (or is re-measured) at each; here the Schmitt rule applied to the stateless edges.
+    let mut schmitt: Vec<(u64, Crossing)> = Vec::new();
+    for &(k, c) in &edges {
+        if schmitt.last().is_none_or(|l| l.1 != c) {
+            schmitt.push((k, c));
+        }
+    }
+    assert_eq!(schmitt.len(), real.len());
+    for (&(k, c), &(kr, cr)) in schmitt.iter().zip(&real) {
+        assert_eq!(c, cr);
+        assert!(k.abs_diff(kr) <= 12, "crossing at {k}, noise-free at {kr}");
+    }
+    // The controller's measured cycles: the gaps between those crossings of one kind.
+    let measured: Vec<u64> = schmitt
+        .iter()
+        .zip(schmitt.iter().skip(2))
+        .map(|(a, b)| b.0 - a.0)
+        .collect();
+    for w in schmitt.windows(3) {
+        let r = &rec[w[2].0 as usize];
+        assert_eq!(r.out.cycle_length, Some((w[2].0 - w[0].0) as f64 * DT));
+    }
+    for &m in &measured {
+        assert!(m.abs_diff(117) <= 15, "cycle {m} of {measured:?}");
+    }
+    // Two switches per cycle, but for the hand-over from the naive switches.
+    let got = switches(&rec);
+    let n_cycles = (end - K0) as f64 * DT / period;
+    assert!(
+        (got.len() as f64 - 2.0 * n_cycles).abs() <= 5.0,
+        "{} switches in {n_cycles:.1} cycles",
+        got.len()
+    );
 }
