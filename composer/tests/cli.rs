@@ -168,7 +168,7 @@ fn run_writes_the_csv_and_one_summary_line() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        out.contains("`plant` ended the run at t = 3.9462499999999996e-4 s (395 steps); triggered at 178.0 us, dwell 216.6 us, 4 switches after the trigger"),
+        out.contains("`plant` ended the run at t = 3.9646999999999995e-4 s (397 steps); triggered at 178.0 us, dwell 218.5 us, 6 switches after the trigger"),
         "{out}"
     );
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -179,12 +179,12 @@ fn run_writes_the_csv_and_one_summary_line() {
     );
     assert_eq!(lines.next().unwrap().split(',').next(), Some("0"));
     // One row per communication point, the last at the escape.
-    assert_eq!(text.lines().count(), 1 + 395 + 1);
+    assert_eq!(text.lines().count(), 1 + 397 + 1);
     assert!(text
         .lines()
         .last()
         .unwrap()
-        .starts_with("0.00039462499999999996,"));
+        .starts_with("0.00039646999999999995,"));
     assert!(!dir.path().join("drop8.csv.part").exists());
 }
 

@@ -2,7 +2,10 @@
 //! and dwell times, M, switches, ρ at the trigger, window energies) of whole drops in the
 //! 3D and 2D settings are folded into an FNV-1a digest of their exact (round-trip)
 //! decimal form. Recorded before the plant's refactoring; see
-//! `cavity-qed/tests/seeded_runs.rs`.
+//! `cavity-qed/tests/seeded_runs.rs`. The two wait-cycle digests were re-recorded when the
+//! controller's hysteresis became a Schmitt trigger and wait-cycle began switching at the
+//! crossings before its first measured cycle (the plant and the other strategies' digests
+//! did not move).
 
 use cavity_qed::PlantParameters;
 use composer::{run_drop, LoopConfig, Setting};
@@ -60,10 +63,10 @@ fn fixed_seed_drops_are_bit_identical_to_the_recorded_ones() {
     // Seed 106 of the 2D sets stays through the late window: its M and window energies
     // are part of the digest.
     let expected: [u64; 4] = [
-        0x7e982253fb783c5c,
+        0xc4c4c996c30c888e,
         0xf20be8432f65598f,
         0xd493d53dbe9a2c24,
-        0x583b6f44c882104b,
+        0x5d7855add90096e0,
     ];
     for (name, g) in &got {
         eprintln!("{g:#018x}, // {name}");
