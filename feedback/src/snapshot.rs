@@ -15,7 +15,7 @@ use crate::error::Error;
 use crate::lookup::{LevelTables, TransmissionMap};
 use crate::params::{Level, Params};
 use crate::slope::LsqSlope;
-use crate::strategy::{Crossing, Pending, Switcher};
+use crate::strategy::Switcher;
 use serde::{Deserialize, Serialize};
 
 /// Everything a [`Controller`] is, as data.
@@ -31,16 +31,8 @@ pub struct Snapshot {
     pub(crate) slope: (Vec<f64>, usize, usize, Dd, Dd),
     /// Ring buffer, head, length and sum of the box filter.
     pub(crate) boxcar: (Vec<f64>, usize, usize, Dd),
-    /// The hysteresis has seen a ready sample.
-    pub hysteresis_started: bool,
-    /// The side of the hysteresis band the signal was last beyond (the Schmitt state).
-    pub hysteresis_side: Option<Crossing>,
-    pub last_up: Option<u64>,
-    pub last_down: Option<u64>,
-    pub cycle: Option<u64>,
-    pub pending_high: Option<Pending>,
-    pub pending_low: Option<Pending>,
-    pub seq: u64,
+    /// The switching logic: the hysteresis (its Schmitt state) and wait-cycle's schedule.
+    pub switcher: Switcher,
     pub k: u64,
     pub level: Level,
     pub trigger: Option<(u64, f64)>,
@@ -59,7 +51,6 @@ impl Controller {
     pub fn snapshot(&self) -> Snapshot {
         let (buf, head, len, s0, s1) = self.slope.raw();
         let (bbuf, bhead, blen, bsum) = self.boxcar.raw();
-        let s = &self.switcher;
         Snapshot {
             params: self.params,
             tables: Level::ALL.map(|l| self.tables.get(l).map(|m| m.samples().collect())),
@@ -67,14 +58,7 @@ impl Controller {
             trigger_lowpass: self.trigger_lowpass.output(),
             slope: (buf.to_vec(), head, len, s0, s1),
             boxcar: (bbuf.to_vec(), bhead, blen, bsum),
-            hysteresis_started: s.hysteresis.started,
-            hysteresis_side: s.hysteresis.side,
-            last_up: s.last_up,
-            last_down: s.last_down,
-            cycle: s.cycle,
-            pending_high: s.pending_high,
-            pending_low: s.pending_low,
-            seq: s.seq,
+            switcher: self.switcher.clone(),
             k: self.k,
             level: self.level,
             trigger: self.trigger,
@@ -117,19 +101,18 @@ impl Controller {
         }
         c.boxcar = BoxFilter::from_raw(buf, head, len, sum)
             .ok_or_else(|| corrupt("inconsistent box filter"))?;
-        if s.hysteresis_side.is_some() && !s.hysteresis_started {
+        let h = &s.switcher.hysteresis;
+        if h.side.is_some() && !h.started {
             return Err(corrupt("hysteresis side set before any sample"));
         }
-        let mut sw = Switcher::new(&s.params);
-        sw.hysteresis.started = s.hysteresis_started;
-        sw.hysteresis.side = s.hysteresis_side;
-        sw.last_up = s.last_up;
-        sw.last_down = s.last_down;
-        sw.cycle = s.cycle;
-        sw.pending_high = s.pending_high;
-        sw.pending_low = s.pending_low;
-        sw.seq = s.seq;
-        c.switcher = sw;
+        let limits = Switcher::new(&s.params).hysteresis;
+        if (h.upper, h.lower) != (limits.upper, limits.lower) {
+            return Err(corrupt(format!(
+                "hysteresis limits ({}, {}) m/s are not those of lim and delta ({}, {})",
+                h.lower, h.upper, limits.lower, limits.upper
+            )));
+        }
+        c.switcher = s.switcher;
         c.k = s.k;
         c.level = s.level;
         c.trigger = s.trigger;

@@ -96,7 +96,7 @@ pub enum Crossing {
 }
 
 /// Schmitt trigger on the asymmetric hysteresis limits +lim and −(lim + δ).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Hysteresis {
     /// Upper limit +lim \[m/s\].
     pub upper: f64,
@@ -157,7 +157,7 @@ pub struct Pending {
 }
 
 /// The state of the switching logic after the trigger.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Switcher {
     /// The hysteresis Schmitt trigger (naive, perfect sensing, wait-cycle).
     pub hysteresis: Hysteresis,

@@ -330,7 +330,7 @@ fn save_load_is_bit_exact_and_continues_identically() {
         if matches!(strategy, Strategy::Naive | Strategy::WaitCycle) {
             // The Schmitt trigger's state travels too.
             let s = c.snapshot();
-            assert!(s.hysteresis_started && s.hysteresis_side.is_some());
+            assert!(s.switcher.hysteresis.started && s.switcher.hysteresis.side.is_some());
         }
         // Through the bytes of the FMUs' codec (postcard), as an FMU state travels.
         let bytes = postcard::to_allocvec(&c.snapshot()).unwrap();
@@ -378,11 +378,12 @@ fn inconsistent_or_altered_state_is_an_error_not_a_panic() {
     );
     corrupt(
         &|s| {
-            s.hysteresis_started = false;
-            s.hysteresis_side = Some(Crossing::Down);
+            s.switcher.hysteresis.started = false;
+            s.switcher.hysteresis.side = Some(Crossing::Down);
         },
         "hysteresis side set before any sample",
     );
+    corrupt(&|s| s.switcher.hysteresis.upper = 1.0, "hysteresis limits");
     // The table of the level in force missing: the parameters need it.
     let mut s = c.snapshot();
     s.tables[s.level.index()] = None;
