@@ -236,7 +236,21 @@ impl std::fmt::Display for RunSummary {
 /// Builds the master of `system`: every component instantiated from `cache` with its start
 /// values set, the connections typed, the experiment's integer ticks.
 pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Master, RunError> {
-    let mut components = Vec::with_capacity(system.components.len());
+    let slaves = instantiate(system, cache)?;
+    Ok(assemble(
+        system,
+        slaves
+            .into_iter()
+            .map(|s| Box::new(s) as Box<dyn crate::master::Slave>)
+            .collect(),
+        scheme,
+    ))
+}
+
+/// Every component of `system` instantiated from `cache` with its start values set, in
+/// the stepping order (the first half of [`build`]).
+pub fn instantiate(system: &System, cache: &mut FmuCache) -> Result<Vec<FmiSlave>, RunError> {
+    let mut slaves = Vec::with_capacity(system.components.len());
     for c in &system.components {
         let fmu = cache.get(&c.fmu)?;
         if fmu.guid() != c.guid {
@@ -270,11 +284,32 @@ pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Ma
                 }
             })?;
         }
-        components.push(Component {
-            name: c.name.clone(),
-            slave: Box::new(slave),
-        });
+        slaves.push(slave);
     }
+    Ok(slaves)
+}
+
+/// The master of `system` over `slaves`, one per component in the stepping order (the
+/// second half of [`build`]): the connections typed, the experiment's integer ticks.
+pub fn assemble(
+    system: &System,
+    slaves: Vec<Box<dyn crate::master::Slave>>,
+    scheme: Scheme,
+) -> Master {
+    assert_eq!(
+        slaves.len(),
+        system.components.len(),
+        "one slave per component"
+    );
+    let components = system
+        .components
+        .iter()
+        .zip(slaves)
+        .map(|(c, slave)| Component {
+            name: c.name.clone(),
+            slave,
+        })
+        .collect();
     let connections = system
         .connections
         .iter()
@@ -291,7 +326,7 @@ pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Ma
         })
         .collect();
     let e = system.experiment;
-    Ok(Master::new(
+    Master::new(
         components,
         connections,
         scheme,
@@ -300,7 +335,7 @@ pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Ma
             stop: e.stop_time,
             step: e.interval,
         },
-    ))
+    )
 }
 
 /// The CSV text of one value (Reals in Rust's shortest round-trip form, so a reader gets
