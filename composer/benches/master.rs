@@ -134,7 +134,10 @@ fn ring_overhead(
     let mut tick = 0u64;
     let per = |secs: f64| secs / (n as u64 * steps) as f64;
     let (mut m, mut p, mut d, mut fl) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    // One warm-up pair, then `reps` measured pairs.
+    let md = &sys.components[0].model;
+    let vr = |name: &str| md.variable_named(name).unwrap().value_reference;
+    let (x, u) = (vr("x"), vr("u"));
+    // One warm-up round, then `reps` measured rounds of master, peer and floor.
     for rep in 0..=reps {
         master.experiment = Experiment {
             start: tick as f64 * H,
@@ -142,49 +145,17 @@ fn ring_overhead(
             step: H,
         };
         assert_eq!(master.experiment.steps(), steps);
-        let start = Instant::now();
-        master.run(|_, _, _| Ok(())).unwrap();
-        let tm = start.elapsed().as_secs_f64();
+        let tm = master_segment(&mut master);
         tick += steps;
-
-        let start = Instant::now();
-        for k in tick..tick + steps {
-            let t = k as f64 * H;
-            for (fmu, c) in &raw {
-                // SAFETY: a live instance of this library (the master owns it and is not
-                // running); plain values.
-                let status = unsafe { (fmu.functions().do_step)(*c, t, H, 1) };
-                assert_eq!(status, fmi2OK);
-            }
-        }
-        let tp = start.elapsed().as_secs_f64();
+        let tp = peer_segment(&raw, tick, steps);
         tick += steps;
-
-        // The floor of any FMI master: the same pulls and steps as raw calls.
-        let start = Instant::now();
-        for k in tick..tick + steps {
-            let t = k as f64 * H;
-            for (i, (fmu, c)) in raw.iter().enumerate() {
-                let f = fmu.functions();
-                let (src, vr_x, vr_u) = (raw[(i + n - 1) % n].1, 9u32, 8u32);
-                let mut v = 0.0;
-                // SAFETY: as above; one value reference and one value each.
-                unsafe {
-                    assert_eq!((f.get_real)(src, &vr_x, 1, &mut v), fmi2OK);
-                    assert_eq!((f.set_real)(*c, &vr_u, 1, &v), fmi2OK);
-                    assert_eq!((f.do_step)(*c, t, H, 1), fmi2OK);
-                }
-            }
-        }
-        let tf = start.elapsed().as_secs_f64();
+        let tf = floor_segment(&raw, (x, u), tick, steps);
         tick += steps;
-        if rep > 0 {
-            fl.push(per(tf - tp));
-        }
         if rep > 0 {
             m.push(per(tm));
             p.push(per(tp));
             d.push(per(tm - tp));
+            fl.push(per(tf - tp));
         }
     }
     black_box(&master);
@@ -194,6 +165,56 @@ fn ring_overhead(
         overhead: median(d),
         floor: median(fl),
     }
+}
+
+/// The master's segment: its experiment's steps from its start (a function of its own,
+/// like the other two segments, for `valgrind --tool=callgrind --collect-atstart=no
+/// --toggle-collect=master::master_segment`).
+#[inline(never)]
+fn master_segment(master: &mut composer::master::Master) -> f64 {
+    let start = Instant::now();
+    master.run(|_, _, _| Ok(())).unwrap();
+    start.elapsed().as_secs_f64()
+}
+
+/// The peer: bare fmi2DoStep of every instance, `steps` steps from tick `from`.
+#[inline(never)]
+fn peer_segment(raw: &[(Fmu, fmi2Component)], from: u64, steps: u64) -> f64 {
+    let start = Instant::now();
+    for k in from..from + steps {
+        let t = k as f64 * H;
+        for (fmu, c) in raw {
+            // SAFETY: a live instance of this library (the master owns it and is not
+            // running); plain values.
+            let status = unsafe { (fmu.functions().do_step)(*c, t, H, 1) };
+            assert_eq!(status, fmi2OK);
+        }
+    }
+    start.elapsed().as_secs_f64()
+}
+
+/// The floor of any FMI master on this ring: the pulls and steps as raw calls, one
+/// fmi2GetReal (x of the previous instance), one fmi2SetReal (u) and one fmi2DoStep per
+/// instance and step.
+#[inline(never)]
+fn floor_segment(raw: &[(Fmu, fmi2Component)], (x, u): (u32, u32), from: u64, steps: u64) -> f64 {
+    let n = raw.len();
+    let start = Instant::now();
+    for k in from..from + steps {
+        let t = k as f64 * H;
+        for (i, (fmu, c)) in raw.iter().enumerate() {
+            let f = fmu.functions();
+            let src = raw[(i + n - 1) % n].1;
+            let mut v = 0.0;
+            // SAFETY: as in `peer_segment`; one value reference and one value each.
+            unsafe {
+                assert_eq!((f.get_real)(src, &x, 1, &mut v), fmi2OK);
+                assert_eq!((f.set_real)(*c, &u, 1, &v), fmi2OK);
+                assert_eq!((f.do_step)(*c, t, H, 1), fmi2OK);
+            }
+        }
+    }
+    start.elapsed().as_secs_f64()
 }
 
 /// `run::run` (one column of CSV into a sink) per FMU per step: medians of the time and

@@ -57,6 +57,43 @@ impl Slave for FmiSlave {
         r.map_err(|e| slave_error(e, "fmi2Get*"))
     }
 
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), SlaveError> {
+        self.inst
+            .get_real(vrs, out)
+            .map(|_| ())
+            .map_err(|e| slave_error(e, "fmi2GetReal"))
+    }
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), SlaveError> {
+        self.inst
+            .set_real(vrs, values)
+            .map(|_| ())
+            .map_err(|e| slave_error(e, "fmi2SetReal"))
+    }
+    fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), SlaveError> {
+        self.inst
+            .get_integer(vrs, out)
+            .map(|_| ())
+            .map_err(|e| slave_error(e, "fmi2GetInteger"))
+    }
+    fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), SlaveError> {
+        self.inst
+            .set_integer(vrs, values)
+            .map(|_| ())
+            .map_err(|e| slave_error(e, "fmi2SetInteger"))
+    }
+    fn get_booleans(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), SlaveError> {
+        self.inst
+            .get_boolean(vrs, out)
+            .map(|_| ())
+            .map_err(|e| slave_error(e, "fmi2GetBoolean"))
+    }
+    fn set_booleans(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), SlaveError> {
+        self.inst
+            .set_boolean(vrs, values)
+            .map(|_| ())
+            .map_err(|e| slave_error(e, "fmi2SetBoolean"))
+    }
+
     fn initialize(&mut self, start: f64, stop: Option<f64>) -> Result<(), SlaveError> {
         let i = &self.inst;
         i.setup_experiment(None, start, stop)

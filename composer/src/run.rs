@@ -340,15 +340,165 @@ pub fn assemble(
 
 /// The CSV text of one value (Reals in Rust's shortest round-trip form, so a reader gets
 /// the exact bits back; Booleans as 0/1).
-fn cell(v: &crate::master::Value, out: &mut String) {
+fn cell(v: &crate::master::Value, out: &mut String, real: &mut ryu::Buffer) {
     use crate::master::Value;
     use std::fmt::Write as _;
     let _ = match v {
-        Value::Real(x) => write!(out, "{x}"),
+        Value::Real(x) => {
+            write_real(*x, out, real);
+            Ok(())
+        }
         Value::Integer(x) | Value::Enumeration { value: x, .. } => write!(out, "{x}"),
         Value::Boolean(b) => write!(out, "{}", u8::from(*b)),
         Value::String(s) => write!(out, "\"{}\"", s.replace('"', "\"\"")),
     };
+}
+
+/// Appends `x` exactly as `write!(out, "{x}")` does (Rust's shortest round-trip digits,
+/// never an exponent: `0.000001`, `1000000000000000000000`, `-0`), several times faster.
+///
+/// The digits come from `ryu`, which finds the same shortest digit string as Rust's `{}`
+/// but one: when `x` lies exactly halfway between the two nearest candidates of that
+/// length, ryu rounds the last digit to even and `{}` rounds it up (2^50 + 0.25 is
+/// `1125899906842624.2` to ryu, `1125899906842624.3` to `{}`). Such a tie needs x to be
+/// m·2^−(j+1) with m odd, for j the number of fractional digits: those values (x·2^(j+1)
+/// an odd integer) are left to `{}`, as are NaN and the infinities.
+fn write_real(x: f64, out: &mut String, buf: &mut ryu::Buffer) {
+    use std::fmt::Write as _;
+    if !x.is_finite() {
+        let _ = write!(out, "{x}");
+        return;
+    }
+    let text = buf.format_finite(x);
+    let (negative, text) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text),
+    };
+    let (mantissa, exponent) = match text.split_once('e') {
+        Some((m, e)) => (m, e.parse::<i32>().expect("ryu writes a decimal exponent")),
+        None => (text, 0),
+    };
+    let int_len = mantissa.find('.').unwrap_or(mantissa.len());
+    // The significant digits d1 d2 ... dn, with x = 0.d1d2...dn · 10^point.
+    let mut digits = [0u8; 40];
+    let mut n = 0;
+    let mut point = int_len as i32 + exponent;
+    for &c in mantissa.as_bytes() {
+        if c == b'.' {
+            continue;
+        }
+        if n == 0 && c == b'0' {
+            point -= 1;
+            continue;
+        }
+        digits[n] = c;
+        n += 1;
+    }
+    while n > 0 && digits[n - 1] == b'0' {
+        n -= 1;
+    }
+    if n == 0 {
+        out.push_str(if negative { "-0" } else { "0" });
+        return;
+    }
+    let fraction_digits = n as i32 - point;
+    if fraction_digits >= 1 && halfway(x.abs(), fraction_digits) {
+        let _ = write!(out, "{x}");
+        return;
+    }
+    let digits = std::str::from_utf8(&digits[..n]).expect("ASCII digits");
+    if negative {
+        out.push('-');
+    }
+    if point <= 0 {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', (-point) as usize));
+        out.push_str(digits);
+    } else if (point as usize) < n {
+        out.push_str(&digits[..point as usize]);
+        out.push('.');
+        out.push_str(&digits[point as usize..]);
+    } else {
+        out.push_str(digits);
+        out.extend(std::iter::repeat_n('0', point as usize - n));
+    }
+}
+
+/// Whether `a` (finite, > 0) is m·2^−(j+1) with m odd: exactly halfway between two
+/// decimals of `j` fractional digits.
+fn halfway(a: f64, j: i32) -> bool {
+    let k = j + 1;
+    if k > 1023 {
+        return true; // cannot happen for a finite double; leave it to `{}`
+    }
+    // 2^k exactly; the product is exact (a power of two, far from overflow here).
+    let y = a * f64::from_bits(((1023 + k) as u64) << 52);
+    y.fract() == 0.0 && y % 2.0 == 1.0
+}
+
+/// The reads of one CSV row, prepared once: the Real columns of a component in one
+/// `get_reals`, the other columns one by one.
+struct Recorder {
+    /// (component, value references, their values).
+    groups: Vec<(usize, Vec<u32>, Vec<f64>)>,
+    /// Per column: `Some((group, index))` for a Real, `None` for one read alone.
+    slots: Vec<Option<(usize, usize)>>,
+    real: ryu::Buffer,
+}
+
+impl Recorder {
+    fn new(columns: &[Column]) -> Self {
+        let mut groups: Vec<(usize, Vec<u32>, Vec<f64>)> = Vec::new();
+        let slots = columns
+            .iter()
+            .map(|c| {
+                if c.kind != Kind::Real {
+                    return None;
+                }
+                let g = match groups.iter().position(|g| g.0 == c.component) {
+                    Some(g) => g,
+                    None => {
+                        groups.push((c.component, Vec::new(), Vec::new()));
+                        groups.len() - 1
+                    }
+                };
+                groups[g].1.push(c.value_reference);
+                groups[g].2.push(0.0);
+                Some((g, groups[g].1.len() - 1))
+            })
+            .collect();
+        Recorder {
+            groups,
+            slots,
+            real: ryu::Buffer::new(),
+        }
+    }
+
+    /// Appends the row of communication point `t` (without its line end).
+    fn row(
+        &mut self,
+        t: f64,
+        columns: &[Column],
+        m: &mut Master,
+        line: &mut String,
+    ) -> Result<(), MasterError> {
+        for (component, vrs, values) in &mut self.groups {
+            m.get_reals(*component, vrs, values)?;
+        }
+        write_real(t, line, &mut self.real);
+        for (c, slot) in columns.iter().zip(&self.slots) {
+            line.push(',');
+            match *slot {
+                Some((g, i)) => write_real(self.groups[g].2[i], line, &mut self.real),
+                None => cell(
+                    &m.get(c.component, c.value_reference, c.kind)?,
+                    line,
+                    &mut self.real,
+                ),
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Runs `system`, writing the CSV to `out` (the header `time,component.variable,...`,
@@ -373,15 +523,12 @@ pub fn run(
         last_log: None,
     };
     writeln!(out, "{}", header.join(",")).map_err(write_err)?;
+    let mut recorder = Recorder::new(&columns);
     let mut line = String::new();
     let mut last = (0u64, system.experiment.start_time);
     let ended = master.run(|n, t, m| {
         line.clear();
-        cell(&crate::master::Value::Real(t), &mut line);
-        for c in &columns {
-            line.push(',');
-            cell(&m.get(c.component, c.value_reference, c.kind)?, &mut line);
-        }
+        recorder.row(t, &columns, m, &mut line)?;
         line.push('\n');
         out.write_all(line.as_bytes()).map_err(write_err)?;
         last = (n, t);
@@ -482,4 +629,106 @@ pub fn run_to_file(
         message: e.to_string(),
     })?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64: a reproducible stream of test values without a dependency.
+    struct Stream(u64);
+    impl Stream {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+    }
+
+    fn same_as_display(x: f64, buf: &mut ryu::Buffer, line: &mut String) {
+        line.clear();
+        write_real(x, line, buf);
+        assert_eq!(*line, format!("{x}"), "bits {:#018x}", x.to_bits());
+    }
+
+    /// 2^50, where doubles are quarters: 2^50 + 0.25 lies halfway between
+    /// 1125899906842624.2 and 1125899906842624.3.
+    const TWO_50: f64 = (1u64 << 50) as f64;
+
+    /// How many of each kind of value (fewer in unoptimised builds).
+    const N: u64 = if cfg!(debug_assertions) {
+        100_000
+    } else {
+        1_000_000
+    };
+
+    #[test]
+    fn reals_are_written_exactly_as_display_writes_them() {
+        let (mut buf, mut line) = (ryu::Buffer::new(), String::new());
+        let mut r = Stream(7);
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            0.3,
+            1e-6,
+            2e-6,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            1e15,
+            1e16,
+            1e21,
+            1e22,
+            123456789012345680.0,
+            9007199254740993.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            // Ties: halfway between two shortest candidates (`{}` rounds up).
+            TWO_50 + 0.25,
+            TWO_50 + 0.75,
+            -TWO_50 - 0.25,
+        ];
+        for x in specials {
+            same_as_display(x, &mut buf, &mut line);
+        }
+        for _ in 0..N {
+            // Every bit pattern: all exponents, subnormals, NaNs.
+            same_as_display(f64::from_bits(r.next()), &mut buf, &mut line);
+            // Communication points and simulation-like values.
+            let k = r.next() % 100_000_000;
+            same_as_display(k as f64 * 1e-6, &mut buf, &mut line);
+            same_as_display(k as f64 / 7.0, &mut buf, &mut line);
+            // m·2^-q with m odd: where ties live, at every scale.
+            let m = (r.next() >> (11 + r.next() % 50)) | 1;
+            let q = (r.next() % 1100) as i32;
+            same_as_display(m as f64 * 2f64.powi(-q), &mut buf, &mut line);
+            // Short decimals, integers and powers of two.
+            let digits = 10f64.powi((r.next() % 12) as i32);
+            same_as_display((r.next() % 100_000) as f64 / digits, &mut buf, &mut line);
+            same_as_display((r.next() >> (r.next() % 64)) as f64, &mut buf, &mut line);
+            same_as_display(
+                2f64.powi((r.next() % 2098) as i32 - 1074),
+                &mut buf,
+                &mut line,
+            );
+        }
+    }
+
+    #[test]
+    fn ties_are_recognised() {
+        // 2^50 + 0.25: the 17-digit candidates ...4.2 and ...4.3 are equally near.
+        assert!(halfway(TWO_50 + 0.25, 1));
+        assert!(!halfway(0.3, 1));
+        assert!(!halfway(1.5, 1)); // 1.5·4 = 6: even, no tie at one digit
+        assert!(halfway(0.25, 1)); // 0.2 and 0.3 are equally near (not shortest: 0.25 is)
+    }
 }
