@@ -355,10 +355,11 @@ fn cell(v: &crate::master::Value, out: &mut String, real: &mut ryu::Buffer) {
 }
 
 /// Appends `x` exactly as `write!(out, "{x}")` does (Rust's shortest round-trip digits,
-/// never an exponent: `0.000001`, `1000000000000000000000`, `-0`), several times faster.
+/// never an exponent: `0.000001`, `1000000000000000000000`, `-0`), in about 60 % of the
+/// time.
 ///
 /// The digits come from `ryu`, which finds the same shortest digit string as Rust's `{}`
-/// but one: when `x` lies exactly halfway between the two nearest candidates of that
+/// in every case but one: when `x` lies exactly halfway between the two nearest candidates of that
 /// length, ryu rounds the last digit to even and `{}` rounds it up (2^50 + 0.25 is
 /// `1125899906842624.2` to ryu, `1125899906842624.3` to `{}`). Such a tie needs x to be
 /// m·2^−(j+1) with m odd, for j the number of fractional digits: those values (x·2^(j+1)
@@ -369,71 +370,96 @@ fn write_real(x: f64, out: &mut String, buf: &mut ryu::Buffer) {
         let _ = write!(out, "{x}");
         return;
     }
+    // ryu writes `123000.0` and `0.0` for integers, `123.456` and `0.000123` for others
+    // in [1e-5, 1e16), and `1.2345e17`, `1e-7` outside: the middle form is `{}`'s own.
     let text = buf.format_finite(x);
-    let (negative, text) = match text.strip_prefix('-') {
-        Some(rest) => (true, rest),
-        None => (false, text),
-    };
-    let (mantissa, exponent) = match text.split_once('e') {
-        Some((m, e)) => (m, e.parse::<i32>().expect("ryu writes a decimal exponent")),
-        None => (text, 0),
-    };
-    let int_len = mantissa.find('.').unwrap_or(mantissa.len());
-    // The significant digits d1 d2 ... dn, with x = 0.d1d2...dn · 10^point.
-    let mut digits = [0u8; 40];
-    let mut n = 0;
-    let mut point = int_len as i32 + exponent;
-    for &c in mantissa.as_bytes() {
-        if c == b'.' {
-            continue;
+    let Some(e) = text.rfind('e') else {
+        if let Some(integer) = text.strip_suffix(".0") {
+            out.push_str(integer);
+        } else {
+            let fraction_digits = text.len() - text.find('.').map_or(text.len(), |p| p + 1);
+            if halfway(x, fraction_digits as i32) {
+                let _ = write!(out, "{x}");
+            } else {
+                out.push_str(text);
+            }
         }
-        if n == 0 && c == b'0' {
-            point -= 1;
-            continue;
-        }
-        digits[n] = c;
-        n += 1;
-    }
-    while n > 0 && digits[n - 1] == b'0' {
-        n -= 1;
-    }
-    if n == 0 {
-        out.push_str(if negative { "-0" } else { "0" });
         return;
-    }
-    let fraction_digits = n as i32 - point;
-    if fraction_digits >= 1 && halfway(x.abs(), fraction_digits) {
+    };
+    // d.ddd·10^exponent: the digits `first` then `rest`.
+    let exponent = decimal_exponent(text[e + 1..].as_bytes());
+    let (negative, mantissa) = match text[..e].strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, &text[..e]),
+    };
+    let (first, rest) = mantissa.split_at(1);
+    let rest = rest.strip_prefix('.').unwrap_or(rest);
+    let n = 1 + rest.len() as i32;
+    if exponent < 0 && halfway(x, n - 1 - exponent) {
         let _ = write!(out, "{x}");
         return;
     }
-    let digits = std::str::from_utf8(&digits[..n]).expect("ASCII digits");
     if negative {
         out.push('-');
     }
-    if point <= 0 {
+    if exponent < 0 {
         out.push_str("0.");
-        out.extend(std::iter::repeat_n('0', (-point) as usize));
-        out.push_str(digits);
-    } else if (point as usize) < n {
-        out.push_str(&digits[..point as usize]);
-        out.push('.');
-        out.push_str(&digits[point as usize..]);
+        zeros(out, (-exponent - 1) as usize);
+        out.push_str(first);
+        out.push_str(rest);
+    } else if exponent + 1 >= n {
+        out.push_str(first);
+        out.push_str(rest);
+        zeros(out, (exponent + 1 - n) as usize);
     } else {
-        out.push_str(digits);
-        out.extend(std::iter::repeat_n('0', point as usize - n));
+        // Not written by ryu (it uses this form only from 1e16 up), kept for safety.
+        let point = exponent as usize;
+        out.push_str(first);
+        out.push_str(&rest[..point]);
+        out.push('.');
+        out.push_str(&rest[point..]);
     }
 }
 
-/// Whether `a` (finite, > 0) is m·2^−(j+1) with m odd: exactly halfway between two
-/// decimals of `j` fractional digits.
-fn halfway(a: f64, j: i32) -> bool {
-    let k = j + 1;
-    if k > 1023 {
-        return true; // cannot happen for a finite double; leave it to `{}`
+/// The exponent ryu writes after `e`: an optional `-`, then digits.
+fn decimal_exponent(text: &[u8]) -> i32 {
+    let (negative, digits) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let e = digits
+        .iter()
+        .fold(0i32, |e, &d| 10 * e + i32::from(d - b'0'));
+    if negative {
+        -e
+    } else {
+        e
     }
-    // 2^k exactly; the product is exact (a power of two, far from overflow here).
-    let y = a * f64::from_bits(((1023 + k) as u64) << 52);
-    y.fract() == 0.0 && y % 2.0 == 1.0
+}
+
+fn zeros(out: &mut String, mut n: usize) {
+    const TEN: &str = "0000000000";
+    while n >= TEN.len() {
+        out.push_str(TEN);
+        n -= TEN.len();
+    }
+    out.push_str(&TEN[..n]);
+}
+
+/// Whether finite `x` ≠ 0 is m·2^−(j+1) with m odd, i.e. exactly halfway between two
+/// decimals of `j` fractional digits: whether its binary expansion has exactly j + 1
+/// fractional digits.
+fn halfway(x: f64, j: i32) -> bool {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1 << 52) - 1);
+    // x = ±significand · 2^exponent, the significand an integer.
+    let (significand, exponent) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1 << 52), biased - 1075)
+    };
+    significand != 0 && -(exponent + significand.trailing_zeros() as i32) == j + 1
 }
 
 /// The reads of one CSV row, prepared once: the Real columns of a component in one
@@ -727,8 +753,13 @@ mod tests {
     fn ties_are_recognised() {
         // 2^50 + 0.25: the 17-digit candidates ...4.2 and ...4.3 are equally near.
         assert!(halfway(TWO_50 + 0.25, 1));
+        assert!(halfway(-TWO_50 - 0.75, 1));
         assert!(!halfway(0.3, 1));
         assert!(!halfway(1.5, 1)); // 1.5·4 = 6: even, no tie at one digit
         assert!(halfway(0.25, 1)); // 0.2 and 0.3 are equally near (not shortest: 0.25 is)
+        assert!(halfway(0.125, 2));
+        assert!(!halfway(0.125, 1));
+        assert!(halfway(5e-324, 1073)); // 2^-1074
+        assert!(!halfway(3.0, 1));
     }
 }
