@@ -387,7 +387,7 @@ fn write_real(x: f64, out: &mut String, buf: &mut ryu::Buffer) {
         return;
     };
     // d.ddd·10^exponent: the digits `first` then `rest`.
-    let exponent = decimal_exponent(text[e + 1..].as_bytes());
+    let exponent = decimal_exponent(&text.as_bytes()[e + 1..]);
     let (negative, mantissa) = match text[..e].strip_prefix('-') {
         Some(m) => (true, m),
         None => (false, &text[..e]),
