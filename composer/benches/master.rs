@@ -19,7 +19,9 @@
 //! 2. **The real 3D closed loop.** [`composer::run_drop`] with [`Setting::three_d`]
 //!    against `examples/WaitCycle3D.mo` through [`run::run`] (the packaged AtomCavity
 //!    and FeedbackController FMUs, `--record plant.rho` into a sink), the same seeds in
-//!    turn, both checked to give the same trigger and end times.
+//!    turn, both checked to give the same trigger and end times. The FMUs' instantiation
+//!    and initialisation per drop is timed on its own too (a master built, initialised
+//!    and dropped), and the ratio printed without it.
 //!
 //! Times are medians over repetitions; ratios are taken within one repetition, so a
 //! change of the machine's load between repetitions cancels.
@@ -313,10 +315,11 @@ fn loop_part(catalog: &SearchPath, cache: &mut FmuCache, seeds: u64, reps: u64) 
         run_drop(&cfg, seed).unwrap();
         run::run(s, cache, &options, &mut std::io::sink()).unwrap();
     }
-    let (mut ratios, mut fmi_times, mut loop_times) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut ratios, mut stepping_ratios) = (Vec::new(), Vec::new());
+    let (mut fmi_times, mut loop_times, mut setup_times) = (Vec::new(), Vec::new(), Vec::new());
     let mut steps_total = 0;
     for _ in 0..reps.min(5) {
-        let (mut fmi, mut inproc) = (0.0, 0.0);
+        let (mut fmi, mut inproc, mut setup) = (0.0, 0.0, 0.0);
         steps_total = 0;
         for (seed, s) in (1..=seeds).zip(&systems) {
             let start = Instant::now();
@@ -325,6 +328,9 @@ fn loop_part(catalog: &SearchPath, cache: &mut FmuCache, seeds: u64, reps: u64) 
             let start = Instant::now();
             let got = fmi_drop(s, cache, &options);
             fmi += start.elapsed().as_secs_f64();
+            let start = Instant::now();
+            fmi_setup(s, cache);
+            setup += start.elapsed().as_secs_f64();
             assert_eq!(got.trigger_time, want.trigger_time, "seed {seed}");
             assert_eq!(
                 got.end_time,
@@ -334,17 +340,34 @@ fn loop_part(catalog: &SearchPath, cache: &mut FmuCache, seeds: u64, reps: u64) 
             steps_total += got.steps;
         }
         ratios.push(fmi / inproc);
+        stepping_ratios.push((fmi - setup) / inproc);
         fmi_times.push(fmi);
         loop_times.push(inproc);
+        setup_times.push(setup);
     }
     let r = median(ratios);
+    let ms = |v: Vec<f64>| median(v) * 1e3;
     println!(
         "   {seeds} drops ({steps_total} steps): in process {:.1} ms, FMI master {:.1} ms; \
          FMI / in process = {r:.3} ({:+.1} %, goal within 5 %)",
-        median(loop_times) * 1e3,
-        median(fmi_times) * 1e3,
+        ms(loop_times),
+        ms(fmi_times),
         (r - 1.0) * 100.0
     );
+    println!(
+        "   of which the FMUs' instantiation and initialisation (both FMUs, every drop): \
+         {:.1} ms; without it, FMI / in process = {:.3}",
+        ms(setup_times),
+        median(stepping_ratios)
+    );
+}
+
+/// What a drop through the FMI master costs before its first step: both FMUs
+/// instantiated with their start values, initialised, and freed.
+#[inline(never)]
+fn fmi_setup(s: &System, cache: &mut FmuCache) {
+    let mut master = run::build(s, cache, composer::master::Scheme::GaussSeidel).unwrap();
+    master.initialize().unwrap();
 }
 
 /// One measured drop in process (a function of its own, for profilers).
