@@ -39,7 +39,10 @@ use std::time::Instant;
 const H: f64 = 1e-6;
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the crate lies in the workspace")
+        .to_path_buf()
 }
 
 /// The packaged FMUs' folder; exits with the fix if one is missing.
