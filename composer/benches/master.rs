@@ -3,6 +3,7 @@
 //! ```text
 //! cargo xtask fmu                          # packages the FMUs into target/fmu/
 //! cargo bench -p composer --bench master [-- --steps 200000 --reps 7 --seeds 24]
+//!                                        [--only ring|loop]
 //! ```
 //!
 //! 1. **Overhead per FMU per step, trivial FMUs.** N `Fmi2Example` FMUs (k = 1 s⁻¹,
@@ -13,7 +14,9 @@
 //!    with the master's segments (the master's experiment is moved on, so both continue
 //!    the FMUs' clocks). overhead = (master − peer) / (N · steps): the pulls
 //!    (fmi2GetReal + fmi2SetReal per connection, the FMU's side of them included), the
-//!    safe API's status and log bookkeeping, and the master's loop. Also: the same
+//!    safe API's status and log bookkeeping, and the master's loop. A third segment, the
+//!    floor, makes the same get, set and doStep calls raw: less the peer, it is the
+//!    FMU's own cost of the get and set, which no master avoids. Also: the same
 //!    through [`run::run`] (the CSV of one column into a sink), i.e. what `composer run`
 //!    pays per step apart from the file.
 //! 2. **The real 3D closed loop.** [`composer::run_drop`] with [`Setting::three_d`]
