@@ -269,7 +269,21 @@ impl std::fmt::Display for RunSummary {
 /// Builds the master of `system`: every component instantiated from `cache` with its start
 /// values set, the connections typed, the experiment's integer ticks.
 pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Master, RunError> {
-    let mut components = Vec::with_capacity(system.components.len());
+    let slaves = instantiate(system, cache)?;
+    Ok(assemble(
+        system,
+        slaves
+            .into_iter()
+            .map(|s| Box::new(s) as Box<dyn crate::master::Slave>)
+            .collect(),
+        scheme,
+    ))
+}
+
+/// Every component of `system` instantiated from `cache` with its start values set, in
+/// the stepping order (the first half of [`build`]).
+pub fn instantiate(system: &System, cache: &mut FmuCache) -> Result<Vec<FmiSlave>, RunError> {
+    let mut slaves = Vec::with_capacity(system.components.len());
     for c in &system.components {
         let fmu = cache.get(&c.fmu)?;
         if fmu.guid() != c.guid {
@@ -303,11 +317,32 @@ pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Ma
                 }
             })?;
         }
-        components.push(Component {
-            name: c.name.clone(),
-            slave: Box::new(slave),
-        });
+        slaves.push(slave);
     }
+    Ok(slaves)
+}
+
+/// The master of `system` over `slaves`, one per component in the stepping order (the
+/// second half of [`build`]): the connections typed, the experiment's integer ticks.
+pub fn assemble(
+    system: &System,
+    slaves: Vec<Box<dyn crate::master::Slave>>,
+    scheme: Scheme,
+) -> Master {
+    assert_eq!(
+        slaves.len(),
+        system.components.len(),
+        "one slave per component"
+    );
+    let components = system
+        .components
+        .iter()
+        .zip(slaves)
+        .map(|(c, slave)| Component {
+            name: c.name.clone(),
+            slave,
+        })
+        .collect();
     let connections = system
         .connections
         .iter()
@@ -324,7 +359,7 @@ pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Ma
         })
         .collect();
     let e = system.experiment;
-    Ok(Master::new(
+    Master::new(
         components,
         connections,
         scheme,
@@ -333,20 +368,196 @@ pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Ma
             stop: e.stop_time,
             step: e.interval,
         },
-    ))
+    )
 }
 
 /// The CSV text of one value (Reals in Rust's shortest round-trip form, so a reader gets
 /// the exact bits back; Booleans as 0/1).
-fn cell(v: &crate::master::Value, out: &mut String) {
+fn cell(v: &crate::master::Value, out: &mut String, real: &mut ryu::Buffer) {
     use crate::master::Value;
     use std::fmt::Write as _;
     let _ = match v {
-        Value::Real(x) => write!(out, "{x}"),
+        Value::Real(x) => {
+            write_real(*x, out, real);
+            Ok(())
+        }
         Value::Integer(x) | Value::Enumeration { value: x, .. } => write!(out, "{x}"),
         Value::Boolean(b) => write!(out, "{}", u8::from(*b)),
         Value::String(s) => write!(out, "\"{}\"", s.replace('"', "\"\"")),
     };
+}
+
+/// Appends `x` exactly as `write!(out, "{x}")` does (Rust's shortest round-trip digits,
+/// never an exponent: `0.000001`, `1000000000000000000000`, `-0`), in about 60 % of the
+/// time.
+///
+/// The digits come from `ryu`, which finds the same shortest digit string as Rust's `{}`
+/// in every case but one: when `x` lies exactly halfway between the two nearest candidates of that
+/// length, ryu rounds the last digit to even and `{}` rounds it up (2^50 + 0.25 is
+/// `1125899906842624.2` to ryu, `1125899906842624.3` to `{}`). Such a tie needs x to be
+/// m·2^−(j+1) with m odd, for j the number of fractional digits: those values (x·2^(j+1)
+/// an odd integer) are left to `{}`, as are NaN and the infinities.
+fn write_real(x: f64, out: &mut String, buf: &mut ryu::Buffer) {
+    use std::fmt::Write as _;
+    if !x.is_finite() {
+        let _ = write!(out, "{x}");
+        return;
+    }
+    // ryu writes `123000.0` and `0.0` for integers, `123.456` and `0.000123` for others
+    // in [1e-5, 1e16), and `1.2345e17`, `1e-7` outside: the middle form is `{}`'s own.
+    let text = buf.format_finite(x);
+    let Some(e) = text.rfind('e') else {
+        if let Some(integer) = text.strip_suffix(".0") {
+            out.push_str(integer);
+        } else {
+            let fraction_digits = text.len() - text.find('.').map_or(text.len(), |p| p + 1);
+            if halfway(x, fraction_digits as i32) {
+                let _ = write!(out, "{x}");
+            } else {
+                out.push_str(text);
+            }
+        }
+        return;
+    };
+    // d.ddd·10^exponent: the digits `first` then `rest`.
+    let exponent = decimal_exponent(&text.as_bytes()[e + 1..]);
+    let (negative, mantissa) = match text[..e].strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, &text[..e]),
+    };
+    let (first, rest) = mantissa.split_at(1);
+    let rest = rest.strip_prefix('.').unwrap_or(rest);
+    let n = 1 + rest.len() as i32;
+    if exponent < 0 && halfway(x, n - 1 - exponent) {
+        let _ = write!(out, "{x}");
+        return;
+    }
+    if negative {
+        out.push('-');
+    }
+    if exponent < 0 {
+        out.push_str("0.");
+        zeros(out, (-exponent - 1) as usize);
+        out.push_str(first);
+        out.push_str(rest);
+    } else if exponent + 1 >= n {
+        out.push_str(first);
+        out.push_str(rest);
+        zeros(out, (exponent + 1 - n) as usize);
+    } else {
+        // Not written by ryu (it uses this form only from 1e16 up), kept for safety.
+        let point = exponent as usize;
+        out.push_str(first);
+        out.push_str(&rest[..point]);
+        out.push('.');
+        out.push_str(&rest[point..]);
+    }
+}
+
+/// The exponent ryu writes after `e`: an optional `-`, then digits.
+fn decimal_exponent(text: &[u8]) -> i32 {
+    let (negative, digits) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let e = digits
+        .iter()
+        .fold(0i32, |e, &d| 10 * e + i32::from(d - b'0'));
+    if negative {
+        -e
+    } else {
+        e
+    }
+}
+
+fn zeros(out: &mut String, mut n: usize) {
+    const TEN: &str = "0000000000";
+    while n >= TEN.len() {
+        out.push_str(TEN);
+        n -= TEN.len();
+    }
+    out.push_str(&TEN[..n]);
+}
+
+/// Whether finite `x` ≠ 0 is m·2^−(j+1) with m odd, i.e. exactly halfway between two
+/// decimals of `j` fractional digits: whether its binary expansion has exactly j + 1
+/// fractional digits.
+fn halfway(x: f64, j: i32) -> bool {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1 << 52) - 1);
+    // x = ±significand · 2^exponent, the significand an integer.
+    let (significand, exponent) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1 << 52), biased - 1075)
+    };
+    significand != 0 && -(exponent + significand.trailing_zeros() as i32) == j + 1
+}
+
+/// The reads of one CSV row, prepared once: the Real columns of a component in one
+/// `get_reals`, the other columns one by one.
+struct Recorder {
+    /// (component, value references, their values).
+    groups: Vec<(usize, Vec<u32>, Vec<f64>)>,
+    /// Per column: `Some((group, index))` for a Real, `None` for one read alone.
+    slots: Vec<Option<(usize, usize)>>,
+    real: ryu::Buffer,
+}
+
+impl Recorder {
+    fn new(columns: &[Column]) -> Self {
+        let mut groups: Vec<(usize, Vec<u32>, Vec<f64>)> = Vec::new();
+        let slots = columns
+            .iter()
+            .map(|c| {
+                if c.kind != Kind::Real {
+                    return None;
+                }
+                let g = match groups.iter().position(|g| g.0 == c.component) {
+                    Some(g) => g,
+                    None => {
+                        groups.push((c.component, Vec::new(), Vec::new()));
+                        groups.len() - 1
+                    }
+                };
+                groups[g].1.push(c.value_reference);
+                groups[g].2.push(0.0);
+                Some((g, groups[g].1.len() - 1))
+            })
+            .collect();
+        Recorder {
+            groups,
+            slots,
+            real: ryu::Buffer::new(),
+        }
+    }
+
+    /// Appends the row of communication point `t` (without its line end).
+    fn row(
+        &mut self,
+        t: f64,
+        columns: &[Column],
+        m: &mut Master,
+        line: &mut String,
+    ) -> Result<(), MasterError> {
+        for (component, vrs, values) in &mut self.groups {
+            m.get_reals(*component, vrs, values)?;
+        }
+        write_real(t, line, &mut self.real);
+        for (c, slot) in columns.iter().zip(&self.slots) {
+            line.push(',');
+            match *slot {
+                Some((g, i)) => write_real(self.groups[g].2[i], line, &mut self.real),
+                None => cell(
+                    &m.get(c.component, c.value_reference, c.kind)?,
+                    line,
+                    &mut self.real,
+                ),
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Runs `system`, writing the CSV to `out` (the header `time,component.variable,...`,
@@ -371,15 +582,12 @@ pub fn run(
         last_log: None,
     };
     writeln!(out, "{}", header.join(",")).map_err(write_err)?;
+    let mut recorder = Recorder::new(&columns);
     let mut line = String::new();
     let mut last = (0u64, system.experiment.start_time);
     let ended = master.run(|n, t, m| {
         line.clear();
-        cell(&crate::master::Value::Real(t), &mut line);
-        for c in &columns {
-            line.push(',');
-            cell(&m.get(c.component, c.value_reference, c.kind)?, &mut line);
-        }
+        recorder.row(t, &columns, m, &mut line)?;
         line.push('\n');
         out.write_all(line.as_bytes()).map_err(write_err)?;
         last = (n, t);
@@ -480,4 +688,111 @@ pub fn run_to_file(
         message: e.to_string(),
     })?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64: a reproducible stream of test values without a dependency.
+    struct Stream(u64);
+    impl Stream {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+    }
+
+    fn same_as_display(x: f64, buf: &mut ryu::Buffer, line: &mut String) {
+        line.clear();
+        write_real(x, line, buf);
+        assert_eq!(*line, format!("{x}"), "bits {:#018x}", x.to_bits());
+    }
+
+    /// 2^50, where doubles are quarters: 2^50 + 0.25 lies halfway between
+    /// 1125899906842624.2 and 1125899906842624.3.
+    const TWO_50: f64 = (1u64 << 50) as f64;
+
+    /// How many of each kind of value (fewer in unoptimised builds).
+    const N: u64 = if cfg!(debug_assertions) {
+        100_000
+    } else {
+        1_000_000
+    };
+
+    #[test]
+    fn reals_are_written_exactly_as_display_writes_them() {
+        let (mut buf, mut line) = (ryu::Buffer::new(), String::new());
+        let mut r = Stream(7);
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            0.3,
+            1e-6,
+            2e-6,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            1e15,
+            1e16,
+            1e21,
+            1e22,
+            123456789012345680.0,
+            9007199254740993.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            // Ties: halfway between two shortest candidates (`{}` rounds up).
+            TWO_50 + 0.25,
+            TWO_50 + 0.75,
+            -TWO_50 - 0.25,
+        ];
+        for x in specials {
+            same_as_display(x, &mut buf, &mut line);
+        }
+        for _ in 0..N {
+            // Every bit pattern: all exponents, subnormals, NaNs.
+            same_as_display(f64::from_bits(r.next()), &mut buf, &mut line);
+            // Communication points and simulation-like values.
+            let k = r.next() % 100_000_000;
+            same_as_display(k as f64 * 1e-6, &mut buf, &mut line);
+            same_as_display(k as f64 / 7.0, &mut buf, &mut line);
+            // m·2^-q with m odd: where ties live, at every scale.
+            let m = (r.next() >> (11 + r.next() % 50)) | 1;
+            let q = (r.next() % 1100) as i32;
+            same_as_display(m as f64 * 2f64.powi(-q), &mut buf, &mut line);
+            // Short decimals, integers and powers of two.
+            let digits = 10f64.powi((r.next() % 12) as i32);
+            same_as_display((r.next() % 100_000) as f64 / digits, &mut buf, &mut line);
+            same_as_display((r.next() >> (r.next() % 64)) as f64, &mut buf, &mut line);
+            same_as_display(
+                2f64.powi((r.next() % 2098) as i32 - 1074),
+                &mut buf,
+                &mut line,
+            );
+        }
+    }
+
+    #[test]
+    fn ties_are_recognised() {
+        // 2^50 + 0.25: the 17-digit candidates ...4.2 and ...4.3 are equally near.
+        assert!(halfway(TWO_50 + 0.25, 1));
+        assert!(halfway(-TWO_50 - 0.75, 1));
+        assert!(!halfway(0.3, 1));
+        assert!(!halfway(1.5, 1)); // 1.5·4 = 6: even, no tie at one digit
+        assert!(halfway(0.25, 1)); // 0.2 and 0.3 are equally near (not shortest: 0.25 is)
+        assert!(halfway(0.125, 2));
+        assert!(!halfway(0.125, 1));
+        assert!(halfway(5e-324, 1073)); // 2^-1074
+        assert!(!halfway(3.0, 1));
+    }
 }
