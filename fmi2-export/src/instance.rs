@@ -214,6 +214,40 @@ fn wrong_access<M>(row: &Variable<M>, access: &Access<M>) -> ModelError {
     ))
 }
 
+/// Value reference → row, looked up on every fmi2Get/fmi2Set: a table indexed by the
+/// value reference itself when they are small (the FMUs of this project number theirs
+/// below 100), a map otherwise.
+#[derive(Debug)]
+enum VrIndex {
+    Dense(Vec<Option<u32>>),
+    Sparse(HashMap<u32, usize>),
+}
+
+impl VrIndex {
+    /// The largest value reference kept in a dense table.
+    const DENSE_LIMIT: u32 = 4096;
+
+    fn new(vrs: impl Iterator<Item = u32> + Clone) -> Self {
+        let max = vrs.clone().max().unwrap_or(0);
+        if max < Self::DENSE_LIMIT {
+            let mut table = vec![None; max as usize + 1];
+            for (i, vr) in vrs.enumerate() {
+                table[vr as usize] = Some(i as u32);
+            }
+            VrIndex::Dense(table)
+        } else {
+            VrIndex::Sparse(vrs.enumerate().map(|(i, vr)| (vr, i)).collect())
+        }
+    }
+
+    fn get(&self, vr: u32) -> Option<usize> {
+        match self {
+            VrIndex::Dense(t) => t.get(vr as usize).copied().flatten().map(|i| i as usize),
+            VrIndex::Sparse(m) => m.get(&vr).copied(),
+        }
+    }
+}
+
 /// Identifies our instances behind the opaque fmi2Component pointer.
 pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
 
@@ -227,7 +261,7 @@ pub struct Instance<M: Model> {
     /// The model's declared variables, in the order of `md.variables`.
     rows: Vec<Variable<M>>,
     /// Value reference → index into `rows` and `md.variables`.
-    index: HashMap<u32, usize>,
+    index: VrIndex,
     ctx: InstanceContext,
     layer: LayerState,
     model: M,
@@ -293,12 +327,7 @@ impl<M: Model> Instance<M> {
                 ),
             ));
         }
-        let index = md
-            .variables
-            .iter()
-            .enumerate()
-            .map(|(i, sv)| (sv.value_reference, i))
-            .collect();
+        let index = VrIndex::new(md.variables.iter().map(|sv| sv.value_reference));
         let inst = Box::new(Instance {
             magic: INSTANCE_MAGIC,
             log,
@@ -326,7 +355,7 @@ impl<M: Model> Instance<M> {
         &self,
         vr: u32,
     ) -> Result<(&Variable<M>, &model_description::ScalarVariable), Failure> {
-        let i = *self.index.get(&vr).ok_or_else(|| {
+        let i = self.index.get(vr).ok_or_else(|| {
             Failure::rejected(format!(
                 "unknown value reference {vr}: {} has no such variable (see its \
                  modelDescription.xml)",
@@ -489,7 +518,7 @@ impl<M: Model> Instance<M> {
             self.check_set(*vr, value(x), fname)?;
         }
         for (vr, x) in vrs.iter().zip(values) {
-            let i = self.index[vr];
+            let i = self.index.get(*vr).expect("checked by check_set");
             let model = &mut self.model;
             match (&self.rows[i].access, value(x)) {
                 (Access::Real(_, Some(set)), Value::Real(x)) => set(model, x),
