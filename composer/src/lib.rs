@@ -1,16 +1,14 @@
-//! Runs the atom-cavity plant and the feedback controller together, one 1 µs information
-//! sample at a time, for single atom drops and for ensembles of thousands of drops, and
-//! reduces them to the paper's statistics (trigger fraction, dwell times, the figure of
-//! merit M).
+//! The co-simulation composer: system files in a Modelica subset ([`system`]), a
+//! fixed-step master over abstract slaves ([`master`]) with FMI 2.0 CS FMUs as slaves
+//! ([`fmi_slave`], [`run`]), ensembles of atom drops reduced to the paper's statistics
+//! ([`drops`], [`observe`], [`report`]), and plots of runs ([`plot`]).
 //!
-//! This first version couples the two models in process (`cavity_qed::Plant` and
-//! `feedback::Controller`, the code inside the two FMUs); the system language and the FMU
-//! importer will drive the same loop through the FMI interface.
+//! [`closed_loop`] couples the plant and the controller in process (the code inside the
+//! two FMUs, without FMI): the reference the FMI path is tested against, bit for bit.
 #![forbid(unsafe_code)]
 
 pub mod closed_loop;
 pub mod drops;
-pub mod ensemble;
 pub mod fmi_slave;
 pub mod master;
 pub mod observe;
@@ -22,4 +20,3 @@ pub mod stats;
 pub mod system;
 
 pub use closed_loop::{run_drop, DropRecord, LoopConfig, Setting};
-pub use ensemble::{run_ensemble, EnsembleSummary};

@@ -1,7 +1,5 @@
 //! The paper's statistics over a set of drops.
 
-use crate::closed_loop::DropRecord;
-
 /// Mean and its standard error.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Estimate {
@@ -39,15 +37,6 @@ pub fn estimate(values: &[f64]) -> Estimate {
 /// Maximum-likelihood lifetime of an exponential distribution of dwell times, some of
 /// them censored (cut off while still trapped): τ = (total observed time) / (losses), with
 /// the standard error τ/√losses.
-pub fn exponential_lifetime(records: &[DropRecord]) -> Estimate {
-    let dwells: Vec<(f64, bool)> = records
-        .iter()
-        .filter_map(|r| r.dwell.map(|d| (d, r.censored)))
-        .collect();
-    lifetime(&dwells)
-}
-
-/// The same from `(dwell [s], censored)` pairs.
 pub fn lifetime(dwells: &[(f64, bool)]) -> Estimate {
     let total: f64 = dwells.iter().map(|d| d.0).sum();
     let losses = dwells.iter().filter(|d| !d.1).count();
@@ -78,20 +67,14 @@ mod tests {
         // Deterministic exponential quantiles, cut off at 2τ.
         let tau = 3.0;
         let n = 20000;
-        let records: Vec<DropRecord> = (0..n)
+        let dwells: Vec<(f64, bool)> = (0..n)
             .map(|i| {
                 let u = (i as f64 + 0.5) / n as f64;
                 let t = -tau * (1.0 - u).ln();
-                let censored = t > 2.0 * tau;
-                DropRecord {
-                    dwell: Some(t.min(2.0 * tau)),
-                    censored,
-                    trigger_time: Some(0.0),
-                    ..DropRecord::default()
-                }
+                (t.min(2.0 * tau), t > 2.0 * tau)
             })
             .collect();
-        let est = exponential_lifetime(&records);
+        let est = lifetime(&dwells);
         assert!((est.mean - tau).abs() < 3.0 * est.standard_error, "{est:?}");
     }
 

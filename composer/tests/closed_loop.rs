@@ -1,9 +1,11 @@
-//! The closed loop: determinism, thread-count independence, and the bookkeeping of
-//! trigger, dwell and figure of merit.
+//! The in-process closed loop (the reference the FMI path is checked against):
+//! determinism, and the bookkeeping of trigger, dwell and figure of merit.
 
 use cavity_qed::{MotionMode, PlantParameters};
-use composer::{run_drop, run_ensemble, LoopConfig};
+use composer::stats::fraction;
+use composer::{run_drop, LoopConfig};
 use feedback::{Params, Strategy};
+use rayon::prelude::*;
 
 fn config() -> LoopConfig {
     LoopConfig::new(PlantParameters::default(), Params::default()).unwrap()
@@ -14,18 +16,6 @@ fn a_drop_is_deterministic_in_its_seed() {
     let cfg = config();
     assert_eq!(run_drop(&cfg, 5).unwrap(), run_drop(&cfg, 5).unwrap());
     assert_ne!(run_drop(&cfg, 5).unwrap(), run_drop(&cfg, 6).unwrap());
-}
-
-#[test]
-fn ensembles_do_not_depend_on_the_thread_count() {
-    let cfg = config();
-    let one = run_ensemble(&cfg, 10, 12, 1).unwrap();
-    let two = run_ensemble(&cfg, 10, 12, 2).unwrap();
-    assert_eq!(one.records, two.records);
-    assert_eq!(
-        one.records.iter().map(|r| r.seed).collect::<Vec<_>>(),
-        (10..22).collect::<Vec<_>>()
-    );
 }
 
 #[test]
@@ -66,15 +56,20 @@ fn a_noiseless_atom_on_the_axis_triggers_and_its_dwell_runs_from_the_trigger() {
 fn at_the_defaults_drops_trigger_on_atoms_not_on_noise_at_the_papers_rate() {
     // The calibration the README documents: about 27 % of drops trigger (the paper's
     // Table I: 534 of 2000), and a trigger means an atom near the axis, not shot noise.
-    let s = run_ensemble(&config(), 1, 400, 2).unwrap();
-    let f = s.trigger_fraction;
+    let cfg = config();
+    let records: Vec<_> = (1..=400u64)
+        .into_par_iter()
+        .map(|seed| run_drop(&cfg, seed).unwrap())
+        .collect();
+    let triggered = records.iter().filter(|r| r.trigger_time.is_some()).count();
+    let f = fraction(triggered, records.len());
     assert!(
         (f.mean - 0.27).abs() < 4.0 * f.standard_error,
         "trigger fraction {:.3} ± {:.3}",
         f.mean,
         f.standard_error
     );
-    let rho: Vec<f64> = s.records.iter().filter_map(|r| r.rho_at_trigger).collect();
+    let rho: Vec<f64> = records.iter().filter_map(|r| r.rho_at_trigger).collect();
     let near = rho
         .iter()
         .filter(|&&r| r < PlantParameters::default().cavity.waist)
