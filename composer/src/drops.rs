@@ -381,14 +381,15 @@ pub struct Spec {
 }
 
 /// Runs the ensemble `spec` of `system` (its file's text `text`, its `overrides`),
-/// calling `progress(done, total)` after each drop; returns the rows in drop order.
+/// calling `progress(done, total)` after each drop; returns its manifest and the rows in
+/// drop order.
 pub fn run_ensemble(
     system: &System,
     text: &str,
     overrides: &[String],
     spec: &Spec,
     progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<Vec<DropRow>, EnsembleError> {
+) -> Result<(Manifest, Vec<DropRow>), EnsembleError> {
     if !system.parameters.iter().any(|(n, _)| n == "seed") {
         return Err(EnsembleError::System(format!(
             "system `{}` has no parameter `seed`: an ensemble sets `seed` = S + i for drop i; \
@@ -503,7 +504,7 @@ pub fn run_ensemble(
     let tmp = spec.out.join("drops.csv.tmp");
     std::fs::write(&tmp, text).map_err(io(&tmp))?;
     std::fs::rename(&tmp, &csv_path).map_err(io(&csv_path))?;
-    Ok(done.into_values().collect())
+    Ok((manifest, done.into_values().collect()))
 }
 
 /// Reads a finished `drops.csv` back (for reports and checks).

@@ -142,13 +142,6 @@ impl<E: Copy + PartialEq + std::fmt::Debug> FmiEnum<E> {
             .map(|(e, ..)| *e)
             .unwrap_or(self.items[0].0)
     }
-    /// The FMI name of `e` (its item name).
-    pub fn name_of(&self, e: E) -> &'static str {
-        self.items
-            .iter()
-            .find(|(v, ..)| *v == e)
-            .map_or("?", |(_, n, ..)| n)
-    }
     /// The `<SimpleType>` of `<TypeDefinitions>`.
     pub fn type_definition(&self) -> EnumerationType {
         let items: Vec<(&str, i32, &str)> =

@@ -193,7 +193,7 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
     };
     let bar = progress_bar(a.drops);
     let start = std::time::Instant::now();
-    let rows =
+    let (manifest, rows) =
         composer::drops::run_ensemble(&system, &text, &a.system.set, &spec, &|done, total| {
             bar(done, total)
         })
@@ -203,7 +203,6 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
             other => Failure::Other(other.to_string()),
         })?;
     let wall = start.elapsed().as_secs_f64();
-    let manifest = composer::drops::Manifest::new(&system, &text, &a.system.set, a.seed, a.drops);
     let s = composer::report::write(&a.out, &manifest, &rows).map_err(Failure::Other)?;
     let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
         (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
