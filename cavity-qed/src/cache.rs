@@ -1,4 +1,4 @@
-//! A process-wide cache of coefficient tables.
+//! Process-wide caches of coefficient tables and of coefficient surfaces.
 //!
 //! A table is a pure function of (parameters, drive, resolution) and costs tens of
 //! milliseconds to build, while a simulation of one atom drop takes about as long; an
@@ -9,12 +9,19 @@
 //! or was built for it.
 
 use crate::params::{ParameterError, Parameters};
+use crate::surface::CoefficientSurface;
 use crate::table::CoefficientTable;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// The most tables kept; the cache is cleared when full (it is a memo, not a store).
-const CAPACITY: usize = 64;
+pub const CAPACITY: usize = 64;
+/// The most surfaces kept (one per cavity parameter set and g-resolution); the cache is
+/// cleared when full. Each holds at most [`crate::surface::NODES`] tables, so the caches
+/// together hold at most `CAPACITY + SURFACES × NODES` = 64 + 4 × 33 tables (a table is
+/// (intervals + 2) × 320 bytes: 97 kB at the default 300 intervals, 19 MB in all),
+/// whatever the sequence of drives; tables still used by a live plant outlive the cache.
+pub const SURFACES: usize = 4;
 
 type Key = [u64; 10];
 
@@ -59,6 +66,39 @@ pub fn shared_table(
     };
     slot.get_or_init(|| CoefficientTable::with_intervals(p, drive, intervals).map(Arc::new))
         .clone()
+}
+
+type SurfaceKey = [u64; 9];
+
+fn surfaces() -> &'static Mutex<HashMap<SurfaceKey, Arc<CoefficientSurface>>> {
+    static CACHE: OnceLock<Mutex<HashMap<SurfaceKey, Arc<CoefficientSurface>>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The coefficient surface (every drive in \[0, 5\]) of `p` with `intervals` g-intervals,
+/// one per process; its node tables are built as drives need them
+/// ([`CoefficientSurface::at_drive`]).
+pub fn shared_surface(
+    p: &Parameters,
+    intervals: usize,
+) -> Result<Arc<CoefficientSurface>, ParameterError> {
+    let k = key(p, 0.0, intervals);
+    let k: SurfaceKey = [k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[9]];
+    let mut map = surfaces().lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = map.get(&k) {
+        return Ok(Arc::clone(s));
+    }
+    let s = Arc::new(CoefficientSurface::new(p, intervals)?);
+    if map.len() >= SURFACES {
+        map.clear();
+    }
+    map.insert(k, Arc::clone(&s));
+    Ok(s)
+}
+
+/// Tables held by the cache of [`shared_table`] now (at most [`CAPACITY`]).
+pub fn cached_tables() -> usize {
+    cache().lock().unwrap_or_else(|e| e.into_inner()).len()
 }
 
 #[cfg(test)]

@@ -132,7 +132,13 @@ pub fn local_coefficients(
     g: f64,
     grad_g: [f64; 3],
 ) -> Local {
-    let [x_mean, diffusion, friction, excited, re_a, im_a] = table.dynamics_at(g);
+    local_from(table.dynamics_at(g), recoil_rate, g, grad_g)
+}
+
+/// [`local_coefficients`] from the looked-up (⟨X⟩, D̃, β̃, ⟨σ†σ⟩, Re⟨a⟩, Im⟨a⟩) at `g`.
+#[inline]
+pub(crate) fn local_from(dynamics: [f64; 6], recoil_rate: f64, g: f64, grad_g: [f64; 3]) -> Local {
+    let [x_mean, diffusion, friction, excited, re_a, im_a] = dynamics;
     let f = -HBAR * x_mean;
     Local {
         g,

@@ -21,10 +21,11 @@ pub mod maps;
 pub mod params;
 pub mod plant;
 pub mod steady;
+pub mod surface;
 pub mod table;
 pub mod trap;
 
-pub use cache::shared_table;
+pub use cache::{shared_surface, shared_table};
 pub use drop::DropDistribution;
 pub use fock::{choose_fock, FockChoice, FOCK_TOLERANCE};
 pub use geometry::{Local, Mechanics, Mode};
@@ -36,5 +37,6 @@ pub use plant::{
     MotionMode, Plant, PlantParameters, PlantState, Sample, SampleOutcome, StateError,
 };
 pub use steady::{Solver, SteadyState};
+pub use surface::{CoefficientSurface, DriveTable};
 pub use table::{CoefficientTable, Coefficients, DEFAULT_INTERVALS};
 pub use trap::Trap;

@@ -21,10 +21,12 @@ use rayon::prelude::*;
 pub const DEFAULT_INTERVALS: usize = 300;
 
 /// Number of tabulated quantities.
-const NQ: usize = 9;
+pub(crate) const NQ: usize = 9;
 /// Lanes per power of t in the coefficient layout (NQ padded to whole SIMD vectors, so
 /// the cubics run on vectors of quantities at once).
-const LANES: usize = 10;
+pub(crate) const LANES: usize = 10;
+/// The coefficients of one interval: four powers of t, [`LANES`] quantities each.
+pub(crate) type Interval = [f64; 4 * LANES];
 /// Extra intervals beyond g0.
 const PAST_END: usize = 2;
 
@@ -205,6 +207,24 @@ impl CoefficientTable {
         self.fock
     }
 
+    /// Grid intervals per unit of g \[s/rad\].
+    #[inline]
+    pub(crate) fn per_g(&self) -> f64 {
+        self.per_g
+    }
+
+    /// Number of stored intervals (the grid's, plus those past g0).
+    #[inline]
+    pub(crate) fn len(&self) -> usize {
+        self.coef.len()
+    }
+
+    /// The polynomial coefficients of interval `k` (see the layout of `coef`).
+    #[inline]
+    pub(crate) fn interval(&self, k: usize) -> &Interval {
+        &self.coef[k]
+    }
+
     #[inline]
     fn locate(&self, g: f64) -> (&[f64; 4 * LANES], f64) {
         let u = g.abs() * self.per_g;
@@ -216,7 +236,7 @@ impl CoefficientTable {
 
     /// The cubic of the first `M` quantities at once.
     #[inline(always)]
-    fn eval<const M: usize>(c: &[f64; 4 * LANES], t: f64) -> [f64; M] {
+    pub(crate) fn eval<const M: usize>(c: &[f64; 4 * LANES], t: f64) -> [f64; M] {
         // Estrin's scheme, (c0 + c1 t) + (c2 + c3 t) t²: two independent halves and one
         // multiply-add to join them, a shorter dependency chain than Horner's rule.
         let t2 = t * t;
@@ -231,7 +251,7 @@ impl CoefficientTable {
 
     /// One quantity, evaluated exactly as [`Self::eval`] does.
     #[inline]
-    fn poly(c: &[f64; 4 * LANES], q: usize, t: f64) -> f64 {
+    pub(crate) fn poly(c: &[f64; 4 * LANES], q: usize, t: f64) -> f64 {
         let t2 = t * t;
         (c[q] + c[LANES + q] * t) + (c[2 * LANES + q] + c[3 * LANES + q] * t) * t2
     }
@@ -297,7 +317,7 @@ impl CoefficientTable {
     /// of substituting the freshly converted one (known late).
     #[cold]
     #[inline(never)]
-    fn relocate(k: usize) -> usize {
+    pub(crate) fn relocate(k: usize) -> usize {
         std::hint::black_box(k)
     }
 

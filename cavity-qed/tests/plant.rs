@@ -196,7 +196,7 @@ fn energy_is_conserved_without_noise_and_friction_to_second_order() {
             );
             worst = worst.max((plant.total_energy() - e0).abs());
         }
-        worst / plant.table().potential_at(p.cavity.g0).abs()
+        worst / plant.coefficients().potential_at(p.cavity.g0).abs()
     };
     let (coarse, fine) = (drift(50), drift(100));
     eprintln!("energy drift: 50 substeps {coarse:e}, 100 substeps {fine:e}");
@@ -367,7 +367,7 @@ fn a_long_communication_step_conserves_energy_as_well_as_many_short_ones() {
         for _ in 0..(1e-3 / dt).round() as usize {
             assert_eq!(plant.step(0.3, dt).unwrap(), SampleOutcome::Continue);
         }
-        ((plant.total_energy() - e0) / plant.table().potential_at(p.cavity.g0)).abs()
+        ((plant.total_energy() - e0) / plant.coefficients().potential_at(p.cavity.g0)).abs()
     };
     let (short, long) = (drift(1e-6), drift(1e-3));
     eprintln!("energy drift over 1 ms: 1 us steps {short:e}, one 1 ms step {long:e}");

@@ -10,7 +10,7 @@
 //! So every decision uses only information from before it acts, as in the experiment.
 
 use crate::observe::{DropObserver, Sample};
-use cavity_qed::{shared_table, MotionMode, Plant, PlantParameters, SampleOutcome};
+use cavity_qed::{shared_surface, MotionMode, Plant, PlantParameters, SampleOutcome};
 use feedback::{Controller, Inputs, Level, LevelTables, Params};
 
 /// What a drop needs besides its seed.
@@ -41,13 +41,12 @@ impl LoopConfig {
     pub fn new(plant: PlantParameters, controller: Params) -> Result<Self, String> {
         let tables = feedback::cavity::level_tables(&controller, &plant.cavity)
             .map_err(|e| e.to_string())?;
+        let surface = shared_surface(&plant.cavity, plant.table_intervals)
+            .map_err(|e| format!("the plant's coefficient surface: {e}"))?;
         for level in controller.reachable_levels() {
-            shared_table(
-                &plant.cavity,
-                controller.drive(level),
-                plant.table_intervals,
-            )
-            .map_err(|e| format!("the plant's table for level {level}: {e}"))?;
+            surface
+                .at_drive(controller.drive(level))
+                .map_err(|e| format!("the plant's table for level {level}: {e}"))?;
         }
         Ok(Self {
             plant,

@@ -43,11 +43,11 @@ pub use parameters::{
 };
 pub use state::{PlantState, StateError};
 
-use crate::cache::shared_table;
+use crate::cache::shared_surface;
 use crate::detection::heterodyne_sample;
-use crate::geometry::{local_coefficients, Local, Mode};
+use crate::geometry::{local_from, Local, Mode};
 use crate::params::{validate_drive, ParameterError, HBAR};
-use crate::table::CoefficientTable;
+use crate::surface::{CoefficientSurface, DriveTable};
 use integrator::ModePhase;
 use num_complex::Complex64 as C64;
 use parameters::bad;
@@ -82,10 +82,10 @@ pub struct Plant {
     mode: Mode,
     /// ħ²k²γ \[kg² m²/s³\].
     recoil_rate: f64,
-    /// Tables met so far, by drive (a handful of levels).
-    tables: Vec<Arc<CoefficientTable>>,
-    /// Index into `tables` of the drive in force.
-    current: usize,
+    /// The coefficients over every drive (shared, process-wide).
+    surface: Arc<CoefficientSurface>,
+    /// The coefficients at the drive in force.
+    coefficients: DriveTable,
     r: [f64; 3],
     v: [f64; 3],
     local: Local,
@@ -95,12 +95,14 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// A plant at the start of a run with `drive` in force: validates, builds (or takes
-    /// from the cache) the table, and draws the drop.
+    /// A plant at the start of a run with `drive` in force: validates, takes the
+    /// coefficient surface from the process-wide cache (building the tables this drive
+    /// needs), and draws the drop.
     pub fn new(p: PlantParameters, drive: f64) -> Result<Self, ParameterError> {
         p.validate()?;
         validate_drive(drive)?;
-        let table = shared_table(&p.cavity, drive, p.table_intervals)?;
+        let surface = shared_surface(&p.cavity, p.table_intervals)?;
+        let coefficients = surface.at_drive(drive)?;
         let k = p.cavity.wavenumber();
         let mut rng = generator::seeded(p.seed);
         let (mut r, mut v) = match &p.drop {
@@ -118,8 +120,8 @@ impl Plant {
             p,
             mode: Mode::new(&p.cavity),
             recoil_rate: HBAR * HBAR * k * k * p.cavity.gamma,
-            tables: vec![table],
-            current: 0,
+            surface,
+            coefficients,
             r,
             v,
             local: Local::default(),
@@ -138,29 +140,19 @@ impl Plant {
         &self.p
     }
 
-    /// The table of the drive in force.
-    pub fn table(&self) -> &CoefficientTable {
-        &self.tables[self.current]
+    /// The coefficients at the drive in force.
+    pub fn coefficients(&self) -> &DriveTable {
+        &self.coefficients
     }
 
-    /// Makes `drive` the drive in force (a cached table, or a new one).
+    /// Makes `drive` the drive in force: any drive in \[0, 5\], interpolated on the shared
+    /// coefficient surface (see [`crate::surface`]); the plant's memory does not grow
+    /// with the number of distinct drives.
     pub fn set_drive(&mut self, drive: f64) -> Result<(), ParameterError> {
-        if self.tables[self.current].drive().to_bits() == drive.to_bits() {
+        if self.coefficients.drive().to_bits() == drive.to_bits() {
             return Ok(());
         }
-        validate_drive(drive)?;
-        self.current = match self
-            .tables
-            .iter()
-            .position(|t| t.drive().to_bits() == drive.to_bits())
-        {
-            Some(i) => i,
-            None => {
-                self.tables
-                    .push(shared_table(&self.p.cavity, drive, self.p.table_intervals)?);
-                self.tables.len() - 1
-            }
-        };
+        self.coefficients.retarget(&self.surface, drive)?;
         self.local = self.mechanics(self.r);
         Ok(())
     }
@@ -174,7 +166,12 @@ impl Plant {
     #[inline]
     fn mechanics_from(&self, r: [f64; 3], ph: &ModePhase) -> Local {
         let (g, grad_g) = self.mode.coupling_from(r, ph.sin, ph.cos, ph.gauss);
-        let mut local = local_coefficients(&self.tables[self.current], self.recoil_rate, g, grad_g);
+        let mut local = local_from(
+            self.coefficients.dynamics_at(g),
+            self.recoil_rate,
+            g,
+            grad_g,
+        );
         if !self.p.dissipation {
             local.friction_scale = 0.0;
             local.dipole_diffusion_scale = 0.0;
@@ -184,7 +181,9 @@ impl Plant {
     }
 
     /// Simulates one information sample of length `dt` \[s\] with `drive` in force, in
-    /// [`substeps_per_step`]`(dt, max_substep)` dynamical substeps.
+    /// [`substeps_per_step`]`(dt, max_substep)` dynamical substeps. The drive is held
+    /// over the sample: a drive that changes within it is the caller's to split into
+    /// shorter steps.
     pub fn step(&mut self, drive: f64, dt: f64) -> Result<SampleOutcome, ParameterError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(bad("communication step", dt, "a finite value > 0"));
@@ -237,7 +236,7 @@ impl Plant {
 
     /// The tabulated |⟨a⟩|² at the current position.
     fn transmission_ideal(&self) -> f64 {
-        self.table().transmission_at(self.local.g)
+        self.coefficients.transmission_at(self.local.g)
     }
 
     /// The last sample's transmissions.
@@ -277,7 +276,7 @@ impl Plant {
 
     /// Excited-state population ⟨σ†σ⟩ at the current position.
     pub fn excited(&self) -> f64 {
-        self.table().dynamics_at(self.local.g)[3]
+        self.coefficients.dynamics_at(self.local.g)[3]
     }
 
     /// Kinetic energy ½ m |v|² \[J\].
@@ -287,7 +286,7 @@ impl Plant {
 
     /// Effective dipole potential U(g(r)) for the drive in force \[J\] (gravity excluded).
     pub fn potential_energy(&self) -> f64 {
-        self.table().potential_at(self.local.g)
+        self.coefficients.potential_at(self.local.g)
     }
 
     /// Total energy: kinetic + dipole potential + gravitational m g y \[J\] (conserved by

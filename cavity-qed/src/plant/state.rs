@@ -4,7 +4,7 @@
 //!
 //! Parameters and coefficient tables are not part of it: a state is restored into a plant
 //! built from the same [`PlantParameters`], whose tables come from the process-wide cache
-//! ([`crate::shared_table`]); only the drive in force is recorded, to select its table.
+//! ([`crate::shared_surface`]); only the drive in force is recorded, to select them.
 
 use super::{generator, Plant, PlantParameters, PlantRng, Sample};
 use crate::params::ParameterError;
@@ -75,7 +75,7 @@ impl Plant {
             position: self.r,
             velocity: self.v,
             last: self.last,
-            drive: self.table().drive(),
+            drive: self.coefficients.drive(),
             escaped: self.escaped,
             rng: self.rng.clone(),
         }

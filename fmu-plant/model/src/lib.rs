@@ -254,7 +254,7 @@ impl Model for AtomCavity {
         let plant = Plant::new(params, self.drive).map_err(|e| {
             ModelError::new(format!("{e}; set it before fmi2ExitInitializationMode"))
         })?;
-        self.fock_states = plant.table().fock().fock_states as i32;
+        self.fock_states = plant.coefficients().fock().fock_states as i32;
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
         log.event(&format!(

@@ -1,0 +1,570 @@
+//! The coefficients as a smooth function of the coupling g *and* the drive n over the
+//! whole declared range 0 ≤ n ≤ [`MAX_DRIVE`], so the drive can be a continuous input.
+//!
+//! ## The interpolant
+//! A [`CoefficientSurface`] holds one [`CoefficientTable`] (piecewise cubic Hermite in g)
+//! at each of [`NODES`] drive nodes, and interpolates between them with a local Lagrange
+//! polynomial of degree [`STENCIL`] − 1 through the [`STENCIL`] nodes around the drive.
+//! Three choices make it converge fast, all measured (README, "Drive as a continuous
+//! input"):
+//!
+//! - **Scaled quantities.** The steady state is analytic in ε, and the model's phase
+//!   symmetry (a, σ → −a, −σ with ε → −ε) makes ⟨X⟩, D̃, β̃, ⟨σ†σ⟩, |⟨a⟩|², ⟨a†a⟩ and U even
+//!   in ε and ⟨a⟩ odd. So q/n and ⟨a⟩/√n are analytic functions of n = (ε/κ)² with finite
+//!   limits at n = 0. Those are interpolated, then multiplied back by n or √n: the
+//!   relative error stays uniform down to n → 0, and n = 0 gives exactly zero. (Plain q
+//!   extrapolated below the first node missed by 10 % there; ⟨a⟩ has a √n branch point.)
+//! - **A graded grid.** The nearest singularities of q/n in the complex n plane sit at a
+//!   distance that grows with n (saturation), so the nodes are uniform in
+//!   u = ln(1 + n/[`GRID_SCALE`]): dense near 0, sparse at high drive. 32 intervals to
+//!   n = 5 with a degree-7 stencil gave, at 80 off-node drives × 12 couplings, ≤ 2.4e-9
+//!   for ⟨X⟩, ⟨σ†σ⟩, ⟨a⟩, ≤ 1.8e-8 for D̃ and |⟨a⟩|², 9.4e-7 for β̃ (at n ≈ 4.8), each
+//!   relative to its largest magnitude over g at that drive. Interpolating in n itself
+//!   instead of u was 1000× worse at the top of the range.
+//! - **The paper's levels as nodes.** The grid node nearest each of [`PINNED_LEVELS`]
+//!   (0.05, 0.15, 0.3, 0.6) is moved onto it. At a node the table of that drive is used
+//!   unchanged, so these drives give bit for bit the results of the former one-table-per-
+//!   drive plant. Moving the nodes changed the measured errors by less than 1 %.
+//!   The lowest node is [`LOWEST_NODE`], not 0 (q/n has no table at n = 0); below it the
+//!   stencil extrapolates over 3e-4 of a grid spacing.
+//!
+//! ## Building and memory
+//! Node tables are built lazily, the first time a drive needs them (a stencil's missing
+//! nodes in parallel on rayon's pool, or on the calling thread inside a rayon worker), and
+//! are shared through [`crate::shared_table`]. A surface therefore holds at most
+//! [`NODES`] tables, whatever sequence of drives it is asked for; the process-wide cache
+//! ([`crate::shared_surface`]) holds at most [`crate::cache::SURFACES`] surfaces.
+//!
+//! ## Looking up a drive
+//! [`DriveTable`] is the coefficients at one drive: the node's own table when the drive
+//! is a node, otherwise the stencil's weights (computed once per drive, per lane: the
+//! Lagrange weight times n/n_j or √(n/n_j)). Its g-intervals are combined from the
+//! stencil's eight tables when first used (a plant's integrator meets a few dozen per
+//! sample), into a buffer the [`DriveTable`] reuses when the drive changes again; the
+//! substep's fast path reads the combined interval exactly as it reads a table's.
+
+use crate::cache::shared_table;
+use crate::fock::FockChoice;
+use crate::params::{validate_drive, ParameterError, Parameters, MAX_DRIVE};
+use crate::table::{CoefficientTable, Coefficients, Interval, LANES, NQ};
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use std::sync::{Arc, OnceLock};
+
+/// The scale c of the grid variable u = ln(1 + n/c) \[photons\].
+pub const GRID_SCALE: f64 = 0.3;
+/// Grid intervals on \[0, [`MAX_DRIVE`]\] in u.
+pub const GRID_INTERVALS: usize = 32;
+/// Drive nodes of a surface (and so the most tables it holds).
+pub const NODES: usize = GRID_INTERVALS + 1;
+/// Nodes of the interpolating polynomial (its degree plus one).
+pub const STENCIL: usize = 8;
+/// The lowest node, in place of n = 0 \[photons\].
+pub const LOWEST_NODE: f64 = 1e-4;
+/// Drives that are nodes, so that they keep their exact tables: the paper's exlo, lo,
+/// hi and exhi (the controller's defaults and every example system's levels).
+pub const PINNED_LEVELS: [f64; 4] = [0.05, 0.15, 0.3, 0.6];
+
+/// Lanes that scale as √n (Re⟨a⟩, Im⟨a⟩); every other quantity scales as n.
+const ODD_LANES: [usize; 2] = [4, 5];
+
+/// The drive nodes: uniform in u = ln(1 + n/[`GRID_SCALE`]) from [`LOWEST_NODE`] to
+/// [`MAX_DRIVE`], the nearest node moved onto each of [`PINNED_LEVELS`]. Increasing.
+pub fn drive_nodes() -> Vec<f64> {
+    let du = (MAX_DRIVE / GRID_SCALE).ln_1p() / GRID_INTERVALS as f64;
+    let mut nodes: Vec<f64> = (0..NODES)
+        .map(|j| GRID_SCALE * (j as f64 * du).exp_m1())
+        .collect();
+    nodes[0] = LOWEST_NODE;
+    nodes[GRID_INTERVALS] = MAX_DRIVE;
+    for level in PINNED_LEVELS {
+        let j = ((level / GRID_SCALE).ln_1p() / du).round() as usize;
+        nodes[j] = level;
+    }
+    debug_assert!(nodes.windows(2).all(|w| w[0] < w[1]));
+    nodes
+}
+
+/// The grid variable u of drive `n`.
+#[inline]
+fn grid_u(n: f64) -> f64 {
+    (n / GRID_SCALE).ln_1p()
+}
+
+type NodeSlot = OnceLock<Result<Arc<CoefficientTable>, ParameterError>>;
+
+/// Coefficient tables at the drive nodes of one cavity parameter set and g-resolution,
+/// built as drives reach them (see the module docs).
+#[derive(Debug)]
+pub struct CoefficientSurface {
+    p: Parameters,
+    intervals: usize,
+    nodes: Vec<f64>,
+    u: Vec<f64>,
+    /// 1/n_j and 1/√n_j.
+    inv_n: Vec<f64>,
+    inv_sqrt_n: Vec<f64>,
+    /// Per stencil start j0: 1/Π_{k≠i}(u_i − u_k) for the stencil's nodes i.
+    inv_den: Vec<[f64; STENCIL]>,
+    tables: Vec<NodeSlot>,
+}
+
+impl CoefficientSurface {
+    /// An empty surface (no table built yet) for `p` with `intervals` g-intervals per
+    /// table. Validates both.
+    pub fn new(p: &Parameters, intervals: usize) -> Result<Self, ParameterError> {
+        p.validate()?;
+        if !(8..=100_000).contains(&intervals) {
+            return Err(ParameterError {
+                name: "table_intervals",
+                value: intervals as f64,
+                allowed: "8..=100000".into(),
+            });
+        }
+        let nodes = drive_nodes();
+        let u: Vec<f64> = nodes.iter().map(|&n| grid_u(n)).collect();
+        let inv_den = (0..=NODES - STENCIL)
+            .map(|j0| {
+                std::array::from_fn(|i| {
+                    let den: f64 = (0..STENCIL)
+                        .filter(|&k| k != i)
+                        .map(|k| u[j0 + i] - u[j0 + k])
+                        .product();
+                    1.0 / den
+                })
+            })
+            .collect();
+        Ok(Self {
+            p: *p,
+            intervals,
+            inv_n: nodes.iter().map(|n| 1.0 / n).collect(),
+            inv_sqrt_n: nodes.iter().map(|n| 1.0 / n.sqrt()).collect(),
+            nodes,
+            u,
+            inv_den,
+            tables: (0..NODES).map(|_| OnceLock::new()).collect(),
+        })
+    }
+
+    /// The drive nodes \[photons\].
+    pub fn nodes(&self) -> &[f64] {
+        &self.nodes
+    }
+
+    /// How many node tables are built so far (at most [`NODES`]).
+    pub fn built(&self) -> usize {
+        self.tables.iter().filter(|t| t.get().is_some()).count()
+    }
+
+    /// Bytes held by the node tables built so far.
+    pub fn bytes(&self) -> usize {
+        self.built() * (self.intervals + 2) * std::mem::size_of::<Interval>()
+    }
+
+    fn node_table(&self, j: usize) -> Result<&Arc<CoefficientTable>, ParameterError> {
+        self.tables[j]
+            .get_or_init(|| shared_table(&self.p, self.nodes[j], self.intervals))
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    /// A node table known to be built.
+    #[inline]
+    fn built_table(&self, j: usize) -> &CoefficientTable {
+        match self.tables[j].get() {
+            Some(Ok(t)) => t,
+            _ => unreachable!("a stencil's tables are built before it is used"),
+        }
+    }
+
+    /// Builds the tables of nodes `range` that are missing: in parallel on rayon's pool
+    /// (each table's own solves then run on its worker), or one after another on a rayon
+    /// worker (see [`crate::table`]'s `nodes` on why).
+    fn ensure(&self, range: std::ops::Range<usize>) -> Result<(), ParameterError> {
+        let missing: Vec<usize> = range.filter(|&j| self.tables[j].get().is_none()).collect();
+        if missing.len() > 1 && rayon::current_thread_index().is_none() {
+            missing
+                .par_iter()
+                .try_for_each(|&j| self.node_table(j).map(|_| ()))?;
+        }
+        for j in missing {
+            self.node_table(j)?;
+        }
+        Ok(())
+    }
+
+    /// Builds every node table (the whole drive range), e.g. before timing runs.
+    pub fn build_all(&self) -> Result<(), ParameterError> {
+        self.ensure(0..NODES)
+    }
+
+    /// The coefficients at `drive` (building the stencil's missing tables).
+    pub fn at_drive(self: &Arc<Self>, drive: f64) -> Result<DriveTable, ParameterError> {
+        validate_drive(drive)?;
+        let (first, exact) = self.stencil(drive);
+        Ok(match exact {
+            Some(j) => DriveTable {
+                drive,
+                node: Some(Arc::clone(self.node_table(j)?)),
+                blend: None,
+            },
+            None => {
+                let parts = self.blend_parts(first, drive)?;
+                DriveTable {
+                    drive,
+                    node: None,
+                    blend: Some(Box::new(Blend::new(self, first, parts))),
+                }
+            }
+        })
+    }
+
+    /// The stencil's weights and Fock choice for `drive` between nodes (its tables built).
+    fn blend_parts(&self, first: usize, drive: f64) -> Result<BlendParts, ParameterError> {
+        self.ensure(first..first + STENCIL)?;
+        let fock = (first..first + STENCIL)
+            .map(|j| self.built_table(j).fock())
+            .reduce(|a, b| FockChoice {
+                fock_states: a.fock_states.max(b.fock_states),
+                change_to_next: a.change_to_next.max(b.change_to_next),
+                automatic: a.automatic && b.automatic,
+            })
+            .expect("a stencil has nodes");
+        Ok(BlendParts {
+            factors: weights(self, first, drive),
+            fock,
+        })
+    }
+
+    /// The first node of the stencil for `drive`, and the node equal to it if any.
+    fn stencil(&self, drive: f64) -> (usize, Option<usize>) {
+        let below = self
+            .nodes
+            .partition_point(|&n| n <= drive)
+            .saturating_sub(1);
+        let exact = (self.nodes[below] == drive).then_some(below);
+        let first = below.saturating_sub(STENCIL / 2 - 1).min(NODES - STENCIL);
+        (first, exact)
+    }
+}
+
+/// The coefficients at one drive: what a plant reads (see the module docs).
+#[derive(Clone, Debug)]
+pub struct DriveTable {
+    drive: f64,
+    /// The drive is a node: its table.
+    node: Option<Arc<CoefficientTable>>,
+    /// The stencil's combination, in force when `node` is `None`; kept (with its
+    /// buffers) while a node is in force, for the next drive between nodes.
+    blend: Option<Box<Blend>>,
+}
+
+/// The coefficients between nodes, combined per g-interval on first use.
+#[derive(Clone, Debug)]
+pub(crate) struct Blend {
+    surface: Arc<CoefficientSurface>,
+    /// The stencil's first node.
+    first: usize,
+    /// Per stencil node, per lane: the Lagrange weight times n/n_j (or √(n/n_j)).
+    factors: [[f64; LANES]; STENCIL],
+    per_g: f64,
+    fock: FockChoice,
+    /// Combined intervals; `coef[k]` is valid when `stamp[k] == epoch`.
+    coef: Vec<Interval>,
+    stamp: Vec<u32>,
+    epoch: u32,
+}
+
+impl DriveTable {
+    /// Makes this the table of `drive` on `surface`, reusing its buffers.
+    pub(crate) fn retarget(
+        &mut self,
+        surface: &Arc<CoefficientSurface>,
+        drive: f64,
+    ) -> Result<(), ParameterError> {
+        validate_drive(drive)?;
+        let (first, exact) = surface.stencil(drive);
+        if let Some(j) = exact {
+            self.node = Some(Arc::clone(surface.node_table(j)?));
+            self.drive = drive;
+            return Ok(());
+        }
+        let parts = surface.blend_parts(first, drive)?;
+        self.node = None;
+        match &mut self.blend {
+            Some(b) if Arc::ptr_eq(&b.surface, surface) => {
+                b.first = first;
+                b.factors = parts.factors;
+                b.fock = parts.fock;
+                b.epoch = b.epoch.wrapping_add(1);
+                if b.epoch == 0 {
+                    b.stamp.fill(0);
+                    b.epoch = 1;
+                }
+            }
+            _ => self.blend = Some(Box::new(Blend::new(surface, first, parts))),
+        }
+        self.drive = drive;
+        Ok(())
+    }
+
+    /// The drive \[photons in the empty cavity on resonance\].
+    pub fn drive(&self) -> f64 {
+        self.drive
+    }
+
+    /// Whether the drive is a node (its table used as it is).
+    pub fn is_node(&self) -> bool {
+        self.node.is_some()
+    }
+
+    /// The Fock truncation: the node's, or the largest of the stencil's.
+    pub fn fock(&self) -> FockChoice {
+        match (&self.node, &self.blend) {
+            (Some(t), _) => t.fock(),
+            (None, Some(b)) => b.fock,
+            (None, None) => unreachable!("a drive table has a node or a blend"),
+        }
+    }
+
+    /// The interval of `g` and its combined coefficients.
+    /// The combination in force (a drive between nodes).
+    #[inline]
+    fn blend(&self) -> &Blend {
+        self.blend
+            .as_deref()
+            .expect("a drive table without a node has a blend")
+    }
+
+    /// The interval of `g` and its combined coefficients (a drive between nodes).
+    #[inline]
+    fn locate(&self, g: f64) -> (Interval, f64) {
+        let b = self.blend();
+        let u = g.abs() * b.per_g;
+        let k = (u as usize).min(b.coef.len() - 1);
+        let c = if b.stamp[k] == b.epoch {
+            b.coef[k]
+        } else {
+            b.combine(k)
+        };
+        (c, u - k as f64)
+    }
+
+    /// Every coefficient at coupling `g` (as [`CoefficientTable::at`]).
+    pub fn at(&self, g: f64) -> Coefficients {
+        if let Some(t) = &self.node {
+            return t.at(g);
+        }
+        let (c, t) = self.locate(g);
+        let v = CoefficientTable::eval::<NQ>(&c, t);
+        let sign = if g < 0.0 { -1.0 } else { 1.0 };
+        Coefficients {
+            x_mean: sign * v[0],
+            diffusion: v[1],
+            friction: v[2],
+            excited: v[3],
+            a: C64::new(v[4], v[5]),
+            abs_a_sq: v[6],
+            photons: v[7],
+            potential: v[8],
+        }
+    }
+
+    /// (⟨X⟩, D̃, β̃, ⟨σ†σ⟩, Re⟨a⟩, Im⟨a⟩) at `g` (as [`CoefficientTable::dynamics_at`]).
+    #[inline]
+    pub fn dynamics_at(&self, g: f64) -> [f64; 6] {
+        if let Some(t) = &self.node {
+            return t.dynamics_at(g);
+        }
+        let (c, t) = self.locate(g);
+        let mut v = CoefficientTable::eval::<6>(&c, t);
+        if g < 0.0 {
+            v[0] = -v[0];
+        }
+        v
+    }
+
+    /// |⟨a⟩|² at `g` \[photons\].
+    pub fn transmission_at(&self, g: f64) -> f64 {
+        if let Some(t) = &self.node {
+            return t.transmission_at(g);
+        }
+        let (c, t) = self.locate(g);
+        CoefficientTable::poly(&c, 6, t)
+    }
+
+    /// U(g) \[J\].
+    pub fn potential_at(&self, g: f64) -> f64 {
+        if let Some(t) = &self.node {
+            return t.potential_at(g);
+        }
+        let (c, t) = self.locate(g);
+        CoefficientTable::poly(&c, 8, t)
+    }
+
+    /// The source the integrator's substeps read.
+    pub(crate) fn hot(&mut self) -> Hot<'_> {
+        match &self.node {
+            Some(t) => Hot::Node(t),
+            None => Hot::Blend(
+                self.blend
+                    .as_deref_mut()
+                    .expect("a drive table without a node has a blend"),
+            ),
+        }
+    }
+}
+
+/// What [`DriveTable::hot`] gives the integrator.
+pub(crate) enum Hot<'a> {
+    Node(&'a CoefficientTable),
+    Blend(&'a mut Blend),
+}
+
+/// The substep's coefficient lookup with a guessed interval (see
+/// [`CoefficientTable::dynamics_near`]); `interval` may start anywhere, e.g. `usize::MAX`.
+pub(crate) trait Near {
+    fn dynamics_near(&mut self, g: f64, interval: &mut usize) -> [f64; 6];
+}
+
+impl Near for &CoefficientTable {
+    #[inline(always)]
+    fn dynamics_near(&mut self, g: f64, interval: &mut usize) -> [f64; 6] {
+        CoefficientTable::dynamics_near(self, g, interval)
+    }
+}
+
+impl Near for &mut Blend {
+    /// As the table's, reading the combined interval; a new interval is combined (if this
+    /// drive has not met it yet) in the cold path.
+    #[inline(always)]
+    fn dynamics_near(&mut self, g: f64, interval: &mut usize) -> [f64; 6] {
+        let u = g.abs() * self.per_g;
+        let k = (u as usize).min(self.coef.len() - 1);
+        if k != *interval {
+            *interval = self.refill(k);
+        }
+        let c = &self.coef[*interval];
+        let mut v = CoefficientTable::eval::<6>(c, u - *interval as f64);
+        if g < 0.0 {
+            v[0] = -v[0];
+        }
+        v
+    }
+}
+
+/// What a [`Blend`] needs besides its buffers.
+struct BlendParts {
+    factors: [[f64; LANES]; STENCIL],
+    fock: FockChoice,
+}
+
+impl Blend {
+    fn new(surface: &Arc<CoefficientSurface>, first: usize, parts: BlendParts) -> Self {
+        let table = surface.built_table(first);
+        let len = table.len();
+        Self {
+            surface: Arc::clone(surface),
+            first,
+            factors: parts.factors,
+            per_g: table.per_g(),
+            fock: parts.fock,
+            coef: vec![[0.0; 4 * LANES]; len],
+            stamp: vec![0; len],
+            epoch: 1,
+        }
+    }
+
+    /// Interval `k` combined from the stencil's tables.
+    fn combine(&self, k: usize) -> Interval {
+        let mut out = [0.0; 4 * LANES];
+        for (i, f) in self.factors.iter().enumerate() {
+            let c = self.surface.built_table(self.first + i).interval(k);
+            for power in 0..4 {
+                for q in 0..LANES {
+                    out[power * LANES + q] += f[q] * c[power * LANES + q];
+                }
+            }
+        }
+        out
+    }
+
+    /// Makes interval `k` valid for this drive; returns `k` through an optimisation
+    /// barrier (see [`CoefficientTable::relocate`]).
+    #[cold]
+    #[inline(never)]
+    fn refill(&mut self, k: usize) -> usize {
+        if self.stamp[k] != self.epoch {
+            self.coef[k] = self.combine(k);
+            self.stamp[k] = self.epoch;
+        }
+        CoefficientTable::relocate(k)
+    }
+}
+
+/// Per stencil node and lane: the Lagrange weight in u at `drive`, times n/n_j for the
+/// lanes that scale as n and √(n/n_j) for those that scale as √n.
+fn weights(s: &CoefficientSurface, first: usize, drive: f64) -> [[f64; LANES]; STENCIL] {
+    let u = grid_u(drive);
+    let d: [f64; STENCIL] = std::array::from_fn(|i| u - s.u[first + i]);
+    let root = drive.sqrt();
+    std::array::from_fn(|i| {
+        let w = d
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k != i)
+            .map(|(_, x)| x)
+            .product::<f64>()
+            * s.inv_den[first][i];
+        let (even, odd) = (
+            w * drive * s.inv_n[first + i],
+            w * root * s.inv_sqrt_n[first + i],
+        );
+        std::array::from_fn(|q| {
+            if q >= NQ {
+                0.0
+            } else if ODD_LANES.contains(&q) {
+                odd
+            } else {
+                even
+            }
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_holds_the_paper_levels_and_increases() {
+        let nodes = drive_nodes();
+        assert_eq!(nodes.len(), NODES);
+        for level in PINNED_LEVELS {
+            assert!(nodes.contains(&level), "{level}");
+        }
+        assert!(nodes.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(nodes[NODES - 1], MAX_DRIVE);
+    }
+
+    #[test]
+    fn the_weights_reproduce_polynomials_in_u() {
+        let s = CoefficientSurface::new(&Parameters::default(), 16).unwrap();
+        for drive in [0.0, 3e-5, 0.01, 0.2, 0.31, 1.7, 4.99] {
+            let (first, _) = s.stencil(drive);
+            let w = weights(&s, first, drive);
+            // Σ w_i (n_i/n) = 1 for the lanes that scale as n (degree 0 in u) and
+            // Σ w_i (n_i/n) u_i = u (degree 1).
+            if drive > 0.0 {
+                let sum: f64 = (0..STENCIL)
+                    .map(|i| w[i][0] * s.nodes[first + i] / drive)
+                    .sum();
+                let lin: f64 = (0..STENCIL)
+                    .map(|i| w[i][0] * s.nodes[first + i] / drive * s.u[first + i])
+                    .sum();
+                assert!((sum - 1.0).abs() < 1e-12, "{drive}: {sum}");
+                assert!((lin - grid_u(drive)).abs() < 1e-12, "{drive}: {lin}");
+            }
+        }
+    }
+}
