@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the plant's integrator: one 3D dynamical substep (a trapped
 //! atom, conservative and with friction and diffusion), one 2D substep, one 1 µs
-//! communication step at the default substep bound, and `Plant::new` with the table cache
-//! warm and cold.
+//! communication step at the default substep bound, and `Plant::new` at a cached drive and
+//! at a new drive between the coefficient surface's nodes (the surface's build is timed
+//! by the `drive` bench).
 //!
 //! `cargo bench -p cavity-qed --bench plant`. The substep benches run one 1 µs sample of
 //! `SUBSTEPS` substeps per iteration and report it as `SUBSTEPS` elements, so criterion's
@@ -102,10 +103,12 @@ fn construction(c: &mut Criterion) {
     g.bench_function("default parameters, table cached", |b| {
         b.iter(|| black_box(Plant::new(black_box(p), DRIVE).unwrap()))
     });
-    // Cold: a drive never seen before each iteration, so the table is built (all cores).
-    g.sample_size(10);
+    // A drive never seen before each iteration, between two nodes of the coefficient
+    // surface: the stencil's tables are built once (before the timing), then each new
+    // drive takes its weights and a buffer for its combined intervals.
+    Plant::new(p, 0.3 + 1e-9).unwrap();
     let mut k = 0u64;
-    g.bench_function("default parameters, table built", |b| {
+    g.bench_function("default parameters, a new drive between nodes", |b| {
         b.iter_batched(
             || {
                 k += 1;

@@ -276,6 +276,13 @@ pub(crate) struct Blend {
 }
 
 impl DriveTable {
+    /// A placeholder with no coefficients (never looked up).
+    pub(crate) const EMPTY: DriveTable = DriveTable {
+        drive: f64::NAN,
+        node: None,
+        blend: None,
+    };
+
     /// Makes this the table of `drive` on `surface`, reusing its buffers.
     pub(crate) fn retarget(
         &mut self,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{ee2ed272-44ec-d8d4-a5cb-9b4d6394d067}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AtomCavity" guid="{67621a62-ae75-266f-9271-a0ef61bdf2ff}" description="A single cesium atom in a high-finesse cavity (Lynn, Birnbaum, Kimble 2005): steady-state master equation at each position, mean dipole force, friction, momentum diffusion, gravity, atom drops and heterodyne shot noise" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AtomCavity" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -170,7 +170,7 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 31 -->
-    <ScalarVariable name="drive" valueReference="30" description="Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2" causality="input" variability="continuous">
+    <ScalarVariable name="drive" valueReference="30" description="Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2; any value in [0, 5] (coefficients interpolated between tabulated drives, exact at 0.05, 0.15, 0.3, 0.6); held over each communication step: a drive that changes within a step is the host&apos;s to split into shorter steps" causality="input" variability="continuous">
       <Real min="0" max="5" start="0.05"/>
     </ScalarVariable>
     <!-- 32 -->
@@ -250,7 +250,7 @@
       <Boolean/>
     </ScalarVariable>
     <!-- 51 -->
-    <ScalarVariable name="fock_states" valueReference="60" description="Fock truncation N chosen by convergence for the start drive" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="fock_states" valueReference="60" description="Fock truncation N chosen by convergence for the start drive (between tabulated drives: the largest of the interpolation nodes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>

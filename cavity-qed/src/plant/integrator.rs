@@ -2,10 +2,10 @@
 //! incremental mode factors that keep transcendental functions off its critical path
 //! (see the module docs of [`crate::plant`] for the scheme).
 
-use super::{Plant, PlantParameters, PlantRng};
-use crate::geometry::{Local, Mode};
+use super::Plant;
+use crate::geometry::Mode;
 use crate::params::HBAR;
-use crate::surface::{Hot, Near};
+use crate::surface::{DriveTable, Hot, Near};
 use num_complex::Complex64 as C64;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -108,71 +108,43 @@ impl Plant {
     ///
     /// The loop is compiled once per coefficient source ([`Near`]): a drive that is a
     /// node of the coefficient surface reads that node's table, any other drive the
-    /// plant's combined intervals.
+    /// plant's combined intervals (taken out of the plant for the loop).
     pub(super) fn integrate<const PLANAR: bool>(&mut self, dt: f64, n: u32) -> (C64, u32, bool) {
-        let Plant {
-            p,
-            mode,
-            recoil_rate,
-            coefficients,
-            r,
-            v,
-            local,
-            rng,
-            ..
-        } = self;
-        let io = Io { r, v, rng };
+        let mut coefficients = std::mem::replace(&mut self.coefficients, DriveTable::EMPTY);
         let out = match coefficients.hot() {
-            Hot::Node(mut table) => {
-                substeps::<PLANAR, _>(p, mode, *recoil_rate, local, &mut table, io, dt, n)
-            }
-            Hot::Blend(mut blend) => {
-                substeps::<PLANAR, _>(p, mode, *recoil_rate, local, &mut blend, io, dt, n)
-            }
+            Hot::Node(table) => self.substeps::<PLANAR, _>(table, dt, n),
+            Hot::Blend(blend) => self.substeps::<PLANAR, _>(blend, dt, n),
         };
+        self.coefficients = coefficients;
         // Exact mechanics at the sample's end (not the incrementally advanced factors):
         // the next sample's opening kick then depends only on (r, v, drive), which is what
         // the plant's state ([`super::PlantState`]) carries, so a restored plant continues bit for bit.
         self.local = self.mechanics(self.r);
         out
     }
-}
 
-/// The motion state [`substeps`] advances.
-struct Io<'a> {
-    r: &'a mut [f64; 3],
-    v: &'a mut [f64; 3],
-    rng: &'a mut PlantRng,
-}
-
-/// The substep loop of [`Plant::integrate`].
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn substeps<const PLANAR: bool, L: Near>(
-    p: &PlantParameters,
-    mode: &Mode,
-    recoil_rate: f64,
-    l: &Local,
-    table: &mut L,
-    io: Io<'_>,
-    dt: f64,
-    n: u32,
-) -> (C64, u32, bool) {
-    {
+    /// The substep loop of [`Self::integrate`], reading the coefficients from `table`.
+    #[inline(always)]
+    fn substeps<const PLANAR: bool, L: Near>(
+        &mut self,
+        mut table: L,
+        dt: f64,
+        n: u32,
+    ) -> (C64, u32, bool) {
         let h = dt / n as f64;
-        let m = p.cavity.mass;
+        let m = self.p.cavity.mass;
         let half_kick = 0.5 * h / m;
-        let half_fall = 0.5 * h * p.gravity;
+        let half_fall = 0.5 * h * self.p.gravity;
         // Dissipation off: friction and noise amplitudes are zero (the deviates are still
         // drawn, so the stream advances the same way in both cases).
-        let on = if p.dissipation { 1.0 } else { 0.0 };
+        let on = if self.p.dissipation { 1.0 } else { 0.0 };
         // Velocity change along ∇g per half kick: k_force ⟨X⟩ − k_fric β̃ (∇g·v).
         let k_force = -HBAR * half_kick;
         let k_fric = on * HBAR * half_kick;
         // Noise: (1/m)√(2h) (√(ħ²D̃) ∇g ξ₀ + √(ħ²k²γ⟨σ†σ⟩) Q^½ ξ).
         let noise_scale = on * (2.0 * h).sqrt() / m;
         let k_dipole = noise_scale * HBAR;
-        let k_recoil = noise_scale * recoil_rate.sqrt();
+        let k_recoil = noise_scale * self.recoil_rate.sqrt();
         const Q_ROOT: [f64; 3] = [
             0.632_455_532_033_675_9,
             0.547_722_557_505_166_1,
@@ -183,32 +155,41 @@ fn substeps<const PLANAR: bool, L: Near>(
             k_recoil * Q_ROOT[1],
             k_recoil * Q_ROOT[2],
         ];
-        let (half_length, radius_sq) = (0.5 * p.cavity_length, p.escape_radius.powi(2));
-        let mode = *mode;
+        let (half_length, radius_sq) = (0.5 * self.p.cavity_length, self.p.escape_radius.powi(2));
+        let mode = self.mode;
         let (k, inv_w2, g0) = (mode.k, mode.inv_waist_sq, mode.g0);
 
         // The generator runs on a local copy, so its state stays in registers (through
         // `&mut self.rng` it is stored back after every deviate).
-        let mut rng = io.rng.clone();
+        let mut rng = self.rng.clone();
 
-        let mut r = *io.r;
+        let mut r = self.r;
         // Exact at the start of every sample; advanced incrementally within it.
         let phase = ModePhase::exact(&mode, r);
         let (mut sin, mut cos, mut radial) = (phase.sin, phase.cos, g0 * phase.gauss);
         // No interval yet: the first substep locates it.
         let mut interval = usize::MAX;
         // The opening half kick, with the mechanics at the start (exact: see the end).
-        let mut vh = *io.v;
+        let l = &self.local;
+        let mut vh = self.v;
         let fr = l.friction_scale * dot(l.grad_g, vh);
         for i in 0..3 {
             vh[i] += half_kick * (l.force[i] - fr * l.grad_g[i]);
         }
         vh[1] -= half_fall;
-        let mut v_full = *io.v;
+        let mut v_full = self.v;
         let (mut re_sum, mut im_sum) = (0.0, 0.0);
         let (mut taken, mut lost) = (n, false);
         for s in 0..n {
-            let xi: [f64; 4] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+            // Four draws written out, in order: through `std::array::from_fn` the draws
+            // were left out of line once the loop was compiled per coefficient source,
+            // which cost a quarter of the substep.
+            let xi: [f64; 4] = [
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+            ];
             // Drift, and the mode factors at the new position.
             let dr = [if PLANAR { 0.0 } else { h * vh[0] }, h * vh[1], h * vh[2]];
             if !PLANAR {
@@ -280,9 +261,9 @@ fn substeps<const PLANAR: bool, L: Near>(
                 break;
             }
         }
-        *io.rng = rng;
-        *io.r = r;
-        *io.v = v_full;
+        self.rng = rng;
+        self.r = r;
+        self.v = v_full;
         (C64::new(re_sum, im_sum), taken, lost)
     }
 }

@@ -190,7 +190,7 @@ impl Model for AtomCavity {
             v.boolean(29, "dissipation", field!(settings.plant.dissipation)).parameter()
                 .describe("Friction and momentum diffusion on (false: conservative motion in the mean force and gravity)"),
             v.real(30, "drive", field!(drive)).input().range(0.0, cavity_qed::params::MAX_DRIVE)
-                .describe("Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2"),
+                .describe("Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2; any value in [0, 5] (coefficients interpolated between tabulated drives, exact at 0.05, 0.15, 0.3, 0.6); held over each communication step: a drive that changes within a step is the host's to split into shorter steps"),
             v.real_fn(40, "transmission", |m| Ok(m.plant()?.sample().transmission)).output()
                 .describe("Detected transmission over the last step, photons (heterodyne, with shot noise when shot_noise)"),
             v.real_fn(41, "transmission_ideal", |m| Ok(m.plant()?.sample().transmission_ideal)).output()
@@ -230,7 +230,7 @@ impl Model for AtomCavity {
             v.boolean_fn(57, "escaped", |m| Ok(m.plant()?.escaped())).output()
                 .describe("The atom has left the mode or hit a mirror (the run ends)"),
             v.integer_fn(60, "fock_states", |m| m.plant().map(|_| m.fock_states)).calculated_parameter()
-                .describe("Fock truncation N chosen by convergence for the start drive"),
+                .describe("Fock truncation N chosen by convergence for the start drive (between tabulated drives: the largest of the interpolation nodes)"),
         ]);
         rows
     }
