@@ -17,10 +17,12 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// The most tables kept; the cache is cleared when full (it is a memo, not a store).
 pub const CAPACITY: usize = 64;
 /// The most surfaces kept (one per cavity parameter set and g-resolution); the cache is
-/// cleared when full. Each holds at most [`crate::surface::NODES`] tables, so the caches
-/// together hold at most `CAPACITY + SURFACES × NODES` = 64 + 4 × 33 tables (a table is
-/// (intervals + 2) × 320 bytes: 97 kB at the default 300 intervals, 19 MB in all),
-/// whatever the sequence of drives; tables still used by a live plant outlive the cache.
+/// cleared when full. Each holds at most [`crate::surface::NODES`] tables and an
+/// interleaved copy of their hot quantities
+/// ([`crate::CoefficientSurface::max_bytes`]), so the caches together hold at most
+/// `CAPACITY` tables + `SURFACES` surfaces: 64 × 97 kB + 4 × 5.1 MB = 27 MB at the
+/// default 300 intervals (a table is (intervals + 2) × 320 bytes), whatever the sequence
+/// of drives. Tables still used by a live plant outlive the cache.
 pub const SURFACES: usize = 4;
 
 type Key = [u64; 10];

@@ -32,16 +32,21 @@
 //! Node tables are built lazily, the first time a drive needs them (a stencil's missing
 //! nodes in parallel on rayon's pool, or on the calling thread inside a rayon worker), and
 //! are shared through [`crate::shared_table`]. A surface therefore holds at most
-//! [`NODES`] tables, whatever sequence of drives it is asked for; the process-wide cache
-//! ([`crate::shared_surface`]) holds at most [`crate::cache::SURFACES`] surfaces.
+//! [`NODES`] tables and one interleaved copy of their hot quantities
+//! ([`CoefficientSurface::max_bytes`]: 5.1 MB at the default 300 g-intervals), whatever
+//! sequence of drives it is asked for; the process-wide cache ([`crate::shared_surface`])
+//! holds at most [`crate::cache::SURFACES`] surfaces.
 //!
 //! ## Looking up a drive
 //! [`DriveTable`] is the coefficients at one drive: the node's own table when the drive
 //! is a node, otherwise the stencil's weights (computed once per drive, per lane: the
-//! Lagrange weight times n/n_j or √(n/n_j)). Its g-intervals are combined from the
-//! stencil's eight tables when first used (a plant's integrator meets a few dozen per
-//! sample), into a buffer the [`DriveTable`] reuses when the drive changes again; the
-//! substep's fast path reads the combined interval exactly as it reads a table's.
+//! Lagrange weight times n/n_j or √(n/n_j)). Its g-intervals are combined when first
+//! used, into a buffer the [`DriveTable`] reuses when the drive changes again; the
+//! substep's fast path reads the combined interval exactly as it reads a table's. A
+//! trapped atom crosses about 70 intervals in a 1 µs sample, so combining is what a drive
+//! that changes every sample costs: the six quantities the substep reads are combined
+//! from a copy of the nodes' tables interleaved by interval (the stencil's eight nodes
+//! contiguous, 1.5 kB), the others (|⟨a⟩|², U, …) from the tables when asked for.
 
 use crate::cache::shared_table;
 use crate::fock::FockChoice;
@@ -49,7 +54,7 @@ use crate::params::{validate_drive, ParameterError, Parameters, MAX_DRIVE};
 use crate::table::{CoefficientTable, Coefficients, Interval, LANES, NQ};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// The scale c of the grid variable u = ln(1 + n/c) \[photons\].
 pub const GRID_SCALE: f64 = 0.3;
@@ -93,6 +98,45 @@ fn grid_u(n: f64) -> f64 {
 
 type NodeSlot = OnceLock<Result<Arc<CoefficientTable>, ParameterError>>;
 
+/// Quantities the substep reads (⟨X⟩, D̃, β̃, ⟨σ†σ⟩, Re⟨a⟩, Im⟨a⟩: the first lanes).
+const HOT: usize = 6;
+/// One interval of the hot quantities: `[power * HOT + quantity]`.
+type HotRow = [f64; 4 * HOT];
+
+/// The hot quantities of every built node, interleaved by g-interval: `rows[k][j]` is
+/// interval k of node j, so a stencil's eight nodes at one interval are 1.5 kB in a row
+/// (reading them from eight separate tables made combining an interval three times
+/// slower). A snapshot is immutable; adding a node makes a new one.
+#[derive(Debug)]
+struct Interleaved {
+    /// Bit j: node j is in.
+    present: u64,
+    rows: Vec<[HotRow; NODES]>,
+}
+
+impl Interleaved {
+    /// This snapshot with node `j` (from `table`) added.
+    fn with(&self, j: usize, table: &CoefficientTable) -> Self {
+        let mut rows = if self.rows.is_empty() {
+            vec![[[0.0; 4 * HOT]; NODES]; table.len()]
+        } else {
+            self.rows.clone()
+        };
+        for (k, row) in rows.iter_mut().enumerate() {
+            let c = table.interval(k);
+            for power in 0..4 {
+                for q in 0..HOT {
+                    row[j][power * HOT + q] = c[power * LANES + q];
+                }
+            }
+        }
+        Self {
+            present: self.present | 1 << j,
+            rows,
+        }
+    }
+}
+
 /// Coefficient tables at the drive nodes of one cavity parameter set and g-resolution,
 /// built as drives reach them (see the module docs).
 #[derive(Debug)]
@@ -107,6 +151,8 @@ pub struct CoefficientSurface {
     /// Per stencil start j0: 1/Π_{k≠i}(u_i − u_k) for the stencil's nodes i.
     inv_den: Vec<[f64; STENCIL]>,
     tables: Vec<NodeSlot>,
+    /// The hot quantities of the built nodes (the latest snapshot).
+    interleaved: Mutex<Arc<Interleaved>>,
 }
 
 impl CoefficientSurface {
@@ -143,6 +189,10 @@ impl CoefficientSurface {
             u,
             inv_den,
             tables: (0..NODES).map(|_| OnceLock::new()).collect(),
+            interleaved: Mutex::new(Arc::new(Interleaved {
+                present: 0,
+                rows: Vec::new(),
+            })),
         })
     }
 
@@ -156,14 +206,37 @@ impl CoefficientSurface {
         self.tables.iter().filter(|t| t.get().is_some()).count()
     }
 
-    /// Bytes held by the node tables built so far.
+    /// Bytes held by the node tables built so far and by the interleaved copy of their
+    /// hot quantities.
     pub fn bytes(&self) -> usize {
-        self.built() * (self.intervals + 2) * std::mem::size_of::<Interval>()
+        let rows = self.intervals + 2;
+        self.built() * rows * std::mem::size_of::<Interval>()
+            + self.snapshot().rows.len() * std::mem::size_of::<[HotRow; NODES]>()
+    }
+
+    /// The most [`Self::bytes`] can reach: every node built. At the default 300 intervals
+    /// 3.2 MB of tables and 1.9 MB of their interleaved hot quantities. (A plant keeps
+    /// the snapshot of the interleaved copy it last needed until its drive needs a node
+    /// that snapshot lacks, so while tables are still being built plants can hold older,
+    /// smaller snapshots.)
+    pub fn max_bytes(&self) -> usize {
+        let rows = self.intervals + 2;
+        NODES * rows * std::mem::size_of::<Interval>()
+            + rows * std::mem::size_of::<[HotRow; NODES]>()
+    }
+
+    fn snapshot(&self) -> Arc<Interleaved> {
+        Arc::clone(&self.interleaved.lock().unwrap_or_else(|e| e.into_inner()))
     }
 
     fn node_table(&self, j: usize) -> Result<&Arc<CoefficientTable>, ParameterError> {
         self.tables[j]
-            .get_or_init(|| shared_table(&self.p, self.nodes[j], self.intervals))
+            .get_or_init(|| {
+                let table = shared_table(&self.p, self.nodes[j], self.intervals)?;
+                let mut latest = self.interleaved.lock().unwrap_or_else(|e| e.into_inner());
+                *latest = Arc::new(latest.with(j, &table));
+                Ok(table)
+            })
             .as_ref()
             .map_err(Clone::clone)
     }
@@ -269,8 +342,10 @@ pub(crate) struct Blend {
     factors: [[f64; LANES]; STENCIL],
     per_g: f64,
     fock: FockChoice,
-    /// Combined intervals; `coef[k]` is valid when `stamp[k] == epoch`.
-    coef: Vec<Interval>,
+    /// A snapshot holding the stencil's nodes.
+    hot: Arc<Interleaved>,
+    /// Combined hot quantities per interval; `coef[k]` is valid when `stamp[k] == epoch`.
+    coef: Vec<HotRow>,
     stamp: Vec<u32>,
     epoch: u32,
 }
@@ -300,6 +375,10 @@ impl DriveTable {
         self.node = None;
         match &mut self.blend {
             Some(b) if Arc::ptr_eq(&b.surface, surface) => {
+                let mask = ((1u64 << STENCIL) - 1) << first;
+                if b.hot.present & mask != mask {
+                    b.hot = surface.snapshot();
+                }
                 b.first = first;
                 b.factors = parts.factors;
                 b.fock = parts.fock;
@@ -343,18 +422,13 @@ impl DriveTable {
             .expect("a drive table without a node has a blend")
     }
 
-    /// The interval of `g` and its combined coefficients (a drive between nodes).
+    /// The interval of `g` and t in it (a drive between nodes).
     #[inline]
-    fn locate(&self, g: f64) -> (Interval, f64) {
+    fn locate(&self, g: f64) -> (&Blend, usize, f64) {
         let b = self.blend();
         let u = g.abs() * b.per_g;
         let k = (u as usize).min(b.coef.len() - 1);
-        let c = if b.stamp[k] == b.epoch {
-            b.coef[k]
-        } else {
-            b.combine(k)
-        };
-        (c, u - k as f64)
+        (b, k, u - k as f64)
     }
 
     /// Every coefficient at coupling `g` (as [`CoefficientTable::at`]).
@@ -362,8 +436,8 @@ impl DriveTable {
         if let Some(t) = &self.node {
             return t.at(g);
         }
-        let (c, t) = self.locate(g);
-        let v = CoefficientTable::eval::<NQ>(&c, t);
+        let (b, k, t) = self.locate(g);
+        let v = CoefficientTable::eval::<NQ>(&b.combine(k), t);
         let sign = if g < 0.0 { -1.0 } else { 1.0 };
         Coefficients {
             x_mean: sign * v[0],
@@ -383,8 +457,13 @@ impl DriveTable {
         if let Some(t) = &self.node {
             return t.dynamics_at(g);
         }
-        let (c, t) = self.locate(g);
-        let mut v = CoefficientTable::eval::<6>(&c, t);
+        let (b, k, t) = self.locate(g);
+        let c = if b.stamp[k] == b.epoch {
+            b.coef[k]
+        } else {
+            b.combine_hot(k)
+        };
+        let mut v = eval_hot(&c, t);
         if g < 0.0 {
             v[0] = -v[0];
         }
@@ -396,8 +475,8 @@ impl DriveTable {
         if let Some(t) = &self.node {
             return t.transmission_at(g);
         }
-        let (c, t) = self.locate(g);
-        CoefficientTable::poly(&c, 6, t)
+        let (b, k, t) = self.locate(g);
+        b.lane(k, 6, t)
     }
 
     /// U(g) \[J\].
@@ -405,8 +484,8 @@ impl DriveTable {
         if let Some(t) = &self.node {
             return t.potential_at(g);
         }
-        let (c, t) = self.locate(g);
-        CoefficientTable::poly(&c, 8, t)
+        let (b, k, t) = self.locate(g);
+        b.lane(k, 8, t)
     }
 
     /// The source the integrator's substeps read.
@@ -452,7 +531,7 @@ impl Near for &mut Blend {
             *interval = self.refill(k);
         }
         let c = &self.coef[*interval];
-        let mut v = CoefficientTable::eval::<6>(c, u - *interval as f64);
+        let mut v = eval_hot(c, u - *interval as f64);
         if g < 0.0 {
             v[0] = -v[0];
         }
@@ -476,10 +555,39 @@ impl Blend {
             factors: parts.factors,
             per_g: table.per_g(),
             fock: parts.fock,
-            coef: vec![[0.0; 4 * LANES]; len],
+            hot: surface.snapshot(),
+            coef: vec![[0.0; 4 * HOT]; len],
             stamp: vec![0; len],
             epoch: 1,
         }
+    }
+
+    /// The hot quantities of interval `k`, combined from the interleaved copy: the same
+    /// products summed in the same order as [`Self::combine`], so the same bits.
+    #[inline]
+    fn combine_hot(&self, k: usize) -> HotRow {
+        let mut out = [0.0; 4 * HOT];
+        let rows = &self.hot.rows[k][self.first..self.first + STENCIL];
+        for (f, c) in self.factors.iter().zip(rows) {
+            for power in 0..4 {
+                for q in 0..HOT {
+                    out[power * HOT + q] += f[q] * c[power * HOT + q];
+                }
+            }
+        }
+        out
+    }
+
+    /// Quantity `q` of interval `k` at `t`, combined from the stencil's tables.
+    fn lane(&self, k: usize, q: usize, t: f64) -> f64 {
+        let mut c = [0.0; 4 * LANES];
+        for (i, f) in self.factors.iter().enumerate() {
+            let node = self.surface.built_table(self.first + i).interval(k);
+            for power in 0..4 {
+                c[power * LANES + q] += f[q] * node[power * LANES + q];
+            }
+        }
+        CoefficientTable::poly(&c, q, t)
     }
 
     /// Interval `k` combined from the stencil's tables.
@@ -502,11 +610,24 @@ impl Blend {
     #[inline(never)]
     fn refill(&mut self, k: usize) -> usize {
         if self.stamp[k] != self.epoch {
-            self.coef[k] = self.combine(k);
+            self.coef[k] = self.combine_hot(k);
             self.stamp[k] = self.epoch;
         }
         CoefficientTable::relocate(k)
     }
+}
+
+/// The hot quantities' cubics at `t`, evaluated as [`CoefficientTable::eval`] does.
+#[inline(always)]
+fn eval_hot(c: &HotRow, t: f64) -> [f64; HOT] {
+    let t2 = t * t;
+    let mut v = [0.0; HOT];
+    for q in 0..HOT {
+        let low = c[q] + c[HOT + q] * t;
+        let high = c[2 * HOT + q] + c[3 * HOT + q] * t;
+        v[q] = low + high * t2;
+    }
+    v
 }
 
 /// Per stencil node and lane: the Lagrange weight in u at `drive`, times n/n_j for the
@@ -552,6 +673,38 @@ mod tests {
         }
         assert!(nodes.windows(2).all(|w| w[0] < w[1]));
         assert_eq!(nodes[NODES - 1], MAX_DRIVE);
+    }
+
+    #[test]
+    fn the_substep_lookup_between_nodes_is_bit_identical_to_the_plain_one() {
+        let p = Parameters::default();
+        let s = Arc::new(CoefficientSurface::new(&p, 16).unwrap());
+        for drive in [0.01, 0.31, 0.32] {
+            let mut t = s.at_drive(drive).unwrap();
+            assert!(!t.is_node());
+            let mut interval = usize::MAX;
+            for i in -400..=400 {
+                let g = p.g0 * i as f64 / 333.0;
+                let plain = t.dynamics_at(g);
+                let Hot::Blend(mut b) = t.hot() else {
+                    unreachable!()
+                };
+                let near = b.dynamics_near(g, &mut interval);
+                assert_eq!(plain.map(f64::to_bits), near.map(f64::to_bits), "g = {g}");
+                let all = t.at(g);
+                let full = [
+                    all.x_mean,
+                    all.diffusion,
+                    all.friction,
+                    all.excited,
+                    all.a.re,
+                    all.a.im,
+                ];
+                assert_eq!(plain.map(f64::to_bits), full.map(f64::to_bits), "g = {g}");
+                assert_eq!(all.abs_a_sq.to_bits(), t.transmission_at(g).to_bits());
+                assert_eq!(all.potential.to_bits(), t.potential_at(g).to_bits());
+            }
+        }
     }
 
     #[test]

@@ -156,11 +156,13 @@ fn ten_thousand_distinct_drives_do_not_grow_the_caches() {
         assert!(surface.built() <= NODES);
     }
     assert!(surface.built() <= NODES);
+    assert!(surface.bytes() <= surface.max_bytes());
     assert!(cached_tables() <= CAPACITY);
     eprintln!(
-        "after 10^4 drives: {} node tables, {:.1} MB; {} tables in the table cache",
+        "after 10^4 drives: {} node tables, {:.1} MB of at most {:.1} MB; {} tables in the table cache",
         surface.built(),
         surface.bytes() as f64 / 1e6,
+        surface.max_bytes() as f64 / 1e6,
         cached_tables()
     );
 }
