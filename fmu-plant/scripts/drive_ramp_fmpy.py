@@ -4,7 +4,8 @@ per step, and 1000 steps at a fixed drive, each in this fresh process.
 
     cargo xtask fmu && .venv/bin/python fmu-plant/scripts/drive_ramp_fmpy.py
 
-Each case runs on its own instance (a trapped atom, drop = false); times are wall-clock
+Each case runs on its own instance (an atom started near the axis, drop = false, friction
+and diffusion off so that it stays trapped for the whole run); times are wall-clock
 around the doStep loop only. The first ramp meets drives no run in this process has
 met, so it includes building the coefficient tables they need; the second ramp covers
 the same drive range with new values (ramp offset by 0.0005), so it shows the steady cost.
@@ -31,8 +32,11 @@ def instance(unzipdir, md, drive):
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    fmu.setBoolean([vr["drop"]], [False])
-    fmu.setReal([vr["y0"], vr["z0"], vr["vy0"]], [3e-6, 2e-6, 0.03])
+    fmu.setBoolean([vr["drop"], vr["dissipation"]], [False, False])
+    fmu.setReal(
+        [vr[n] for n in ("x0", "y0", "z0", "vx0", "vy0", "vz0")],
+        [40e-9, 3e-6, 2e-6, 0.01, 0.03, -0.02],
+    )
     fmu.setReal([vr["drive"]], [drive])
     fmu.exitInitializationMode()
     return fmu, vr["drive"]

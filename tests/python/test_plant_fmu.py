@@ -145,6 +145,32 @@ def test_frozen_mode_reproduces_the_physics_core(md, unzipdir, vr, project_root)
             assert got[f"force_{axis}"] == pytest.approx(force[i], rel=1e-6, abs=1e-6 * np.abs(force).max())
 
 
+@pytest.mark.parametrize("drives", [(0.2, 0.77), (2.3, 0.013), (4.9, 0.3)])
+def test_the_drive_is_a_continuous_input(md, unzipdir, vr, project_root, drives):
+    """Drives between the coefficient surface's nodes, set as the input after
+    initialisation (the second one mid-run), against the CLI's exact solve at that drive."""
+    x, y, z = 40e-9, 5e-6, -2e-6
+    with Instance(md, unzipdir) as inst:
+        f = inst.fmu
+        f.setInteger([vr["motion"]], [MOTION["frozen"]])
+        f.setBoolean([vr["drop"], vr["shot_noise"]], [False, False])
+        f.setReal([vr["x0"], vr["y0"], vr["z0"], vr["drive"]], [x, y, z, 0.05])
+        inst.init()
+        names = ["transmission_ideal", "coupling", "force_x", "excited"]
+        for i, drive in enumerate(drives):
+            f.setReal([vr["drive"]], [drive])
+            f.doStep(i * H, H)
+            got = dict(zip(names, f.getReal([vr[n] for n in names])))
+            row = cli_row(project_root, drive, float(abs(got["coupling"])))
+            assert got["transmission_ideal"] == pytest.approx(row["abs_a_sq"], rel=1e-6)
+            assert got["excited"] == pytest.approx(row["excited"], rel=1e-6)
+            g0 = 2 * np.pi * 110e6
+            k = 2 * np.pi / 852.35e-9
+            gauss = np.exp(-(y * y + z * z) / 14e-6**2)
+            force_x = HBAR * k * g0 * np.sin(k * x) * gauss * np.sign(got["coupling"]) * row["x_mean"]
+            assert got["force_x"] == pytest.approx(force_x, rel=1e-6)
+
+
 def run_record(md, unzipdir, vr, seed, steps=300, name="inst"):
     with Instance(md, unzipdir, name=name) as inst:
         f = inst.fmu
