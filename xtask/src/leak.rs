@@ -13,8 +13,8 @@
 //! 2. **valgrind memcheck, fewer cycles** (it runs the plant ~50× slower):
 //!    `--leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1`, so
 //!    a definite or indirect leak, or any invalid read/write/free, fails the run. Nothing
-//!    is suppressed. cavity-qed's process-wide coefficient-table cache (`shared_table`,
-//!    immutable, `OnceLock` + `Arc`) lives until exit by design and shows up as "possibly
+//!    is suppressed. cavity-qed's process-wide coefficient caches (`shared_table`, `shared_surface`,
+//!    immutable, `OnceLock` + `Arc`) live until exit by design and shows up as "possibly
 //!    lost" (hashbrown's table pointer points into its allocation) or "still reachable",
 //!    a constant amount independent of the cycle count; neither kind fails the run.
 //!    Before the FMUs, a self-test runs the host with `--leak-on-purpose` and requires
