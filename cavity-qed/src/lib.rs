@@ -1,6 +1,7 @@
 //! Cavity-QED physics core for the single-atom feedback simulation of Lynn, Birnbaum and
 //! Kimble (2005): the steady-state master equation at each atomic position, the mean
-//! dipole force, friction and momentum diffusion, coefficient tables over the coupling g,
+//! dipole force, friction and momentum diffusion, coefficient tables over the coupling g
+//! and their interpolation over the drive (the coefficient surface),
 //! the antinode maps T(ρ) and U(ρ), the trap they form, and the plant: the atom's motion,
 //! drops, detection and escape.
 //!
