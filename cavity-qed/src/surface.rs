@@ -16,8 +16,9 @@
 //!   extrapolated below the first node missed by 10 % there; ⟨a⟩ has a √n branch point.)
 //! - **A graded grid.** The nearest singularities of q/n in the complex n plane sit at a
 //!   distance that grows with n (saturation), so the nodes are uniform in
-//!   u = ln(1 + n/[`GRID_SCALE`]): dense near 0, sparse at high drive. 32 intervals to
-//!   n = 5 with a degree-7 stencil gave, at 80 off-node drives × 12 couplings, ≤ 2.4e-9
+//!   u = ln(1 + n/[`GRID_SCALE`]): dense near 0, sparse at high drive (the example
+//!   `drive_grid` measures the alternatives). 32 intervals to
+//!   n = 5 with a degree-7 stencil gave, at 80 off-node drives × 12 couplings, ≤ 2.9e-9
 //!   for ⟨X⟩, ⟨σ†σ⟩, ⟨a⟩, ≤ 1.8e-8 for D̃ and |⟨a⟩|², 9.4e-7 for β̃ (at n ≈ 4.8), each
 //!   relative to its largest magnitude over g at that drive. Interpolating in n itself
 //!   instead of u was 1000× worse at the top of the range.
