@@ -21,7 +21,7 @@
 //!   n = 5 with a degree-7 stencil gave, at 80 off-node drives × 12 couplings, ≤ 2.9e-9
 //!   for ⟨X⟩, ⟨σ†σ⟩, ⟨a⟩, ≤ 1.8e-8 for D̃ and |⟨a⟩|², 9.4e-7 for β̃ (at n ≈ 4.8), each
 //!   relative to its largest magnitude over g at that drive. Interpolating in n itself
-//!   instead of u was 1000× worse at the top of the range.
+//!   instead of u was 270–2300× worse at the top of the range.
 //! - **The paper's levels as nodes.** The grid node nearest each of [`PINNED_LEVELS`]
 //!   (0.05, 0.15, 0.3, 0.6) is moved onto it. At a node the table of that drive is used
 //!   unchanged, so these drives give bit for bit the results of the former one-table-per-
