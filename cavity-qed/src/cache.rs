@@ -20,7 +20,7 @@ pub const CAPACITY: usize = 64;
 /// cleared when full. Each holds at most [`crate::surface::NODES`] tables and an
 /// interleaved copy of their hot quantities
 /// ([`crate::CoefficientSurface::max_bytes`]), so the caches together hold at most
-/// `CAPACITY` tables + `SURFACES` surfaces: 64 × 97 kB + 4 × 5.1 MB = 27 MB at the
+/// `CAPACITY` tables + `SURFACES` surfaces: 64 × 97 kB + 4 × 5.4 MB = 28 MB at the
 /// default 300 intervals (a table is (intervals + 2) × 320 bytes), whatever the sequence
 /// of drives. Tables still used by a live plant outlive the cache.
 pub const SURFACES: usize = 4;

@@ -34,7 +34,7 @@
 //! nodes in parallel on rayon's pool, or on the calling thread inside a rayon worker), and
 //! are shared through [`crate::shared_table`]. A surface therefore holds at most
 //! [`NODES`] tables and one interleaved copy of their hot quantities
-//! ([`CoefficientSurface::max_bytes`]: 5.1 MB at the default 300 g-intervals), whatever
+//! ([`CoefficientSurface::max_bytes`]: 5.4 MB at the default 300 g-intervals), whatever
 //! sequence of drives it is asked for; the process-wide cache ([`crate::shared_surface`])
 //! holds at most [`crate::cache::SURFACES`] surfaces.
 //!
@@ -47,7 +47,7 @@
 //! trapped atom crosses about 70 intervals in a 1 µs sample, so combining is what a drive
 //! that changes every sample costs: the six quantities the substep reads are combined
 //! from a copy of the nodes' tables interleaved by interval (the stencil's eight nodes
-//! contiguous, 1.5 kB), the others (|⟨a⟩|², U, …) from the tables when asked for.
+//! contiguous, 1.5 kB), |⟨a⟩|² (every sample's ideal transmission) likewise, the others (U, ⟨a†a⟩) from the tables when asked for.
 
 use crate::cache::shared_table;
 use crate::fock::FockChoice;
@@ -103,6 +103,8 @@ type NodeSlot = OnceLock<Result<Arc<CoefficientTable>, ParameterError>>;
 const HOT: usize = 6;
 /// One interval of the hot quantities: `[power * HOT + quantity]`.
 type HotRow = [f64; 4 * HOT];
+/// The lane of |⟨a⟩|².
+const TRANSMISSION: usize = 6;
 
 /// The hot quantities of every built node, interleaved by g-interval: `rows[k][j]` is
 /// interval k of node j, so a stencil's eight nodes at one interval are 1.5 kB in a row
@@ -113,6 +115,8 @@ struct Interleaved {
     /// Bit j: node j is in.
     present: u64,
     rows: Vec<[HotRow; NODES]>,
+    /// |⟨a⟩|²'s four coefficients the same way (every sample's ideal transmission).
+    transmission: Vec<[[f64; 4]; NODES]>,
 }
 
 impl Interleaved {
@@ -123,17 +127,24 @@ impl Interleaved {
         } else {
             self.rows.clone()
         };
-        for (k, row) in rows.iter_mut().enumerate() {
+        let mut transmission = if self.transmission.is_empty() {
+            vec![[[0.0; 4]; NODES]; table.len()]
+        } else {
+            self.transmission.clone()
+        };
+        for (k, (row, t)) in rows.iter_mut().zip(&mut transmission).enumerate() {
             let c = table.interval(k);
             for power in 0..4 {
                 for q in 0..HOT {
                     row[j][power * HOT + q] = c[power * LANES + q];
                 }
+                t[j][power] = c[power * LANES + TRANSMISSION];
             }
         }
         Self {
             present: self.present | 1 << j,
             rows,
+            transmission,
         }
     }
 }
@@ -193,6 +204,7 @@ impl CoefficientSurface {
             interleaved: Mutex::new(Arc::new(Interleaved {
                 present: 0,
                 rows: Vec::new(),
+                transmission: Vec::new(),
             })),
         })
     }
@@ -212,18 +224,19 @@ impl CoefficientSurface {
     pub fn bytes(&self) -> usize {
         let rows = self.intervals + 2;
         self.built() * rows * std::mem::size_of::<Interval>()
-            + self.snapshot().rows.len() * std::mem::size_of::<[HotRow; NODES]>()
+            + self.snapshot().rows.len()
+                * std::mem::size_of::<([HotRow; NODES], [[f64; 4]; NODES])>()
     }
 
     /// The most [`Self::bytes`] can reach: every node built. At the default 300 intervals
-    /// 3.2 MB of tables and 1.9 MB of their interleaved hot quantities. (A plant keeps
+    /// 3.2 MB of tables and 2.2 MB of their interleaved hot quantities and |⟨a⟩|². (A plant keeps
     /// the snapshot of the interleaved copy it last needed until its drive needs a node
     /// that snapshot lacks, so while tables are still being built plants can hold older,
     /// smaller snapshots.)
     pub fn max_bytes(&self) -> usize {
         let rows = self.intervals + 2;
         NODES * rows * std::mem::size_of::<Interval>()
-            + rows * std::mem::size_of::<[HotRow; NODES]>()
+            + rows * std::mem::size_of::<([HotRow; NODES], [[f64; 4]; NODES])>()
     }
 
     fn snapshot(&self) -> Arc<Interleaved> {
@@ -477,7 +490,7 @@ impl DriveTable {
             return t.transmission_at(g);
         }
         let (b, k, t) = self.locate(g);
-        b.lane(k, 6, t)
+        b.transmission(k, t)
     }
 
     /// U(g) \[J\].
@@ -577,6 +590,20 @@ impl Blend {
             }
         }
         out
+    }
+
+    /// |⟨a⟩|² of interval `k` at `t`, from the interleaved copy (as [`Self::lane`]).
+    #[inline]
+    fn transmission(&self, k: usize, t: f64) -> f64 {
+        let mut c = [0.0; 4];
+        let rows = &self.hot.transmission[k][self.first..self.first + STENCIL];
+        for (f, row) in self.factors.iter().zip(rows) {
+            for power in 0..4 {
+                c[power] += f[TRANSMISSION] * row[power];
+            }
+        }
+        let t2 = t * t;
+        (c[0] + c[1] * t) + (c[2] + c[3] * t) * t2
     }
 
     /// Quantity `q` of interval `k` at `t`, combined from the stencil's tables.
