@@ -5,7 +5,7 @@
 //! A [`CoefficientSurface`] holds one [`CoefficientTable`] (piecewise cubic Hermite in g)
 //! at each of [`NODES`] drive nodes, and interpolates between them with a local Lagrange
 //! polynomial of degree [`STENCIL`] − 1 through the [`STENCIL`] nodes around the drive.
-//! Three choices make it converge fast, all measured (README, "Drive as a continuous
+//! Three choices make it converge fast, all measured (README, "The drive as a continuous
 //! input"):
 //!
 //! - **Scaled quantities.** The steady state is analytic in ε, and the model's phase
@@ -13,12 +13,12 @@
 //!   in ε and ⟨a⟩ odd. So q/n and ⟨a⟩/√n are analytic functions of n = (ε/κ)² with finite
 //!   limits at n = 0. Those are interpolated, then multiplied back by n or √n: the
 //!   relative error stays uniform down to n → 0, and n = 0 gives exactly zero. (Plain q
-//!   extrapolated below the first node missed by 10 % there; ⟨a⟩ has a √n branch point.)
+//!   missed by tens of percent at n ≈ 1e-4; ⟨a⟩ has a √n branch point there.)
 //! - **A graded grid.** The nearest singularities of q/n in the complex n plane sit at a
 //!   distance that grows with n (saturation), so the nodes are uniform in
 //!   u = ln(1 + n/[`GRID_SCALE`]): dense near 0, sparse at high drive (the example
-//!   `drive_grid` measures the alternatives). 32 intervals to
-//!   n = 5 with a degree-7 stencil gave, at 80 off-node drives × 12 couplings, ≤ 2.9e-9
+//!   `drive_grid` measures the alternatives). 32 intervals to n = 5 with a degree-7
+//!   stencil gave, at 80 off-node drives × 12 couplings, ≤ 2.9e-9
 //!   for ⟨X⟩, ⟨σ†σ⟩, ⟨a⟩, ≤ 1.8e-8 for D̃ and |⟨a⟩|², 9.4e-7 for β̃ (at n ≈ 4.8), each
 //!   relative to its largest magnitude over g at that drive. Interpolating in n itself
 //!   instead of u was 270–2300× worse at the top of the range.
@@ -47,7 +47,8 @@
 //! trapped atom crosses about 70 intervals in a 1 µs sample, so combining is what a drive
 //! that changes every sample costs: the six quantities the substep reads are combined
 //! from a copy of the nodes' tables interleaved by interval (the stencil's eight nodes
-//! contiguous, 1.5 kB), |⟨a⟩|² (every sample's ideal transmission) likewise, the others (U, ⟨a†a⟩) from the tables when asked for.
+//! contiguous, 1.5 kB), |⟨a⟩|² (every sample's ideal transmission) likewise, the others
+//! (U, ⟨a†a⟩) from the tables when asked for.
 
 use crate::cache::shared_table;
 use crate::fock::FockChoice;
