@@ -230,10 +230,10 @@ impl CoefficientSurface {
     }
 
     /// The most [`Self::bytes`] can reach: every node built. At the default 300 intervals
-    /// 3.2 MB of tables and 2.2 MB of their interleaved hot quantities and |⟨a⟩|². (A plant keeps
-    /// the snapshot of the interleaved copy it last needed until its drive needs a node
-    /// that snapshot lacks, so while tables are still being built plants can hold older,
-    /// smaller snapshots.)
+    /// 3.2 MB of tables and 2.2 MB of their interleaved hot quantities and |⟨a⟩|². (A
+    /// plant keeps the snapshot of the interleaved copy it last needed until its drive
+    /// needs a node that snapshot lacks, so while tables are still being built plants can
+    /// hold older, smaller snapshots.)
     pub fn max_bytes(&self) -> usize {
         let rows = self.intervals + 2;
         NODES * rows * std::mem::size_of::<Interval>()
