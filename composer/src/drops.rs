@@ -11,11 +11,13 @@
 //!   interrupted run loses at most the drops in flight; when all are done it is rewritten
 //!   in drop order, so an interrupted and resumed run ends with the same bytes as an
 //!   uninterrupted one;
-//! * `summary.json` and the figures, from the rows (see [`crate::report`]).
+//! * `summary.json` and the figures, from the rows (see [`crate::report`]);
+//! * with `--trajectories K`, `trajectories/drop-NNNNNN.csv`: the first K drops' whole
+//!   runs, as `composer run` writes them (every output at every communication point).
 
 use crate::master::{Ended, Kind, Master, MasterError, Scheme, Value};
 use crate::observe::{DropObserver, Sample};
-use crate::run::{build, FmuCache, RunError};
+use crate::run::{build, run_to_file, FmuCache, RunError, RunOptions};
 use crate::system::System;
 use model_description::Causality;
 use rayon::prelude::*;
@@ -378,6 +380,9 @@ pub struct Spec {
     pub jobs: usize,
     pub out: PathBuf,
     pub resume: bool,
+    /// Write the whole trajectory (every output, each communication point) of the first
+    /// this many drops to `out/trajectories/drop-NNNNNN.csv`.
+    pub trajectories: u64,
 }
 
 /// Runs the ensemble `spec` of `system` (its file's text `text`, its `overrides`),
@@ -504,7 +509,47 @@ pub fn run_ensemble(
     let tmp = spec.out.join("drops.csv.tmp");
     std::fs::write(&tmp, text).map_err(io(&tmp))?;
     std::fs::rename(&tmp, &csv_path).map_err(io(&csv_path))?;
+    write_trajectories(system, &cache, spec, &pool)?;
     Ok((manifest, done.into_values().collect()))
+}
+
+/// The CSV of drop `drop`'s trajectory in the ensemble folder `out`.
+pub fn trajectory_path(out: &Path, drop: u64) -> PathBuf {
+    out.join("trajectories").join(format!("drop-{drop:06}.csv"))
+}
+
+/// The first `spec.trajectories` drops again, recording every output: the same drops as
+/// the rows (a drop depends on its seed only). A file already there is complete (each is
+/// written to `.part` and renamed), so `--resume` skips it.
+fn write_trajectories(
+    system: &System,
+    cache: &FmuCache,
+    spec: &Spec,
+    pool: &rayon::ThreadPool,
+) -> Result<(), EnsembleError> {
+    let todo: Vec<u64> = (0..spec.trajectories.min(spec.drops))
+        .filter(|&i| !trajectory_path(&spec.out, i).exists())
+        .collect();
+    if todo.is_empty() {
+        return Ok(());
+    }
+    let dir = spec.out.join("trajectories");
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    pool.install(|| {
+        todo.par_iter().try_for_each_init(
+            || cache.clone(),
+            |cache, &drop| {
+                let seed = spec.seed + drop;
+                let mut s = system.clone();
+                s.set(&format!("seed={seed}"))
+                    .map_err(|d| EnsembleError::System(d.render(false)))?;
+                let path = trajectory_path(&spec.out, drop);
+                run_to_file(&s, cache, &RunOptions::default(), &path)
+                    .map(|_| ())
+                    .map_err(|error| EnsembleError::Drop { drop, seed, error })
+            },
+        )
+    })
 }
 
 /// Reads a finished `drops.csv` back (for reports and checks).

@@ -1,7 +1,7 @@
 //! The co-simulation composer: system files in a Modelica subset ([`system`]), a
 //! fixed-step master over abstract slaves ([`master`]) with FMI 2.0 CS FMUs as slaves
 //! ([`fmi_slave`], [`run`]), ensembles of atom drops reduced to the paper's statistics
-//! ([`drops`], [`observe`], [`report`]), and plots of runs ([`plot`]).
+//! ([`drops`], [`observe`], [`report`]) and swept over parameters ([`sweep`]), and plots of runs ([`plot`]).
 //!
 //! [`closed_loop`] couples the plant and the controller in process (the code inside the
 //! two FMUs, without FMI): the reference the FMI path is tested against, bit for bit.
@@ -17,6 +17,7 @@ pub mod python_fmu;
 pub mod report;
 pub mod run;
 pub mod stats;
+pub mod sweep;
 pub mod system;
 
 pub use closed_loop::{run_drop, DropRecord, LoopConfig, Setting};

@@ -224,3 +224,65 @@ pub fn write(dir: &Path, manifest: &Manifest, rows: &[DropRow]) -> Result<Summar
     survival(&dir.join("survival.svg"), &dwells)?;
     Ok(summary)
 }
+
+/// Writes `dir/sweep.csv`: one row per point of a sweep (its folder, the value of each
+/// swept name, and the headline statistics of its `summary.json`); returns its path.
+pub fn write_sweep(
+    dir: &Path,
+    points: &[(crate::sweep::Point, String, Summary)],
+) -> Result<std::path::PathBuf, String> {
+    let names: Vec<&str> = points.first().map_or(Vec::new(), |(p, _, _)| {
+        p.swept
+            .iter()
+            .map(|a| a.split_once('=').map_or(a.as_str(), |x| x.0))
+            .collect()
+    });
+    let mut text = format!(
+        "point,folder,{}{}drops,triggers,dwell_ge_615us,mean_dwell_s,mean_dwell_se_s,\
+         lifetime_s,lifetime_ci95_lo_s,lifetime_ci95_hi_s,mean_m,mean_m_se,n_m,\
+         mean_m_prime,mean_m_prime_se,n_m_prime\n",
+        names.join(","),
+        if names.is_empty() { "" } else { "," }
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
+    // A value with a comma or a quote is quoted, as RFC 4180 has it.
+    let field = |v: &str| {
+        if v.contains([',', '"']) {
+            format!("\"{}\"", v.replace('"', "\"\""))
+        } else {
+            v.to_string()
+        }
+    };
+    for (p, folder, s) in points {
+        let values: Vec<String> = p
+            .swept
+            .iter()
+            .map(|a| field(a.split_once('=').map_or("", |x| x.1)))
+            .collect();
+        let ci = s.lifetime_s.ci95;
+        text.push_str(&format!(
+            "{},{},{}{}{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            p.index,
+            field(folder),
+            values.join(","),
+            if values.is_empty() { "" } else { "," },
+            s.ensemble.drops,
+            s.triggers,
+            s.dwell_ge_615us,
+            opt(s.mean_dwell_s.mean),
+            opt(s.mean_dwell_s.standard_error),
+            opt(s.lifetime_s.estimate.mean),
+            opt(ci.map(|c| c.0)),
+            opt(ci.map(|c| c.1)),
+            opt(s.mean_m.mean),
+            opt(s.mean_m.standard_error),
+            s.mean_m.n,
+            opt(s.mean_m_prime.mean),
+            opt(s.mean_m_prime.standard_error),
+            s.mean_m_prime.n,
+        ));
+    }
+    let path = dir.join("sweep.csv");
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}

@@ -170,3 +170,122 @@ fn mistakes_are_refused_before_any_drop_runs() {
         o.stderr
     );
 }
+
+#[test]
+fn trajectories_are_the_drops_of_the_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("t");
+    let o = ensemble(&dir, "2", &["--trajectories", "3"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let names: Vec<String> = {
+        let mut v: Vec<String> = std::fs::read_dir(dir.join("trajectories"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(
+        names,
+        ["drop-000000.csv", "drop-000001.csv", "drop-000002.csv"]
+    );
+    // Drop 2 has seed 3 + 2: `composer run` of that seed writes the same bytes.
+    let single = tmp.path().join("seed5.csv");
+    let o = composer(&[
+        "run",
+        &example("WaitCycle3D"),
+        "--set",
+        "seed=5",
+        "--out",
+        single.to_str().unwrap(),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        std::fs::read(dir.join("trajectories/drop-000002.csv")).unwrap()
+            == std::fs::read(&single).unwrap(),
+        "the trajectory of drop 2 differs from `composer run --set seed=5`"
+    );
+    // A resumed ensemble keeps them, and asks for no others than the missing ones.
+    std::fs::remove_file(dir.join("trajectories/drop-000001.csv")).unwrap();
+    let before = std::fs::metadata(dir.join("trajectories/drop-000000.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let o = ensemble(&dir, "2", &["--resume", "--trajectories", "3"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(dir.join("trajectories/drop-000001.csv").exists());
+    let after = std::fs::metadata(dir.join("trajectories/drop-000000.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(before, after, "an existing trajectory is not rewritten");
+}
+
+#[test]
+fn a_sweep_runs_each_point_as_its_own_ensemble() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("sweep");
+    let o = ensemble(
+        &dir,
+        "2",
+        &[
+            "--set",
+            "controller.lim=0.02,0.04",
+            "--set",
+            "controller.wait_offset=10e-6:10e-6:20e-6",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let folders = [
+        "0_controller.lim=0.02_controller.wait_offset=0.00001",
+        "1_controller.lim=0.02_controller.wait_offset=0.00002",
+        "2_controller.lim=0.04_controller.wait_offset=0.00001",
+        "3_controller.lim=0.04_controller.wait_offset=0.00002",
+    ];
+    for f in folders {
+        assert!(dir.join(f).join("summary.json").exists(), "{f} missing");
+    }
+    // A point equals the ensemble run alone with its values.
+    let alone = tmp.path().join("alone");
+    let o = ensemble(
+        &alone,
+        "1",
+        &[
+            "--set",
+            "controller.lim=0.04",
+            "--set",
+            "controller.wait_offset=0.00001",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert_eq!(
+        read(&alone, "drops.csv"),
+        read(&dir.join(folders[2]), "drops.csv")
+    );
+    let table = read(&dir, "sweep.csv");
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 5, "{table}");
+    assert!(
+        lines[0].starts_with("point,folder,controller.lim,controller.wait_offset,drops,triggers,"),
+        "{}",
+        lines[0]
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&dir.join(folders[2]), "summary.json")).unwrap();
+    let row: Vec<&str> = lines[3].split(',').collect();
+    assert_eq!(&row[..5], ["2", folders[2], "0.04", "0.00001", "24"]);
+    assert_eq!(row[5], summary["triggers"].to_string());
+    // The swept values differ from one point to the next.
+    assert_ne!(
+        read(&dir.join(folders[0]), "drops.csv"),
+        read(&dir.join(folders[3]), "drops.csv")
+    );
+    // A bad value at the last point is refused before any drop runs.
+    let bad = tmp.path().join("bad");
+    let o = ensemble(&bad, "2", &["--set", "controller.lim=0.02,nonsense"]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(!bad.exists(), "nothing is written for a refused sweep");
+    let o = ensemble(&bad, "2", &["--set", "controller.lim=1:0:2"]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("does not lead"), "{}", o.stderr);
+}

@@ -36,6 +36,11 @@ pub enum Command {
     /// flushed as each finishes), DIR/summary.json, and histograms of M, M' and the dwell
     /// times and the survival curve as SVG. An interrupted ensemble is completed with
     /// --resume, which runs only the missing drops and ends with the same files.
+    ///
+    /// Sweeps: a --set whose value is a list (`controller.lim=0.02,0.04` or `{...}`) or a
+    /// range (`plant.drive_hi=0.2:0.1:0.5`, start:step:stop) runs the ensemble at every
+    /// point of the product of the swept values, each in its own sub-folder of DIR
+    /// (`00_controller.lim=0.02`, ...), with DIR/sweep.csv tabulating the points.
     Ensemble(EnsembleArgs),
 }
 
@@ -110,6 +115,10 @@ pub struct EnsembleArgs {
     /// Complete the ensemble in DIR: run only the drops missing from its drops.csv
     #[arg(long)]
     pub resume: bool,
+    /// Also write the first K drops' whole runs (every output at every communication
+    /// point) to DIR/trajectories/drop-NNNNNN.csv, for figures
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub trajectories: u64,
 }
 
 impl EnsembleArgs {

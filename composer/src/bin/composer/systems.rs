@@ -16,9 +16,14 @@ fn rendered(d: &system::Diagnostics) -> String {
 
 /// Loads the system with its `--set` overrides; prints its warnings.
 fn load(a: &SystemArgs) -> Result<System, Failure> {
+    load_with(a, &a.set)
+}
+
+/// Loads the system with the overrides `set` (one point of a sweep).
+fn load_with(a: &SystemArgs, set: &[String]) -> Result<System, Failure> {
     let catalog = SearchPath::standard(&a.system, &a.fmu_path);
     let mut s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
-    for assignment in &a.set {
+    for assignment in set {
         s.set(assignment)
             .map_err(|d| Failure::Usage(rendered(&d)))?;
     }
@@ -175,26 +180,70 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
     ))
 }
 
-/// `composer ensemble`.
+/// `composer ensemble`: one ensemble, or one per point of a sweep.
 pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
     if a.drops == 0 {
         return Err(Failure::invalid("--drops", 0, "a whole number >= 1"));
     }
     let jobs = a.jobs()?;
-    let system = load(&a.system)?;
+    let points =
+        composer::sweep::expand(&a.system.set).map_err(|e| Failure::Usage(e.to_string()))?;
     let text = std::fs::read_to_string(&a.system.system)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.system.system.display())))?;
+    // Every point's system loads before any drop runs: a mistake in the last point's
+    // value is found at once, not after hours.
+    let systems = points
+        .iter()
+        .map(|p| load_with(&a.system, &p.assignments))
+        .collect::<Result<Vec<_>, _>>()?;
+    if points.len() == 1 {
+        let (lines, _) = one_ensemble(a, &systems[0], &text, &points[0].assignments, &a.out, jobs)?;
+        return print(&lines);
+    }
+    let width = (points.len() - 1).to_string().len();
+    let mut table = Vec::new();
+    for (p, system) in points.iter().zip(&systems) {
+        let out = a.out.join(p.folder(width));
+        eprintln!(
+            "composer: sweep point {}/{}: {}",
+            p.index + 1,
+            points.len(),
+            p.swept.join(" ")
+        );
+        let (lines, summary) = one_ensemble(a, system, &text, &p.assignments, &out, jobs)?;
+        print(&lines)?;
+        table.push((p.clone(), p.folder(width), summary));
+    }
+    let path = composer::report::write_sweep(&a.out, &table).map_err(Failure::Other)?;
+    print(&format!(
+        "wrote {} ({} points)\n",
+        path.display(),
+        points.len()
+    ))
+}
+
+/// Runs one ensemble into `out` and writes its report; returns the lines to print and
+/// the summary.
+fn one_ensemble(
+    a: &EnsembleArgs,
+    system: &System,
+    text: &str,
+    overrides: &[String],
+    out: &std::path::Path,
+    jobs: usize,
+) -> Result<(String, composer::report::Summary), Failure> {
     let spec = composer::drops::Spec {
         drops: a.drops,
         seed: a.seed,
         jobs,
-        out: a.out.clone(),
+        out: out.to_path_buf(),
         resume: a.resume,
+        trajectories: a.trajectories,
     };
     let bar = progress_bar(a.drops);
     let start = std::time::Instant::now();
     let (manifest, rows) =
-        composer::drops::run_ensemble(&system, &text, &a.system.set, &spec, &|done, total| {
+        composer::drops::run_ensemble(system, text, overrides, &spec, &|done, total| {
             bar(done, total)
         })
         .map_err(|e| match e {
@@ -203,7 +252,7 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
             other => Failure::Other(other.to_string()),
         })?;
     let wall = start.elapsed().as_secs_f64();
-    let s = composer::report::write(&a.out, &manifest, &rows).map_err(Failure::Other)?;
+    let s = composer::report::write(out, &manifest, &rows).map_err(Failure::Other)?;
     let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
         (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
         (Some(m), None) => format!("{:.1} us", m * 1e6),
@@ -214,7 +263,16 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
         (Some(m), None) => format!("{m:.3} (n = {})", x.n),
         _ => format!("- (n = {})", x.n),
     };
-    print(&format!(
+    let trajectories = if a.trajectories > 0 {
+        format!(
+            "wrote {}/trajectories/ (drops 0..{})\n",
+            out.display(),
+            a.trajectories.min(a.drops)
+        )
+    } else {
+        String::new()
+    };
+    let lines = format!(
         "{}: {} drops (seeds {}..{}), {jobs} jobs, {wall:.1} s\n\
          triggered:        {} ({:.1} %)\n\
          dwell >= 615 us:  {}\n\
@@ -222,7 +280,8 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
          lifetime:         {} ({} losses)\n\
          mean M:           {}\n\
          mean M':          {}\n\
-         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n",
+         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n\
+         {trajectories}",
         system.name,
         a.drops,
         a.seed,
@@ -235,8 +294,9 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
         s.lifetime_s.losses,
         plain(&s.mean_m),
         plain(&s.mean_m_prime),
-        a.out.display()
-    ))
+        out.display()
+    );
+    Ok((lines, s))
 }
 
 /// Progress: a bar with rate and ETA on a terminal, a plain line every 10 % otherwise.
