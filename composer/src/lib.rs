@@ -15,6 +15,7 @@ pub mod observe;
 pub mod plot;
 pub mod python_fmu;
 pub mod report;
+pub mod reproduce;
 pub mod run;
 pub mod stats;
 pub mod sweep;

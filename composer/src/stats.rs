@@ -58,9 +58,183 @@ pub fn fraction(k: usize, n: usize) -> Estimate {
     }
 }
 
+/// The Mann–Whitney U test of two independent samples, two-sided, by the normal
+/// approximation with the tie correction and the continuity correction (scipy's
+/// `mannwhitneyu(a, b, method="asymptotic")`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct MannWhitney {
+    /// U of the first sample: the pairs (a, b) with a > b, ties counting one half.
+    pub u: f64,
+    /// The normal deviate of U (positive when `a` tends to be larger).
+    pub z: f64,
+    /// The two-sided p value.
+    pub p: f64,
+    /// U / (n_a n_b): the probability that a value of `a` exceeds one of `b`.
+    pub effect: f64,
+}
+
+/// Mann–Whitney U of `a` against `b` (`None` when either is empty or every value ties).
+pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<MannWhitney> {
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    if a.is_empty() || b.is_empty() {
+        return None;
+    }
+    let mut all: Vec<(f64, bool)> = a
+        .iter()
+        .map(|&x| (x, true))
+        .chain(b.iter().map(|&x| (x, false)))
+        .collect();
+    all.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let n = all.len();
+    // Average ranks over runs of ties; Σ(t³ − t) for the variance.
+    let (mut rank_sum_a, mut ties) = (0.0, 0.0);
+    let mut i = 0;
+    while i < n {
+        let mut j = i + 1;
+        while j < n && all[j].0 == all[i].0 {
+            j += 1;
+        }
+        let rank = (i + j + 1) as f64 / 2.0; // ranks i+1 ..= j
+        rank_sum_a += rank * all[i..j].iter().filter(|v| v.1).count() as f64;
+        let t = (j - i) as f64;
+        ties += t * t * t - t;
+        i = j;
+    }
+    let u = rank_sum_a - na * (na + 1.0) / 2.0;
+    let mean = na * nb / 2.0;
+    let nf = n as f64;
+    let var = na * nb / 12.0 * ((nf + 1.0) - ties / (nf * (nf - 1.0)));
+    if var <= 0.0 || !var.is_finite() {
+        return None;
+    }
+    let d = u - mean;
+    let z = (d - 0.5 * d.signum()).abs().max(0.0) * d.signum() / var.sqrt();
+    Some(MannWhitney {
+        u,
+        z,
+        p: libm::erfc(z.abs() / std::f64::consts::SQRT_2).min(1.0),
+        effect: u / (na * nb),
+    })
+}
+
+/// A percentile bootstrap interval.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Interval {
+    pub estimate: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+/// The 95 % percentile bootstrap interval of mean(a) − mean(b): `resamples` resamplings
+/// of each sample with replacement, from a xoshiro256++ stream seeded with `seed` (the
+/// same inputs give the same interval).
+pub fn bootstrap_mean_difference(
+    a: &[f64],
+    b: &[f64],
+    resamples: usize,
+    seed: u64,
+) -> Option<Interval> {
+    use rand::{Rng, SeedableRng};
+    if a.is_empty() || b.is_empty() || resamples == 0 {
+        return None;
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut resample = |v: &[f64]| {
+        (0..v.len())
+            .map(|_| v[rng.gen_range(0..v.len())])
+            .sum::<f64>()
+            / v.len() as f64
+    };
+    let mut d: Vec<f64> = (0..resamples).map(|_| resample(a) - resample(b)).collect();
+    d.sort_by(f64::total_cmp);
+    let at = |q: f64| d[((q * resamples as f64) as usize).min(resamples - 1)];
+    Some(Interval {
+        estimate: mean(a) - mean(b),
+        lo: at(0.025),
+        hi: at(0.975),
+    })
+}
+
+/// The median of `values` (NaN for none).
+pub fn median(values: &[f64]) -> f64 {
+    quantile(values, 0.5)
+}
+
+/// The `q` quantile of `values` by linear interpolation between order statistics
+/// (numpy's default); NaN for none.
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let h = q * (v.len() - 1) as f64;
+    let (i, f) = (h.floor() as usize, h - h.floor());
+    if i + 1 < v.len() {
+        v[i] + f * (v[i + 1] - v[i])
+    } else {
+        v[i]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mann_whitney_by_hand() {
+        // a = {1, 2, 4}, b = {3, 5}: pairs a > b: (4 > 3) = 1, so U = 1 of 6.
+        let r = mann_whitney(&[1.0, 2.0, 4.0], &[3.0, 5.0]).unwrap();
+        assert_eq!(r.u, 1.0);
+        // mean 3, var = 3·2/12·6 = 3; z = (1 − 3 + 0.5)/√3.
+        assert!((r.z - (-1.5 / 3f64.sqrt())).abs() < 1e-15, "{r:?}");
+        // p = erfc(|z|/√2) = 2(1 − Φ(0.866)) = 0.38648…
+        assert!((r.p - 0.386_476).abs() < 1e-5, "{r:?}");
+        // Ties: a = {1, 2, 2}, b = {2, 3}: U = 0·… + 1.5 + 1.5·… by pairs: a1=1 beats none;
+        // a2 = a3 = 2 tie with b1 = 2 (½ each): U = 1.
+        let t = mann_whitney(&[1.0, 2.0, 2.0], &[2.0, 3.0]).unwrap();
+        assert_eq!(t.u, 1.0);
+        // Σ(t³ − t) = 24 for the triple 2: var = 6/12·(6 − 24/20) = 2.4.
+        assert!((t.z - (-1.5 / 2.4f64.sqrt())).abs() < 1e-15, "{t:?}");
+        assert!(mann_whitney(&[1.0], &[]).is_none());
+        assert!(mann_whitney(&[1.0, 1.0], &[1.0]).is_none(), "all tied");
+        // Separated samples: a tiny p, effect 1.
+        let a: Vec<f64> = (0..50).map(|i| 100.0 + i as f64).collect();
+        let b: Vec<f64> = (0..50).map(f64::from).collect();
+        let s = mann_whitney(&a, &b).unwrap();
+        assert_eq!(s.effect, 1.0);
+        assert!(s.p < 1e-15 && s.z > 8.0, "{s:?}");
+    }
+
+    #[test]
+    fn bootstrap_covers_the_difference_and_is_reproducible() {
+        let a: Vec<f64> = (0..400)
+            .map(|i| 2.0 + ((i * 37) % 100) as f64 / 100.0)
+            .collect();
+        let b: Vec<f64> = (0..300).map(|i| ((i * 53) % 100) as f64 / 100.0).collect();
+        let r = bootstrap_mean_difference(&a, &b, 4000, 9).unwrap();
+        assert!((r.estimate - 2.0).abs() < 0.02, "{r:?}");
+        assert!(r.lo < r.estimate && r.estimate < r.hi, "{r:?}");
+        // The standard error of the difference is √(σa²/na + σb²/nb) ≈ 0.022 for uniform
+        // [0, 1) values: the interval is about ±1.96 of it.
+        let se = (1.0 / 12.0 / 400.0 + 1.0 / 12.0 / 300.0f64).sqrt();
+        assert!(
+            ((r.hi - r.lo) / (2.0 * 1.96 * se) - 1.0).abs() < 0.15,
+            "{r:?}"
+        );
+        assert_eq!(bootstrap_mean_difference(&a, &b, 4000, 9), Some(r));
+        assert!(bootstrap_mean_difference(&a, &[], 10, 1).is_none());
+    }
+
+    #[test]
+    fn quantiles_as_numpy() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(median(&v), 2.5);
+        assert_eq!(quantile(&v, 0.25), 1.75);
+        assert_eq!(quantile(&v, 1.0), 4.0);
+        assert!(median(&[]).is_nan());
+    }
 
     #[test]
     fn exponential_lifetime_recovers_tau_with_censoring() {

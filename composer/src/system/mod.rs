@@ -32,7 +32,7 @@ mod value;
 
 pub use catalog::{Catalog, CatalogError, FmuEntry, MemoryCatalog, SearchPath};
 pub use diagnostics::{Diagnostic, Diagnostics, Kind, Severity, Source};
-pub use value::Value;
+pub use value::{real, Value};
 
 use model_description::ModelDescription;
 use std::path::{Path, PathBuf};

@@ -42,6 +42,13 @@ pub enum Command {
     /// point of the product of the swept values, each in its own sub-folder of DIR
     /// (`00_controller.lim=0.02`, ...), with DIR/sweep.csv tabulating the points.
     Ensemble(EnsembleArgs),
+    /// Run every data set of the paper at its size and write the reproduction report
+    ///
+    /// Table I (3D), the 2D sets of section IV.E, the strategies beyond the paper, the
+    /// model's characteristic numbers, the rho period distribution (Fig. 3b) and the
+    /// timescale study, as Markdown with SVG figures and results.json in --out; the
+    /// ensembles' folders in --data.
+    Reproduce(ReproduceArgs),
 }
 
 /// A system file and where its FMUs are found.
@@ -141,4 +148,33 @@ impl EnsembleArgs {
 /// The processors this process may use.
 pub fn available_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// The folder of the example system files
+    #[arg(long, value_name = "DIR", default_value = "examples")]
+    pub examples: PathBuf,
+    /// A folder searched for the FMUs, as in `composer run` (repeatable)
+    #[arg(long, value_name = "DIR")]
+    pub fmu_path: Vec<PathBuf>,
+    /// The ensembles' folders (drops.csv, summary.json, figures), one per data set
+    #[arg(long, value_name = "DIR", default_value = "target/reproduction")]
+    pub data: PathBuf,
+    /// Where the report (README.md), its figures and results.json go
+    #[arg(long, value_name = "DIR", default_value = "docs/reproduction")]
+    pub out: PathBuf,
+    /// Parallel jobs [default: the available cores]
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// The fraction of the paper's drop counts (1: the reproduction; less for a quick
+    /// look, and the report says so)
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = finite)]
+    pub fraction: f64,
+    /// Complete the data sets already in --data instead of running them afresh
+    #[arg(long)]
+    pub resume: bool,
+    /// The source revision to print in the report [default: unknown]
+    #[arg(long, value_name = "REV", default_value = "unknown")]
+    pub revision: String,
 }

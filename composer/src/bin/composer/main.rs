@@ -23,6 +23,7 @@ fn main() -> std::process::ExitCode {
             Command::List(a) => systems::list(&a),
             Command::Plot(a) => systems::plot(&a),
             Command::Ensemble(a) => systems::ensemble(&a),
+            Command::Reproduce(a) => systems::reproduce(&a),
         },
     )
 }

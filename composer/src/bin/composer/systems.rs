@@ -1,6 +1,6 @@
 //! The subcommands on system files: `run`, `check`, `list`, and `plot` of a run's CSV.
 
-use crate::args::{EnsembleArgs, PlotArgs, RunArgs, SystemArgs};
+use crate::args::{EnsembleArgs, PlotArgs, ReproduceArgs, RunArgs, SystemArgs};
 use cavity_qed::cli::{check_writable, print, Failure};
 use composer::master::Scheme;
 use composer::run::{run_to_file, FmuCache, RunOptions};
@@ -323,4 +323,57 @@ fn progress_bar(total: u64) -> Box<dyn Fn(u64, u64) + Sync> {
             }
         })
     }
+}
+
+/// `composer reproduce`.
+pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
+    if !(a.fraction > 0.0 && a.fraction <= 1.0) {
+        return Err(Failure::invalid(
+            "--fraction",
+            a.fraction,
+            "a fraction in (0, 1]",
+        ));
+    }
+    let cores = crate::args::available_cores();
+    let jobs = a.jobs.unwrap_or(cores);
+    if !(1..=4 * cores).contains(&jobs) {
+        return Err(Failure::invalid(
+            "--jobs",
+            jobs,
+            format!("1..={}", 4 * cores),
+        ));
+    }
+    if !a.examples.join("WaitCycle3D.mo").exists() {
+        return Err(Failure::Usage(format!(
+            "--examples {}: no WaitCycle3D.mo there; give the folder of the example systems",
+            a.examples.display()
+        )));
+    }
+    let command: Vec<String> = std::env::args()
+        .skip(1)
+        .map(|s| if s.contains(' ') { format!("'{s}'") } else { s })
+        .collect();
+    let options = composer::reproduce::Options {
+        examples: a.examples.clone(),
+        fmu_path: a.fmu_path.clone(),
+        data: a.data.clone(),
+        out: a.out.clone(),
+        jobs,
+        fraction: a.fraction,
+        resume: a.resume,
+        command: format!("composer {}", command.join(" ")),
+        revision: a.revision.clone(),
+    };
+    let start = std::time::Instant::now();
+    let r = composer::reproduce::run(options, &|step| {
+        eprintln!("composer: [{:6.1} s] {step}", start.elapsed().as_secs_f64())
+    })
+    .map_err(Failure::Other)?;
+    let path = composer::reproduce::write(&r).map_err(Failure::Other)?;
+    print(&format!(
+        "wrote {} ({} data sets, {:.1} min)\n",
+        path.display(),
+        r.sets.len(),
+        r.wall / 60.0
+    ))
 }

@@ -1,0 +1,387 @@
+//! The data sets of the reproduction: the paper's (Table I; section IV.E), the
+//! strategies beyond them, and the timescale study.
+//!
+//! Every set has its own range of seeds, so no two sets share an atom drop and the sets
+//! are independent samples, as the significance tests assume (the paper's sets were
+//! independent too: C1 and O1 have different numbers of triggers).
+
+/// What the paper reports for a set.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum Paper {
+    /// Table I: drops and trapped atoms; C2 also gives its dwells ≥ 615 µs.
+    TableI {
+        drops: u64,
+        trapped: u64,
+        dwell_ge_615us: Option<u64>,
+    },
+    /// Section IV.E: an exponential lifetime \[s\].
+    Lifetime(f64),
+    /// Nothing: a set beyond the paper's.
+    None,
+}
+
+/// Which part of the report a set belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Group {
+    /// 3D, Table I.
+    TableI,
+    /// 3D, strategies the paper describes but has no data set of.
+    Beyond3D,
+    /// 2D (section IV.E), the paper's four and the strategies beyond them.
+    TwoD,
+    /// The timescale study: 3D and 2D sets with the controller timings scaled by s.
+    Scaled3D,
+    Scaled2D,
+}
+
+/// Whether a set's strategy is closed loop, open loop, constant, or beyond the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Role {
+    Closed,
+    Open,
+    Constant,
+    Naive,
+    PerfectSensing,
+}
+
+/// One data set: an example system, its overrides, its drops and first seed.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DataSet {
+    pub id: &'static str,
+    pub label: String,
+    pub system: &'static str,
+    pub overrides: Vec<String>,
+    pub drops: u64,
+    pub seed: u64,
+    pub group: Group,
+    pub role: Role,
+    pub paper: Paper,
+}
+
+/// All the data sets, with the timescale factor they were planned for.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Plan {
+    pub fraction: f64,
+    pub scale: f64,
+    pub sets: Vec<DataSet>,
+}
+
+/// Drops of each 2D set (the paper does not give them; its Fig. 10 histograms suggest
+/// sets of the size of C1).
+pub const TWO_D_DROPS: u64 = 2000;
+
+/// Drops of each constant-drive 2D set whose ρ cycles are measured.
+pub const PERIOD_DROPS: u64 = 500;
+
+/// The paper's stated ρ period that its controller timings were tuned to \[s\].
+pub const PAPER_RHO_PERIOD: f64 = 50e-6;
+
+/// `n` scaled by the fraction, at least 20 drops (a set must trigger a few atoms).
+fn scaled(n: u64, fraction: f64) -> u64 {
+    ((n as f64 * fraction).round() as u64).max(20)
+}
+
+/// The drops whose ρ cycles are measured, at `fraction` of the reproduction.
+pub fn period_drops(fraction: f64) -> u64 {
+    scaled(PERIOD_DROPS, fraction)
+}
+
+/// A controller timing `t` \[s\] scaled by `s`, to whole 1 µs samples (the controller's
+/// windows and filters are whole numbers of samples) \[s\].
+pub fn scaled_time(t: f64, s: f64) -> f64 {
+    (t * s * 1e6).round() * 1e-6
+}
+
+/// The paper's controller timings scaled by `s` (times × s, the hysteresis limits × 1/s,
+/// as ρ̇ at the same amplitude scales with 1/s), for a set whose open-loop period is
+/// `open_loop_period` \[s\] (if it has one).
+pub fn timescale_overrides(s: f64, open_loop_period: Option<f64>) -> Vec<String> {
+    let r = crate::system::real;
+    let t = |name: &str, base: f64| format!("controller.{name}={}", r(scaled_time(base, s)));
+    let mut v = vec![
+        t("initial_switch_delay", 45e-6),
+        t("wait_offset", 20e-6),
+        t("slope_window", 40e-6),
+        t("box_filter", 10e-6),
+        format!("controller.lim={}", r(0.05 / s)),
+        format!("controller.delta={}", r(0.03 / s)),
+    ];
+    if let Some(p) = open_loop_period {
+        v.push(t("open_loop_period", p));
+    }
+    v
+}
+
+impl Plan {
+    /// The reproduction's sets at `fraction` of the paper's sizes, the timescale study
+    /// planned for the factor `scale`.
+    pub fn paper(fraction: f64, scale: f64) -> Plan {
+        let n = |k| scaled(k, fraction);
+        let table = |drops, trapped, dwell| Paper::TableI {
+            drops,
+            trapped,
+            dwell_ge_615us: dwell,
+        };
+        let strategy = |s: &str| vec![format!("controller.strategy=Strategy.{s}")];
+        let set =
+            |id, label: &str, system, overrides: Vec<String>, drops, seed, group, role, paper| {
+                DataSet {
+                    id,
+                    label: label.to_string(),
+                    system,
+                    overrides,
+                    drops,
+                    seed,
+                    group,
+                    role,
+                    paper,
+                }
+            };
+        use Group::*;
+        use Role::*;
+        let mut sets = vec![
+            set(
+                "C1",
+                "closed loop (wait a cycle)",
+                "WaitCycle3D",
+                vec![],
+                n(2000),
+                1,
+                TableI,
+                Closed,
+                table(2000, 534, None),
+            ),
+            set(
+                "C2",
+                "closed loop (wait a cycle)",
+                "WaitCycle3D",
+                vec![],
+                n(5000),
+                100_001,
+                TableI,
+                Closed,
+                table(5000, 1335, Some(147)),
+            ),
+            set(
+                "O1",
+                "open loop, 45 µs",
+                "OpenLoop45us3D",
+                vec![],
+                n(2000),
+                200_001,
+                TableI,
+                Open,
+                table(2000, 561, None),
+            ),
+            set(
+                "O2",
+                "open loop, 45 µs",
+                "OpenLoop45us3D",
+                vec![],
+                n(5000),
+                300_001,
+                TableI,
+                Open,
+                table(5000, 1319, None),
+            ),
+            set(
+                "O3",
+                "open loop, 35 µs",
+                "OpenLoop35us3D",
+                vec![],
+                n(2000),
+                400_001,
+                TableI,
+                Open,
+                table(2000, 552, None),
+            ),
+            set(
+                "O4",
+                "open loop, 35 µs",
+                "OpenLoop35us3D",
+                vec![],
+                n(5000),
+                500_001,
+                TableI,
+                Open,
+                table(5000, 1322, None),
+            ),
+            set(
+                "N3",
+                "naive (switch at each crossing)",
+                "Naive3D",
+                vec![],
+                n(2000),
+                600_001,
+                Beyond3D,
+                Naive,
+                Paper::None,
+            ),
+            set(
+                "P3",
+                "perfect sensing (true ρ̇)",
+                "PerfectSensing3D",
+                vec![],
+                n(2000),
+                700_001,
+                Beyond3D,
+                PerfectSensing,
+                Paper::None,
+            ),
+            set(
+                "W2",
+                "closed loop (wait a cycle), exhi/hi",
+                "WaitCycle2D",
+                vec![],
+                n(TWO_D_DROPS),
+                1_000_001,
+                TwoD,
+                Closed,
+                Paper::Lifetime(8.9e-3),
+            ),
+            set(
+                "E2",
+                "constant exhi",
+                "ConstantExhi2D",
+                vec![],
+                n(TWO_D_DROPS),
+                1_100_001,
+                TwoD,
+                Constant,
+                Paper::Lifetime(2.6e-3),
+            ),
+            set(
+                "H2",
+                "constant hi",
+                "ConstantHi2D",
+                vec![],
+                n(TWO_D_DROPS),
+                1_200_001,
+                TwoD,
+                Constant,
+                Paper::Lifetime(1.9e-3),
+            ),
+            set(
+                "L2",
+                "open loop, 40 µs, exhi/hi",
+                "OpenLoop40us2D",
+                vec![],
+                n(TWO_D_DROPS),
+                1_300_001,
+                TwoD,
+                Open,
+                Paper::Lifetime(1.1e-3),
+            ),
+            set(
+                "N2",
+                "naive, exhi/hi",
+                "WaitCycle2D",
+                strategy("naive"),
+                n(TWO_D_DROPS),
+                1_400_001,
+                TwoD,
+                Naive,
+                Paper::None,
+            ),
+            set(
+                "P2",
+                "perfect sensing, exhi/hi",
+                "WaitCycle2D",
+                strategy("perfect_sensing"),
+                n(TWO_D_DROPS),
+                1_500_001,
+                TwoD,
+                PerfectSensing,
+                Paper::None,
+            ),
+        ];
+        // The timescale study: the same seeds as the unscaled sets it is compared with,
+        // so that a difference is the timings' alone (paired, not independent).
+        let scaled_set = |base: &DataSet, id, group, period: Option<f64>| {
+            let mut s = base.clone();
+            s.id = id;
+            s.label = format!("{}, timings × s", base.label);
+            s.overrides.extend(timescale_overrides(scale, period));
+            s.group = group;
+            s.paper = Paper::None;
+            s
+        };
+        let by_id = |id: &str, sets: &[DataSet]| {
+            sets.iter()
+                .find(|s| s.id == id)
+                .cloned()
+                .expect("a planned set")
+        };
+        let study = [
+            ("C1", "C1s", Scaled3D, None),
+            ("O1", "O1s", Scaled3D, Some(45e-6)),
+            ("O3", "O3s", Scaled3D, Some(35e-6)),
+            ("W2", "W2s", Scaled2D, None),
+            ("L2", "L2s", Scaled2D, Some(40e-6)),
+            ("N2", "N2s", Scaled2D, None),
+        ];
+        for (base, id, group, period) in study {
+            let b = by_id(base, &sets);
+            sets.push(scaled_set(&b, id, group, period));
+        }
+        Plan {
+            fraction,
+            scale,
+            sets,
+        }
+    }
+
+    /// The constant-drive 2D sets whose ρ cycles give the period distribution.
+    pub fn period_sets(&self) -> impl Iterator<Item = &DataSet> {
+        self.sets
+            .iter()
+            .filter(|s| s.group == Group::TwoD && s.role == Role::Constant)
+    }
+
+    pub fn get(&self, id: &str) -> Option<&DataSet> {
+        self.sets.iter().find(|s| s.id == id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sets_have_disjoint_seeds_except_the_paired_study() {
+        let plan = Plan::paper(1.0, 2.34);
+        let unscaled: Vec<&DataSet> = plan
+            .sets
+            .iter()
+            .filter(|s| !matches!(s.group, Group::Scaled2D | Group::Scaled3D))
+            .collect();
+        for a in &unscaled {
+            for b in &unscaled {
+                if a.id != b.id {
+                    let (a0, a1) = (a.seed, a.seed + a.drops);
+                    assert!(
+                        b.seed >= a1 || b.seed + b.drops <= a0,
+                        "{} and {}",
+                        a.id,
+                        b.id
+                    );
+                }
+            }
+        }
+        assert_eq!(plan.get("C2").unwrap().drops, 5000);
+        let o1s = plan.get("O1s").unwrap();
+        assert_eq!(o1s.seed, plan.get("O1").unwrap().seed);
+        assert!(
+            o1s.overrides
+                .contains(&"controller.open_loop_period=1.05e-4".to_string()),
+            "{:?}",
+            o1s.overrides
+        );
+        assert!(o1s
+            .overrides
+            .contains(&"controller.lim=0.021367521367521368".to_string()));
+        let quick = Plan::paper(0.01, 1.0);
+        assert_eq!(quick.get("C1").unwrap().drops, 20);
+        assert_eq!(quick.get("C2").unwrap().drops, 50);
+    }
+}
