@@ -11,6 +11,7 @@ mod fmu;
 mod golden;
 mod leak;
 mod readme;
+mod reproduce;
 mod test;
 
 fn main() -> Result<()> {
@@ -23,6 +24,7 @@ fn main() -> Result<()> {
         Some("golden") => golden::run(&root),
         Some("drop") => drop::run(&root, &args[1..]),
         Some("readme") => readme::run(&root),
+        Some("reproduce") => reproduce::run(&root, &args[1..]),
         _ => {
             eprintln!(
                 "usage: cargo xtask <task>\n\n\
@@ -33,6 +35,7 @@ fn main() -> Result<()> {
                  fmu                                              build target/fmu/*.fmu\n  \
                  golden                                           rewrite modelDescription/golden/ from the declarations\n  \
                  readme                                           rewrite the README's variable tables from the declarations\n  \
+                 reproduce [ARGS]                                 the reproduction report: docs/reproduction/ (ARGS to composer reproduce)\n  \
                  leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
                  \x20                                                  cycle every FMU natively and under valgrind: no leak"
             );

@@ -89,7 +89,7 @@ pub fn period_drops(fraction: f64) -> u64 {
 /// A controller timing `t` \[s\] scaled by `s`, to whole 1 µs samples (the controller's
 /// windows and filters are whole numbers of samples) \[s\].
 pub fn scaled_time(t: f64, s: f64) -> f64 {
-    (t * s * 1e6).round() * 1e-6
+    (t * s * 1e6).round() / 1e6
 }
 
 /// The paper's controller timings scaled by `s` (times × s, the hysteresis limits × 1/s,
@@ -379,7 +379,7 @@ mod tests {
         );
         assert!(o1s
             .overrides
-            .contains(&"controller.lim=0.021367521367521368".to_string()));
+            .contains(&"controller.lim=0.02136752136752137".to_string()));
         let quick = Plan::paper(0.01, 1.0);
         assert_eq!(quick.get("C1").unwrap().drops, 20);
         assert_eq!(quick.get("C2").unwrap().drops, 50);

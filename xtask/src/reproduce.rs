@@ -1,0 +1,38 @@
+//! `cargo xtask reproduce [ARGS]`: the reproduction report. Packages the FMUs, builds the
+//! composer and runs `composer reproduce` from the workspace root with the source
+//! revision (`git describe --always --dirty`), writing `docs/reproduction/` (the
+//! committed report) and the data sets into `target/reproduction/`. Extra arguments go
+//! to `composer reproduce` (e.g. `--fraction 0.1` for a quick look, which the report
+//! marks as partial).
+
+use crate::run_checked;
+use anyhow::Result;
+use std::path::Path;
+use std::process::Command;
+
+pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    crate::fmu::run(root, &[])?;
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    run_checked(Command::new(&cargo).current_dir(root).args([
+        "build",
+        "--release",
+        "--quiet",
+        "-p",
+        "composer",
+        "--bins",
+    ]))?;
+    let revision = Command::new("git")
+        .current_dir(root)
+        .args(["describe", "--always", "--dirty"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into());
+    run_checked(
+        Command::new(root.join("target/release/composer"))
+            .current_dir(root)
+            .args(["reproduce", "--revision", &revision])
+            .args(args),
+    )
+}
