@@ -271,6 +271,52 @@ pub struct Manifest {
     pub seed: u64,
     pub drops: u64,
     pub version: String,
+    /// The shard this folder holds, for a sharded ensemble (absent otherwise, and in
+    /// the merged folder).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+}
+
+/// Shard `index` of `count`: the contiguous drops
+/// ⌊index·N/count⌋ .. ⌊(index + 1)·N/count⌋ of an ensemble of N drops. A drop's seed is
+/// S + i whatever the split, so the shards together are the unsharded ensemble.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// Parses `K/N` (0 ≤ K < N).
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let (k, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("`{text}` is not K/N"))?;
+        let number = |x: &str| {
+            x.trim()
+                .parse::<u64>()
+                .map_err(|_| format!("`{x}` in `{text}` is not a whole number"))
+        };
+        let (index, count) = (number(k)?, number(n)?);
+        if count == 0 || index >= count {
+            return Err(format!(
+                "`{text}`: K/N needs N >= 1 and 0 <= K < N (shards are numbered from 0, as \
+                 SLURM_ARRAY_TASK_ID)"
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The drops of this shard in an ensemble of `drops`.
+    pub fn range(&self, drops: u64) -> std::ops::Range<u64> {
+        let at = |k: u64| (u128::from(k) * u128::from(drops) / u128::from(self.count)) as u64;
+        at(self.index)..at(self.index + 1)
+    }
+
+    /// The folder of this shard inside the ensemble's folder.
+    pub fn folder(&self) -> String {
+        format!("shard-{}", self.index)
+    }
 }
 
 impl Manifest {
@@ -286,7 +332,13 @@ impl Manifest {
             seed,
             drops,
             version: env!("CARGO_PKG_VERSION").into(),
+            shard: None,
         }
+    }
+
+    /// The drops this folder holds: all, or its shard's.
+    pub fn range(&self) -> std::ops::Range<u64> {
+        self.shard.map_or(0..self.drops, |s| s.range(self.drops))
     }
 }
 
@@ -334,7 +386,10 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> EnsembleError + '_ {
 
 /// The rows already in `drops.csv` (for `--resume`); a last line without its newline (a
 /// row being written when the run stopped) is cut off the file.
-fn existing_rows(path: &Path, drops: u64) -> Result<BTreeMap<u64, DropRow>, EnsembleError> {
+fn existing_rows(
+    path: &Path,
+    range: &std::ops::Range<u64>,
+) -> Result<BTreeMap<u64, DropRow>, EnsembleError> {
     let mut rows = BTreeMap::new();
     let Ok(text) = std::fs::read_to_string(path) else {
         return Ok(rows);
@@ -359,12 +414,14 @@ fn existing_rows(path: &Path, drops: u64) -> Result<BTreeMap<u64, DropRow>, Ense
         }
         let row = DropRow::parse(line)
             .map_err(|e| EnsembleError::Resume(format!("{}:{}: {e}", path.display(), i + 1)))?;
-        if row.drop >= drops {
+        if !range.contains(&row.drop) {
             return Err(EnsembleError::Resume(format!(
-                "{}:{}: drop {} of an ensemble of {drops}",
+                "{}:{}: drop {} is not one of this folder's drops {}..{}",
                 path.display(),
                 i + 1,
-                row.drop
+                row.drop,
+                range.start,
+                range.end
             )));
         }
         rows.insert(row.drop, row);
@@ -380,6 +437,8 @@ pub struct Spec {
     pub jobs: usize,
     pub out: PathBuf,
     pub resume: bool,
+    /// Run only this shard's drops (into `out`, which is then the shard's folder).
+    pub shard: Option<Shard>,
     /// Write the whole trajectory (every output, each communication point) of the first
     /// this many drops to `out/trajectories/drop-NNNNNN.csv`.
     pub trajectories: u64,
@@ -403,7 +462,9 @@ pub fn run_ensemble(
         )));
     }
     let roles = Roles::find(system).map_err(EnsembleError::System)?;
-    let manifest = Manifest::new(system, text, overrides, spec.seed, spec.drops);
+    let mut manifest = Manifest::new(system, text, overrides, spec.seed, spec.drops);
+    manifest.shard = spec.shard;
+    let range = manifest.range();
     let manifest_path = spec.out.join("ensemble.json");
     let csv_path = spec.out.join("drops.csv");
     let mut done = BTreeMap::new();
@@ -435,7 +496,7 @@ pub fn run_ensemble(
                 manifest.overrides
             )));
         }
-        done = existing_rows(&csv_path, spec.drops)?;
+        done = existing_rows(&csv_path, &range)?;
     } else {
         std::fs::create_dir_all(&spec.out).map_err(io(&spec.out))?;
         for f in ["drops.csv", "summary.json"] {
@@ -451,7 +512,8 @@ pub fn run_ensemble(
         std::fs::write(&manifest_path, text + "\n").map_err(io(&manifest_path))?;
         std::fs::write(&csv_path, format!("{HEADER}\n")).map_err(io(&csv_path))?;
     }
-    let missing: Vec<u64> = (0..spec.drops).filter(|i| !done.contains_key(i)).collect();
+    let missing: Vec<u64> = range.clone().filter(|i| !done.contains_key(i)).collect();
+    let total = range.end - range.start;
     // Every FMU opened once, before the drops: the workers share its library.
     let mut cache = FmuCache::default();
     for c in &system.components {
@@ -467,7 +529,7 @@ pub fn run_ensemble(
         .map_err(io(&csv_path))?;
     let writer = Mutex::new(std::io::BufWriter::new(file));
     let finished = std::sync::atomic::AtomicU64::new(done.len() as u64);
-    progress(done.len() as u64, spec.drops);
+    progress(done.len() as u64, total);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.max(1))
         .build()
@@ -488,7 +550,7 @@ pub fn run_ensemble(
                             .map_err(io(&csv_path))?;
                     }
                     let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                    progress(n, spec.drops);
+                    progress(n, total);
                     Ok(row)
                 },
             )
@@ -527,7 +589,8 @@ fn write_trajectories(
     spec: &Spec,
     pool: &rayon::ThreadPool,
 ) -> Result<(), EnsembleError> {
-    let todo: Vec<u64> = (0..spec.trajectories.min(spec.drops))
+    let range = spec.shard.map_or(0..spec.drops, |s| s.range(spec.drops));
+    let todo: Vec<u64> = (range.start..spec.trajectories.min(range.end))
         .filter(|&i| !trajectory_path(&spec.out, i).exists())
         .collect();
     if todo.is_empty() {

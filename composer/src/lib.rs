@@ -11,6 +11,7 @@ pub mod closed_loop;
 pub mod drops;
 pub mod fmi_slave;
 pub mod master;
+pub mod merge;
 pub mod observe;
 pub mod plot;
 pub mod python_fmu;

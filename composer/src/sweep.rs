@@ -141,7 +141,7 @@ impl Axis {
 }
 
 /// One point of a sweep: its plain assignments, in the order given.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Point {
     /// 0-based, in nested-loop order.
     pub index: usize,
@@ -168,6 +168,59 @@ impl Point {
             .take(120)
             .collect();
         format!("{:0width$}_{label}", self.index)
+    }
+}
+
+/// The sub-folder of point `p` of `points` (indices padded to the same width).
+pub fn folder(points: &[Point], p: &Point) -> String {
+    p.folder((points.len().max(2) - 1).to_string().len())
+}
+
+/// `dir/sweep.json`: the points of a sweep (their index, folder and assignments), so that
+/// `composer merge` and the Slurm tasks find them.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Layout {
+    pub points: Vec<LayoutPoint>,
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LayoutPoint {
+    pub folder: String,
+    #[serde(flatten)]
+    pub point: Point,
+}
+
+/// Writes `dir/sweep.json` for `points`.
+pub fn write_layout(dir: &std::path::Path, points: &[Point]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let layout = Layout {
+        points: points
+            .iter()
+            .map(|p| LayoutPoint {
+                folder: folder(points, p),
+                point: p.clone(),
+            })
+            .collect(),
+    };
+    let path = dir.join("sweep.json");
+    let text = serde_json::to_string_pretty(&layout).expect("a layout encodes") + "\n";
+    // Every task of a Slurm array writes it: each to its own file, renamed into place,
+    // so a reader never sees half of one.
+    let tmp = dir.join(format!("sweep.json.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, &path))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Reads `dir/sweep.json`, if the folder holds a sweep.
+pub fn read_layout(dir: &std::path::Path) -> Result<Option<Layout>, String> {
+    let path = dir.join("sweep.json");
+    match std::fs::read(&path) {
+        Ok(bytes) => serde_json::from_slice(&bytes)
+            .map(Some)
+            .map_err(|e| format!("{}: {e}", path.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
     }
 }
 

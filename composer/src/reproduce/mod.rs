@@ -104,6 +104,7 @@ fn run_set(options: &Options, set: &DataSet) -> Result<SetResult, String> {
         jobs: options.jobs,
         out: out.clone(),
         resume,
+        shard: None,
         trajectories: 0,
     };
     let start = Instant::now();

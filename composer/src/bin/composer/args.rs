@@ -49,6 +49,12 @@ pub enum Command {
     /// timescale study, as Markdown with SVG figures and results.json in --out; the
     /// ensembles' folders in --data.
     Reproduce(ReproduceArgs),
+    /// Join the shards of an ensemble (DIR/shard-K/, from `ensemble --shard K/N`) into
+    /// the files one run writes, byte for byte; a sweep's folder merges every point
+    ///
+    /// Refuses missing or incomplete shards, duplicate drops, and shards of different
+    /// systems, overrides, seeds, sizes or versions, saying what to rerun.
+    Merge(MergeArgs),
 }
 
 /// A system file and where its FMUs are found.
@@ -126,6 +132,14 @@ pub struct EnsembleArgs {
     /// point) to DIR/trajectories/drop-NNNNNN.csv, for figures
     #[arg(long, value_name = "K", default_value_t = 0)]
     pub trajectories: u64,
+    /// Run only shard K of N (0 <= K < N): the contiguous drops floor(K D/N) ..
+    /// floor((K+1) D/N), into DIR/shard-K/; `composer merge DIR` joins the shards into
+    /// the files one run writes. With --resume a shard starts afresh if it has no folder
+    #[arg(long, value_name = "K/N", value_parser = composer::drops::Shard::parse)]
+    pub shard: Option<composer::drops::Shard>,
+    /// Run only point P (0-based, in the order of DIR/sweep.json) of a sweep
+    #[arg(long, value_name = "P")]
+    pub point: Option<u64>,
 }
 
 impl EnsembleArgs {
@@ -177,4 +191,11 @@ pub struct ReproduceArgs {
     /// The source revision to print in the report [default: unknown]
     #[arg(long, value_name = "REV", default_value = "unknown")]
     pub revision: String,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The ensemble's folder (the --out of its shards)
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
 }

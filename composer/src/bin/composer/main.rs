@@ -24,6 +24,7 @@ fn main() -> std::process::ExitCode {
             Command::Plot(a) => systems::plot(&a),
             Command::Ensemble(a) => systems::ensemble(&a),
             Command::Reproduce(a) => systems::reproduce(&a),
+            Command::Merge(a) => systems::merge(&a),
         },
     )
 }

@@ -180,7 +180,8 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
     ))
 }
 
-/// `composer ensemble`: one ensemble, or one per point of a sweep.
+/// `composer ensemble`: one ensemble, or one per point of a sweep; all drops, or one
+/// shard's.
 pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
     if a.drops == 0 {
         return Err(Failure::invalid("--drops", 0, "a whole number >= 1"));
@@ -188,6 +189,17 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
     let jobs = a.jobs()?;
     let points =
         composer::sweep::expand(&a.system.set).map_err(|e| Failure::Usage(e.to_string()))?;
+    let selected: Vec<usize> = match a.point {
+        Some(p) if (p as usize) < points.len() => vec![p as usize],
+        Some(p) => {
+            return Err(Failure::invalid(
+                "--point",
+                p,
+                format!("a point of the sweep, 0..{}", points.len() - 1),
+            ))
+        }
+        None => (0..points.len()).collect(),
+    };
     let text = std::fs::read_to_string(&a.system.system)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.system.system.display())))?;
     // Every point's system loads before any drop runs: a mistake in the last point's
@@ -196,34 +208,48 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
         .iter()
         .map(|p| load_with(&a.system, &p.assignments))
         .collect::<Result<Vec<_>, _>>()?;
-    if points.len() == 1 {
-        let (lines, _) = one_ensemble(a, &systems[0], &text, &points[0].assignments, &a.out, jobs)?;
-        return print(&lines);
+    let sweep = points.len() > 1;
+    if sweep {
+        composer::sweep::write_layout(&a.out, &points).map_err(Failure::Other)?;
     }
-    let width = (points.len() - 1).to_string().len();
     let mut table = Vec::new();
-    for (p, system) in points.iter().zip(&systems) {
-        let out = a.out.join(p.folder(width));
-        eprintln!(
-            "composer: sweep point {}/{}: {}",
-            p.index + 1,
-            points.len(),
-            p.swept.join(" ")
-        );
-        let (lines, summary) = one_ensemble(a, system, &text, &p.assignments, &out, jobs)?;
+    for &i in &selected {
+        let p = &points[i];
+        let mut out = if sweep {
+            a.out.join(composer::sweep::folder(&points, p))
+        } else {
+            a.out.clone()
+        };
+        if let Some(shard) = a.shard {
+            out = out.join(shard.folder());
+        }
+        if sweep {
+            eprintln!(
+                "composer: sweep point {}/{}: {}",
+                p.index + 1,
+                points.len(),
+                p.swept.join(" ")
+            );
+        }
+        let (lines, summary) = one_ensemble(a, &systems[i], &text, &p.assignments, &out, jobs)?;
         print(&lines)?;
-        table.push((p.clone(), p.folder(width), summary));
+        if let Some(s) = summary {
+            table.push((p.clone(), composer::sweep::folder(&points, p), s));
+        }
     }
-    let path = composer::report::write_sweep(&a.out, &table).map_err(Failure::Other)?;
-    print(&format!(
-        "wrote {} ({} points)\n",
-        path.display(),
-        points.len()
-    ))
+    if sweep && table.len() == points.len() {
+        let path = composer::report::write_sweep(&a.out, &table).map_err(Failure::Other)?;
+        print(&format!(
+            "wrote {} ({} points)\n",
+            path.display(),
+            points.len()
+        ))?;
+    }
+    Ok(())
 }
 
-/// Runs one ensemble into `out` and writes its report; returns the lines to print and
-/// the summary.
+/// Runs one ensemble (or one shard of it) into `out` and writes its report; returns the
+/// lines to print and the summary (none for a shard: `composer merge` writes the report).
 fn one_ensemble(
     a: &EnsembleArgs,
     system: &System,
@@ -231,13 +257,17 @@ fn one_ensemble(
     overrides: &[String],
     out: &std::path::Path,
     jobs: usize,
-) -> Result<(String, composer::report::Summary), Failure> {
+) -> Result<(String, Option<composer::report::Summary>), Failure> {
+    // A shard's task may run for the first time or again after a failure: with
+    // --resume it starts afresh where nothing was written yet.
+    let resume = a.resume && (a.shard.is_none() || out.join("ensemble.json").exists());
     let spec = composer::drops::Spec {
         drops: a.drops,
         seed: a.seed,
         jobs,
         out: out.to_path_buf(),
-        resume: a.resume,
+        resume,
+        shard: a.shard,
         trajectories: a.trajectories,
     };
     let bar = progress_bar(a.drops);
@@ -252,17 +282,25 @@ fn one_ensemble(
             other => Failure::Other(other.to_string()),
         })?;
     let wall = start.elapsed().as_secs_f64();
+    if let Some(shard) = a.shard {
+        let range = manifest.range();
+        let triggers = rows.iter().filter(|r| r.trigger_time.is_some()).count();
+        let lines = format!(
+            "{}: shard {}/{}: drops {}..{} (seeds {}..{}), {jobs} jobs, {wall:.1} s, {triggers} \
+             triggered\nwrote {}/drops.csv; when every shard is done: composer merge {}\n",
+            system.name,
+            shard.index,
+            shard.count,
+            range.start,
+            range.end,
+            a.seed + range.start,
+            a.seed + range.end.max(1) - 1,
+            out.display(),
+            out.parent().map_or(out, |p| p).display()
+        );
+        return Ok((lines, None));
+    }
     let s = composer::report::write(out, &manifest, &rows).map_err(Failure::Other)?;
-    let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
-        (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
-        (Some(m), None) => format!("{:.1} us", m * 1e6),
-        _ => "-".into(),
-    };
-    let plain = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
-        (Some(m), Some(e)) => format!("{m:.3} ± {e:.3} (n = {})", x.n),
-        (Some(m), None) => format!("{m:.3} (n = {})", x.n),
-        _ => format!("- (n = {})", x.n),
-    };
     let trajectories = if a.trajectories > 0 {
         format!(
             "wrote {}/trajectories/ (drops 0..{})\n",
@@ -273,30 +311,14 @@ fn one_ensemble(
         String::new()
     };
     let lines = format!(
-        "{}: {} drops (seeds {}..{}), {jobs} jobs, {wall:.1} s\n\
-         triggered:        {} ({:.1} %)\n\
-         dwell >= 615 us:  {}\n\
-         mean dwell:       {}\n\
-         lifetime:         {} ({} losses)\n\
-         mean M:           {}\n\
-         mean M':          {}\n\
-         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n\
-         {trajectories}",
+        "{}: {} drops (seeds {}..{}), {jobs} jobs, {wall:.1} s\n{}{trajectories}",
         system.name,
         a.drops,
         a.seed,
         a.seed + a.drops - 1,
-        s.triggers,
-        100.0 * s.trigger_fraction.mean.unwrap_or(0.0),
-        s.dwell_ge_615us,
-        us(&s.mean_dwell_s),
-        us(&s.lifetime_s.estimate),
-        s.lifetime_s.losses,
-        plain(&s.mean_m),
-        plain(&s.mean_m_prime),
-        out.display()
+        statistics(&s, out)
     );
-    Ok((lines, s))
+    Ok((lines, Some(s)))
 }
 
 /// Progress: a bar with rate and ETA on a terminal, a plain line every 10 % otherwise.
@@ -376,4 +398,74 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         r.sets.len(),
         r.wall / 60.0
     ))
+}
+
+/// The summary's lines: triggers, dwell, lifetime, M and M′, and the files written.
+fn statistics(s: &composer::report::Summary, out: &std::path::Path) -> String {
+    let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
+        (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
+        (Some(m), None) => format!("{:.1} us", m * 1e6),
+        _ => "-".into(),
+    };
+    let plain = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
+        (Some(m), Some(e)) => format!("{m:.3} ± {e:.3} (n = {})", x.n),
+        (Some(m), None) => format!("{m:.3} (n = {})", x.n),
+        _ => format!("- (n = {})", x.n),
+    };
+    format!(
+        "triggered:        {} ({:.1} %)\n\
+         dwell >= 615 us:  {}\n\
+         mean dwell:       {}\n\
+         lifetime:         {} ({} losses)\n\
+         mean M:           {}\n\
+         mean M':          {}\n\
+         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n",
+        s.triggers,
+        100.0 * s.trigger_fraction.mean.unwrap_or(0.0),
+        s.dwell_ge_615us,
+        us(&s.mean_dwell_s),
+        us(&s.lifetime_s.estimate),
+        s.lifetime_s.losses,
+        plain(&s.mean_m),
+        plain(&s.mean_m_prime),
+        out.display()
+    )
+}
+
+/// `composer merge`: the shards of an ensemble, or of every point of a sweep.
+pub fn merge(a: &crate::args::MergeArgs) -> Result<(), Failure> {
+    let one = |dir: &std::path::Path| -> Result<composer::report::Summary, Failure> {
+        let (manifest, rows) = composer::merge::merge(dir).map_err(Failure::Usage)?;
+        let s = composer::report::write(dir, &manifest, &rows).map_err(Failure::Other)?;
+        print(&format!(
+            "{}: merged {} drops (seeds {}..{})\n{}",
+            manifest.system,
+            manifest.drops,
+            manifest.seed,
+            manifest.seed + manifest.drops - 1,
+            statistics(&s, dir)
+        ))?;
+        Ok(s)
+    };
+    match composer::sweep::read_layout(&a.dir).map_err(Failure::Usage)? {
+        None => one(&a.dir).map(|_| ()),
+        Some(layout) => {
+            let mut table = Vec::new();
+            for p in &layout.points {
+                eprintln!(
+                    "composer: sweep point {}: {}",
+                    p.point.index,
+                    p.point.swept.join(" ")
+                );
+                let s = one(&a.dir.join(&p.folder))?;
+                table.push((p.point.clone(), p.folder.clone(), s));
+            }
+            let path = composer::report::write_sweep(&a.dir, &table).map_err(Failure::Other)?;
+            print(&format!(
+                "wrote {} ({} points)\n",
+                path.display(),
+                table.len()
+            ))
+        }
+    }
 }
