@@ -55,6 +55,15 @@ pub enum Command {
     /// Refuses missing or incomplete shards, duplicate drops, and shards of different
     /// systems, overrides, seeds, sizes or versions, saying what to rerun.
     Merge(MergeArgs),
+    /// Run an ensemble (or a sweep) on a Slurm cluster: one job array of shards and a
+    /// merge job after it
+    ///
+    /// Writes DIR/slurm/array.sh (task t runs sweep point t / M, shard t % M of M, with
+    /// --resume) and DIR/slurm/merge.sh (`composer merge DIR`); --submit submits both
+    /// with sbatch, the merge with --dependency=afterok. After a failed task, rerun with
+    /// --resume --submit: only the unfinished shards run again. The composer binary, the
+    /// system file, its FMUs and DIR must be on a file system every node sees.
+    Slurm(SlurmArgs),
 }
 
 /// A system file and where its FMUs are found.
@@ -198,4 +207,37 @@ pub struct MergeArgs {
     /// The ensemble's folder (the --out of its shards)
     #[arg(value_name = "DIR")]
     pub dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SlurmArgs {
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// Number of drops of each ensemble (>= 1)
+    #[arg(long, value_name = "N")]
+    pub drops: u64,
+    /// Seed of drop 0: drop i has seed S + i, whatever the shards
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Shards of each ensemble (array tasks per sweep point), 1..=N
+    #[arg(long, value_name = "M")]
+    pub shards: u64,
+    /// The output folder, on a shared file system
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Threads of each task (its --cpus-per-task)
+    #[arg(long, value_name = "J", default_value_t = 1)]
+    pub jobs: usize,
+    /// Slurm partition (sbatch --partition)
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit of each task (sbatch --time, e.g. 1:00:00)
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// Submit the array and the merge job with sbatch
+    #[arg(long)]
+    pub submit: bool,
+    /// Only the shards not yet complete in DIR
+    #[arg(long)]
+    pub resume: bool,
 }

@@ -8,6 +8,7 @@
 //! ```
 
 mod args;
+mod cluster;
 mod systems;
 
 use args::{Cli, Command};
@@ -25,6 +26,7 @@ fn main() -> std::process::ExitCode {
             Command::Ensemble(a) => systems::ensemble(&a),
             Command::Reproduce(a) => systems::reproduce(&a),
             Command::Merge(a) => systems::merge(&a),
+            Command::Slurm(a) => cluster::slurm(&a),
         },
     )
 }

@@ -20,7 +20,7 @@ fn load(a: &SystemArgs) -> Result<System, Failure> {
 }
 
 /// Loads the system with the overrides `set` (one point of a sweep).
-fn load_with(a: &SystemArgs, set: &[String]) -> Result<System, Failure> {
+pub fn load_with(a: &SystemArgs, set: &[String]) -> Result<System, Failure> {
     let catalog = SearchPath::standard(&a.system, &a.fmu_path);
     let mut s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
     for assignment in set {
