@@ -79,7 +79,9 @@ pub struct SystemArgs {
     pub fmu_path: Vec<PathBuf>,
     /// Set a parameter or input start value, as in the system file: `plant.seed=7`,
     /// `controller.strategy=Strategy.naive`, or a system parameter `seed=7` (repeatable)
-    #[arg(long = "set", value_name = "NAME=VALUE")]
+    /// (`ensemble` and `slurm`: a list `a,b,c` or a range `start:step:stop` sweeps it;
+    /// `--sweep` is the same flag)
+    #[arg(long = "set", visible_alias = "sweep", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
 }
 
