@@ -8,6 +8,65 @@ use std::path::{Component, Path, PathBuf};
 /// The platform folder under `binaries/` whose binaries this importer loads.
 pub const PLATFORM: &str = "linux64";
 
+/// What an archive may unpack to. An archive beyond one of them (a zip bomb, say) is
+/// refused with [`Error::TooLarge`] before or while it is written, whatever sizes its
+/// headers declare: the bytes are counted as they are inflated.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Limits {
+    /// Entries in the archive.
+    pub max_entries: usize,
+    /// Bytes of all entries together, uncompressed.
+    pub max_total_bytes: u64,
+    /// Bytes of `modelDescription.xml`.
+    pub max_xml_bytes: u64,
+}
+
+impl Limits {
+    /// 10 000 entries, 1 GiB unpacked, a 16 MiB modelDescription.xml (this project's
+    /// FMUs: 6 entries, under 10 MiB, 30 kB of XML).
+    pub const DEFAULT: Limits = Limits {
+        max_entries: 10_000,
+        max_total_bytes: 1 << 30,
+        max_xml_bytes: 16 << 20,
+    };
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits::DEFAULT
+    }
+}
+
+/// Which side of a [`copy_limited`] failed.
+#[derive(Debug)]
+pub enum CopyError {
+    Read(std::io::Error),
+    Write(std::io::Error),
+}
+
+/// Copies at most `limit` bytes of `from` to `to`; `Ok(None)` when `from` holds more.
+pub fn copy_limited(
+    from: &mut impl std::io::Read,
+    to: &mut impl std::io::Write,
+    limit: u64,
+) -> Result<Option<u64>, CopyError> {
+    let mut buf = vec![0u8; 64 << 10];
+    let mut n = 0u64;
+    loop {
+        let got = match from.read(&mut buf) {
+            Ok(0) => return Ok(Some(n)),
+            Ok(got) => got,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(CopyError::Read(e)),
+        };
+        n += got as u64;
+        if n > limit {
+            return Ok(None);
+        }
+        to.write_all(&buf[..got]).map_err(CopyError::Write)?;
+    }
+}
+
 /// An extracted FMU. The folder (mode 0700) is removed when the last handle drops.
 #[derive(Debug)]
 pub struct Archive {
@@ -23,7 +82,13 @@ impl Archive {
     /// Extracts `fmu` and reads it: FMI 2.0, Co-Simulation, and a
     /// `binaries/linux64/<modelIdentifier>.so`. An entry that would land outside the
     /// folder (absolute, `..`, a symbolic link) fails the whole extraction.
+    /// Archives beyond [`Limits::DEFAULT`] are refused.
     pub fn extract(fmu: impl AsRef<Path>) -> Result<Archive> {
+        Archive::extract_with(fmu, &Limits::DEFAULT)
+    }
+
+    /// [`Archive::extract`] with other limits.
+    pub fn extract_with(fmu: impl AsRef<Path>, limits: &Limits) -> Result<Archive> {
         let fmu = fmu.as_ref();
         let io = |path: &Path| {
             let path = path.to_path_buf();
@@ -39,7 +104,23 @@ impl Archive {
             message: e.to_string(),
         };
         let mut zip = zip::ZipArchive::new(file).map_err(zip_err)?;
+        let too_large = |entry: &str, what: String| Error::TooLarge {
+            archive: fmu.to_path_buf(),
+            entry: entry.to_owned(),
+            what,
+        };
+        if zip.len() > limits.max_entries {
+            return Err(too_large(
+                "",
+                format!(
+                    "has {} entries, more than the limit of {}",
+                    zip.len(),
+                    limits.max_entries
+                ),
+            ));
+        }
         let mut contents = Vec::with_capacity(zip.len());
+        let mut total = 0u64;
         for i in 0..zip.len() {
             let mut entry = zip.by_index(i).map_err(zip_err)?;
             let name = entry.name().to_owned();
@@ -65,7 +146,38 @@ impl Archive {
                     .create_new(true)
                     .open(&target)
                     .map_err(io(&target))?;
-                std::io::copy(&mut entry, &mut out).map_err(io(&target))?;
+                let left = limits.max_total_bytes - total;
+                let limit = if relative == Path::new("modelDescription.xml") {
+                    left.min(limits.max_xml_bytes)
+                } else {
+                    left
+                };
+                let over = |size: String| {
+                    too_large(
+                        &name,
+                        format!(
+                            "unpacks to {size} bytes, beyond the limit of {} ({} bytes \
+                             unpacked for the whole archive, {} for modelDescription.xml)",
+                            limit, limits.max_total_bytes, limits.max_xml_bytes
+                        ),
+                    )
+                };
+                // The declared size first (cheap), then the bytes as they come: a header
+                // may lie.
+                if entry.size() > limit {
+                    return Err(over(entry.size().to_string()));
+                }
+                match copy_limited(&mut entry, &mut out, limit) {
+                    Ok(Some(n)) => total += n,
+                    Ok(None) => return Err(over(format!("more than {limit}"))),
+                    Err(CopyError::Read(e)) => {
+                        return Err(Error::Zip {
+                            path: fmu.to_path_buf(),
+                            message: format!("the entry {name:?}: {e}"),
+                        })
+                    }
+                    Err(CopyError::Write(e)) => return Err(io(&target)(e)),
+                }
             }
             contents.push(name);
         }
@@ -81,11 +193,15 @@ impl Archive {
                 contents: summary(&contents),
             });
         }
-        let xml = std::fs::read_to_string(&xml_path).map_err(|source| Error::Io {
+        let bytes = std::fs::read(&xml_path).map_err(|source| Error::Io {
             path: xml_path.clone(),
             source,
         })?;
-        let (description, guid) = parse(fmu, &xml)?;
+        let xml = model_description::xml_text(&bytes).map_err(|e| Error::ModelDescription {
+            path: fmu.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let (description, guid) = parse(fmu, xml)?;
         let looked_for = format!("binaries/{PLATFORM}/{}.so", description.model_identifier);
         let binary = dir.path().join(&looked_for);
         if !binary.is_file() {

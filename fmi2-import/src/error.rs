@@ -87,6 +87,17 @@ pub enum Error {
         entry: String,
         why: &'static str,
     },
+    #[error(
+        "{}: {}{what}; refusing to extract the archive",
+        archive.display(),
+        if entry.is_empty() { "the archive ".to_string() } else { format!("the entry {entry:?} ") }
+    )]
+    TooLarge {
+        archive: PathBuf,
+        /// The entry, or empty for the archive as a whole.
+        entry: String,
+        what: String,
+    },
     #[error("{}: {message}", path.display())]
     ModelDescription { path: PathBuf, message: String },
     #[error(

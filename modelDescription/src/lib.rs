@@ -25,7 +25,7 @@ mod validate;
 mod write;
 
 pub use guid::fnv1a_128;
-pub use read::{ParseError, ParsedModelDescription};
+pub use read::{xml_text, ParseError, ParsedModelDescription};
 pub use types::*;
 pub use units::{known_units, si_unit};
 pub use validate::{outside_range, ValidationError};

@@ -30,6 +30,20 @@ impl fmt::Display for ParseError {
 
 impl std::error::Error for ParseError {}
 
+/// The text of a modelDescription.xml read as bytes: UTF-8 (a leading byte-order mark
+/// dropped), or an error naming the first byte that is not.
+pub fn xml_text(bytes: &[u8]) -> Result<&str, ParseError> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        perr(format!(
+            "not UTF-8 text: the byte 0x{:02X} at offset {at} is not valid UTF-8 (FMI 2.0 \
+             requires UTF-8)",
+            bytes[at]
+        ))
+    })
+}
+
 fn perr(m: impl Into<String>) -> ParseError {
     ParseError(m.into())
 }
@@ -125,6 +139,15 @@ impl ModelDescription {
                     continue;
                 }
                 Event::Eof => break,
+                // FMI 2.0 uses no DTD; refusing one keeps entity declarations (the
+                // "billion laughs") from ever being expanded.
+                Event::DocType(_) => {
+                    return Err(perr(format!(
+                        "at byte {}: a <!DOCTYPE> declaration is not allowed (FMI 2.0 uses \
+                         none; its entity declarations could expand without bound)",
+                        reader.buffer_position()
+                    )))
+                }
                 _ => continue,
             };
             let Some(e) = start else { continue };

@@ -21,7 +21,6 @@
 use model_description::ModelDescription;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -227,14 +226,31 @@ pub fn read_fmu(path: &Path) -> Result<FmuEntry, CatalogError> {
         path: path.to_path_buf(),
         reason,
     };
-    let xml = if path.is_dir() {
-        std::fs::read_to_string(path.join("modelDescription.xml")).map_err(|e| {
-            invalid(format!(
-                "no readable modelDescription.xml in the folder ({e})"
-            ))
-        })?
+    let limit = fmi2_import::Limits::DEFAULT.max_xml_bytes;
+    let too_large = || {
+        invalid(format!(
+            "modelDescription.xml is larger than the limit of {limit} bytes"
+        ))
+    };
+    // The XML file of an unpacked folder, or the file given.
+    let plain_file = |file: &Path, what: &str| -> Result<Vec<u8>, CatalogError> {
+        let f = std::fs::File::open(file).map_err(|e| invalid(format!("{what} ({e})")))?;
+        let mut bytes = Vec::new();
+        match fmi2_import::copy_limited(&mut &f, &mut bytes, limit) {
+            Ok(Some(_)) => Ok(bytes),
+            Ok(None) => Err(too_large()),
+            Err(fmi2_import::CopyError::Read(e) | fmi2_import::CopyError::Write(e)) => {
+                Err(invalid(format!("{what} ({e})")))
+            }
+        }
+    };
+    let bytes = if path.is_dir() {
+        plain_file(
+            &path.join("modelDescription.xml"),
+            "no readable modelDescription.xml in the folder",
+        )?
     } else if path.extension().is_some_and(|e| e == "xml") {
-        std::fs::read_to_string(path).map_err(|e| invalid(e.to_string()))?
+        plain_file(path, "cannot read it")?
     } else {
         let file = std::fs::File::open(path).map_err(|e| invalid(e.to_string()))?;
         let mut zip = zip::ZipArchive::new(file)
@@ -242,13 +258,20 @@ pub fn read_fmu(path: &Path) -> Result<FmuEntry, CatalogError> {
         let mut entry = zip.by_name("modelDescription.xml").map_err(|_| {
             invalid("not an FMU: no modelDescription.xml at the archive's root".into())
         })?;
-        let mut xml = String::new();
-        entry
-            .read_to_string(&mut xml)
-            .map_err(|e| invalid(format!("modelDescription.xml: {e}")))?;
-        xml
+        if entry.size() > limit {
+            return Err(too_large());
+        }
+        let mut bytes = Vec::new();
+        match fmi2_import::copy_limited(&mut entry, &mut bytes, limit) {
+            Ok(Some(_)) => bytes,
+            Ok(None) => return Err(too_large()),
+            Err(fmi2_import::CopyError::Read(e) | fmi2_import::CopyError::Write(e)) => {
+                return Err(invalid(format!("modelDescription.xml: {e}")))
+            }
+        }
     };
-    let parsed = ModelDescription::from_xml(&xml).map_err(|e| invalid(e.to_string()))?;
+    let xml = model_description::xml_text(&bytes).map_err(|e| invalid(e.to_string()))?;
+    let parsed = ModelDescription::from_xml(xml).map_err(|e| invalid(e.to_string()))?;
     Ok(FmuEntry {
         path: path.to_path_buf(),
         model: Arc::new(parsed.description),

@@ -452,6 +452,7 @@ fn run<O>(
     parser: impl FnOnce(&mut Tokens<'_>) -> PResult<O>,
 ) -> Result<O, Diagnostic> {
     let tokens = lex(source)?;
+    within_limits(source, &tokens)?;
     let mut input = Tokens::new(&tokens);
     parser(&mut input).map_err(|e| match e {
         ErrMode::Backtrack(e) | ErrMode::Cut(e) => report(source, &tokens, e),
@@ -479,6 +480,57 @@ pub fn parse_model(source: &Arc<Source>) -> Result<Model, Diagnostic> {
 /// Parses `name = expression` or `component.variable = expression`.
 pub fn parse_assignment(source: &Arc<Source>) -> Result<(Vec<Ident>, Expr), Diagnostic> {
     run(source, assignment)
+}
+
+/// The deepest nesting of parentheses the parser accepts.
+pub(crate) const MAX_NESTING: usize = 32;
+/// The most operators one declaration, equation or `--set` value may hold.
+pub(crate) const MAX_OPERATORS: usize = 1000;
+
+/// Refuses input nested or chained beyond the limits before it is parsed: the parser and
+/// the evaluator recurse once per level, and a hostile file must not exhaust the stack.
+fn within_limits(source: &Arc<Source>, tokens: &[Token]) -> Result<(), Diagnostic> {
+    let (mut depth, mut operators) = (0usize, 0usize);
+    for t in tokens {
+        match t.kind {
+            TokenKind::LParen => depth += 1,
+            TokenKind::RParen => depth = depth.saturating_sub(1),
+            TokenKind::Semi => operators = 0,
+            TokenKind::Plus
+            | TokenKind::Minus
+            | TokenKind::Star
+            | TokenKind::Slash
+            | TokenKind::Caret => operators += 1,
+            _ => {}
+        }
+        if depth > MAX_NESTING {
+            return Err(Diagnostic::error(
+                Kind::Syntax,
+                source,
+                t.span.clone(),
+                format!("parentheses nested more than {MAX_NESTING} deep"),
+            )
+            .label("too deep here")
+            .hint(format!(
+                "the system language accepts at most {MAX_NESTING} levels of parentheses"
+            )));
+        }
+        if operators > MAX_OPERATORS {
+            return Err(Diagnostic::error(
+                Kind::Syntax,
+                source,
+                t.span.clone(),
+                format!("more than {MAX_OPERATORS} operators in one statement"),
+            )
+            .label("too many here")
+            .hint(format!(
+                "the system language accepts at most {MAX_OPERATORS} operators in a \
+                 declaration, an equation or a --set value; compute long expressions \
+                 in parameters"
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn render(e: &Expect) -> String {
