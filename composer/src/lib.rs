@@ -10,6 +10,7 @@
 pub mod closed_loop;
 pub mod drops;
 pub mod fmi_slave;
+pub mod golden;
 pub mod master;
 pub mod observe;
 pub mod plot;

@@ -1,10 +1,16 @@
-//! The golden modelDescription files: every FMU's generated `modelDescription.xml` is
-//! kept in `modelDescription/golden/<ModelName>.xml`, so any change to a declaration
-//! (a name, a unit, a start value, a description) shows up in review. A test fails when
-//! they are stale; `cargo xtask golden` rewrites them.
+//! The golden files.
+//!
+//! * modelDescription: every FMU's generated `modelDescription.xml` is kept in
+//!   `modelDescription/golden/<ModelName>.xml`, so any change to a declaration (a name,
+//!   a unit, a start value, a description) shows up in review. A test fails when they are
+//!   stale; `cargo xtask golden` rewrites them.
+//! * Runs: the CSVs of `composer::golden::CASES` (hash, row count, every 50th row) in
+//!   `composer/tests/golden/`, checked by `composer/tests/golden_runs.rs`. `cargo xtask
+//!   golden --update` rewrites both kinds: the modelDescription files, then the FMUs
+//!   packaged afresh, then the runs.
 
 use crate::fmu::FMUS;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
 /// The golden file of a model.
@@ -25,8 +31,45 @@ fn stale(root: &Path) -> Vec<String> {
         .collect()
 }
 
-/// `cargo xtask golden`: rewrites every golden file from the declarations.
-pub fn run(root: &Path) -> Result<()> {
+/// `cargo xtask golden [--update]`.
+pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    let update = match args {
+        [] => false,
+        [a] if a == "--update" => true,
+        _ => bail!("usage: cargo xtask golden [--update]"),
+    };
+    model_descriptions(root)?;
+    if !update {
+        println!(
+            "xtask: golden: the golden runs in composer/tests/golden/ are rewritten by \
+             `cargo xtask golden --update`"
+        );
+        return Ok(());
+    }
+    crate::fmu::run(root, &[])?;
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    crate::run_checked(
+        std::process::Command::new(cargo)
+            .current_dir(root)
+            .args([
+                "test",
+                "--release",
+                "-p",
+                "composer",
+                "--test",
+                "golden_runs",
+                "--",
+                "--nocapture",
+                "golden_runs_have_not_moved",
+            ])
+            .env("COMPOSER_GOLDEN_UPDATE", "1"),
+    )?;
+    println!("xtask: golden: rewrote composer/tests/golden/; review the diff");
+    Ok(())
+}
+
+/// Rewrites every golden modelDescription from the declarations.
+fn model_descriptions(root: &Path) -> Result<()> {
     for spec in FMUS {
         let md = (spec.table)();
         let path = golden_path(root, &md.model_name);

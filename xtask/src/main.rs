@@ -21,7 +21,7 @@ fn main() -> Result<()> {
         Some("test") => test::run(&root, &args[1..]),
         Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
         Some("leak-check") => leak::run(&root, &args[1..]),
-        Some("golden") => golden::run(&root),
+        Some("golden") => golden::run(&root, &args[1..]),
         Some("drop") => drop::run(&root, &args[1..]),
         Some("readme") => readme::run(&root),
         Some("reproduce") => reproduce::run(&root, &args[1..]),
@@ -33,7 +33,8 @@ fn main() -> Result<()> {
                  \x20                                                  run the whole test suite\n  \
                  drop [--seed N] [--system FILE.mo]              one atom drop of the closed loop: drop.csv, drop.svg\n  \
                  fmu                                              build target/fmu/*.fmu\n  \
-                 golden                                           rewrite modelDescription/golden/ from the declarations\n  \
+                 golden [--update]                                rewrite modelDescription/golden/ from the declarations;\n\
+                 \x20                                                  --update also the golden runs (composer/tests/golden/)\n  \
                  readme                                           rewrite the README's variable tables from the declarations\n  \
                  reproduce [ARGS]                                 the reproduction report: docs/reproduction/ (ARGS to composer reproduce)\n  \
                  leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
