@@ -631,6 +631,8 @@ impl<M: Model> Instance<M> {
             )));
         }
         let now = self.layer.clock.now();
+        // The same answer whatever the host (see `crate::time`).
+        let h = crate::time::snap_step(now, h);
         if !self.layer.clock.matches(t) {
             return Err(Failure::rejected(format!(
                 "currentCommunicationPoint = {t:e} s does not match the FMU's time {now:e} s \
