@@ -30,7 +30,7 @@ pub const SNAP_ULPS: f64 = 16.0;
 pub fn snap_step(now: f64, h: f64) -> f64 {
     let ticks = (h * TICKS_PER_SECOND).round();
     // Whole tick counts are exact below 2^53.
-    if !(ticks >= 1.0 && ticks < 9_007_199_254_740_992.0) {
+    if !(1.0..9_007_199_254_740_992.0).contains(&ticks) {
         return h;
     }
     let snapped = ticks / TICKS_PER_SECOND;
