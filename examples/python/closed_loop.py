@@ -11,6 +11,11 @@ for reading a system file)::
     python examples/python/closed_loop.py examples/WaitCycle3D.mo --set seed=7 \
         --stop-time 3e-3 --out drop7.csv --record plant.rho,controller.drive
 
+`--png FILE` also plots the run with matplotlib (headless, the Agg backend): rho(t),
+the transmission T(t) and the controller's drive, with the trigger marked::
+
+    python examples/python/closed_loop.py examples/WaitCycle3D.mo --set seed=8 --png drop8.png
+
 The system file's start values come from `composer list SYSTEM.mo` (every variable the
 system sets is marked `(set)`), so this script does not restate the file.
 `--composer PATH` names the binary (default: target/release/composer, then `composer` on
@@ -287,6 +292,56 @@ def system_experiment(system, composer=None):
     return float(words[3]), float(words[6]), float(words[0])
 
 
+def column(header, rows, name):
+    """The values of column `name` as floats."""
+    i = header.index(name)
+    return np.array([float(r[i]) for r in rows])
+
+
+def trigger_time(header, rows):
+    """The controller's trigger time [s] at the end of the run, or None (no trigger)."""
+    if "controller.triggered" not in header or "controller.trigger_time" not in header:
+        return None
+    last = rows[-1]
+    if not last[header.index("controller.triggered")]:
+        return None
+    return float(last[header.index("controller.trigger_time")])
+
+
+def plot_png(path, header, rows, title):
+    """rho(t), T(t) and the drive against time in microseconds, three panels, to PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    need = ["plant.rho", "plant.transmission", "controller.drive"]
+    missing = [n for n in need if n not in header]
+    if missing:
+        raise SystemExit(f"--png needs the columns {', '.join(missing)}; record them too")
+    t_us = column(header, rows, "time") * 1e6
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7), constrained_layout=True)
+    panels = [
+        ("plant.rho", 1e6, "ρ [µm]"),
+        ("plant.transmission", 1.0, "T [photons]"),
+        ("controller.drive", 1.0, "drive [photons]"),
+    ]
+    for ax, (name, scale, label) in zip(axes, panels):
+        ax.plot(t_us, column(header, rows, name) * scale, lw=0.8)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    t0 = trigger_time(header, rows)
+    if t0 is not None:
+        for ax in axes:
+            ax.axvline(t0 * 1e6, color="tab:red", lw=0.8, ls="--")
+        axes[0].annotate(f"trigger {t0 * 1e6:.1f} µs", (t0 * 1e6, axes[0].get_ylim()[1]),
+                         color="tab:red", va="top", ha="left", fontsize=8)
+    axes[-1].set_xlabel("t [µs]")
+    axes[0].set_title(title)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -298,6 +353,8 @@ def main(argv=None):
     p.add_argument("--record", default=None, help="component.variable,... [default: every output]")
     p.add_argument("--fmu-dir", default=str(ROOT / "target" / "fmu"))
     p.add_argument("--composer", default=None, help="the composer binary")
+    p.add_argument("--png", default=None, metavar="FILE.png",
+                   help="also plot rho(t), T(t) and the drive to this PNG (matplotlib)")
     a = p.parse_args(argv)
     composer = a.composer or find_composer()
     start, stop, step = system_experiment(a.system, composer)
@@ -308,7 +365,13 @@ def main(argv=None):
     out = a.out or str(pathlib.Path(a.system).with_suffix(".fmpy.csv"))
     write_csv(out, header, rows)
     how = f"`{ended_by}` ended the run" if ended_by else "reached the stop time"
-    print(f"{how} at t = {rows[-1][0]!r} s ({len(rows) - 1} steps); wrote {out}")
+    t0 = trigger_time(header, rows)
+    trig = f"triggered at t = {t0!r} s" if t0 is not None else "no trigger"
+    wrote = out
+    if a.png:
+        plot_png(a.png, header, rows, f"{pathlib.Path(a.system).stem} {' '.join(a.set)}")
+        wrote += f" and {a.png}"
+    print(f"{how} at t = {rows[-1][0]!r} s ({len(rows) - 1} steps); {trig}; wrote {wrote}")
 
 
 if __name__ == "__main__":
