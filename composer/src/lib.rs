@@ -18,6 +18,7 @@ pub mod python_fmu;
 pub mod report;
 pub mod reproduce;
 pub mod run;
+pub mod ssp;
 pub mod stats;
 pub mod sweep;
 pub mod system;

@@ -22,6 +22,8 @@ pub enum Command {
     /// declared order, or --jacobi) and writes `time` and one `component.variable` column
     /// per recorded variable, one row per communication point. Prints one summary line.
     Run(RunArgs),
+    /// Export a system file as an SSP 1.0 archive (SystemStructure.ssd and the FMUs)
+    ExportSsp(ExportSspArgs),
     /// Check a system file against its FMUs without running it
     Check(SystemArgs),
     /// List the components of a system and their variables (causality, type, unit, start)
@@ -85,6 +87,15 @@ pub struct RunArgs {
     /// point: one step of delay on every connection) instead of Gauss-Seidel
     #[arg(long)]
     pub jacobi: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportSspArgs {
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// The archive to write
+    #[arg(short = 'o', long = "out", value_name = "FILE.ssp")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]

@@ -1,6 +1,6 @@
 //! The subcommands on system files: `run`, `check`, `list`, and `plot` of a run's CSV.
 
-use crate::args::{EnsembleArgs, PlotArgs, ReproduceArgs, RunArgs, SystemArgs};
+use crate::args::{EnsembleArgs, ExportSspArgs, PlotArgs, ReproduceArgs, RunArgs, SystemArgs};
 use cavity_qed::cli::{check_writable, print, Failure};
 use composer::master::Scheme;
 use composer::run::{run_to_file, FmuCache, RunOptions};
@@ -69,6 +69,20 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         "{}: {summary}; wrote {}\n",
         system.name,
         out.display()
+    ))
+}
+
+/// `composer export-ssp`.
+pub fn export_ssp(a: &ExportSspArgs) -> Result<(), Failure> {
+    let s = load(&a.system)?;
+    check_writable("--out", &a.out)?;
+    composer::ssp::export(&s, &a.out).map_err(Failure::Other)?;
+    print(&format!(
+        "{}: wrote {} ({} components, {} connections)\n",
+        s.name,
+        a.out.display(),
+        s.components.len(),
+        s.connections.len()
     ))
 }
 
