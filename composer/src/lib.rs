@@ -24,6 +24,7 @@ pub mod reproduce;
 pub mod run;
 pub mod slurm;
 pub mod ssp;
+pub mod ssp_import;
 pub mod stats;
 pub mod sweep;
 pub mod system;

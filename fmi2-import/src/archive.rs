@@ -67,6 +67,105 @@ pub fn copy_limited(
     }
 }
 
+/// Unpacks the zip archive `fmu` (an FMU, or an SSP) into a private temporary folder
+/// (mode 0700, removed when dropped), refusing entries that would land outside it
+/// (absolute, `..`, symbolic links) and archives beyond `limits`; returns the folder and
+/// the entries' names.
+pub fn unpack(fmu: &Path, limits: &Limits) -> Result<(tempfile::TempDir, Vec<String>)> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| Error::Io { path, source }
+    };
+    let dir = tempfile::Builder::new()
+        .prefix("fmi2-import-")
+        .tempdir()
+        .map_err(io(&std::env::temp_dir()))?;
+    let file = std::fs::File::open(fmu).map_err(io(fmu))?;
+    let zip_err = |e: zip::result::ZipError| Error::Zip {
+        path: fmu.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut zip = zip::ZipArchive::new(file).map_err(zip_err)?;
+    let too_large = |entry: &str, what: String| Error::TooLarge {
+        archive: fmu.to_path_buf(),
+        entry: entry.to_owned(),
+        what,
+    };
+    if zip.len() > limits.max_entries {
+        return Err(too_large(
+            "",
+            format!(
+                "has {} entries, more than the limit of {}",
+                zip.len(),
+                limits.max_entries
+            ),
+        ));
+    }
+    let mut contents = Vec::with_capacity(zip.len());
+    let mut total = 0u64;
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(zip_err)?;
+        let name = entry.name().to_owned();
+        let unsafe_entry = |why| Error::UnsafeEntry {
+            archive: fmu.to_path_buf(),
+            entry: name.clone(),
+            why,
+        };
+        let relative = safe_relative_path(&name).map_err(unsafe_entry)?;
+        if entry.is_symlink() {
+            return Err(unsafe_entry("is a symbolic link"));
+        }
+        let target = dir.path().join(&relative);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&target).map_err(io(&target))?;
+        } else {
+            if let Some(parent) = target.parent() {
+                std::fs::create_dir_all(parent).map_err(io(parent))?;
+            }
+            // create_new: an entry given twice does not overwrite the first.
+            let mut out = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&target)
+                .map_err(io(&target))?;
+            let left = limits.max_total_bytes - total;
+            let limit = if relative == Path::new("modelDescription.xml") {
+                left.min(limits.max_xml_bytes)
+            } else {
+                left
+            };
+            let over = |size: String| {
+                too_large(
+                    &name,
+                    format!(
+                        "unpacks to {size} bytes, beyond the limit of {} ({} bytes \
+                         unpacked for the whole archive, {} for modelDescription.xml)",
+                        limit, limits.max_total_bytes, limits.max_xml_bytes
+                    ),
+                )
+            };
+            // The declared size first (cheap), then the bytes as they come: a header
+            // may lie.
+            if entry.size() > limit {
+                return Err(over(entry.size().to_string()));
+            }
+            match copy_limited(&mut entry, &mut out, limit) {
+                Ok(Some(n)) => total += n,
+                Ok(None) => return Err(over(format!("more than {limit}"))),
+                Err(CopyError::Read(e)) => {
+                    return Err(Error::Zip {
+                        path: fmu.to_path_buf(),
+                        message: format!("the entry {name:?}: {e}"),
+                    })
+                }
+                Err(CopyError::Write(e)) => return Err(io(&target)(e)),
+            }
+        }
+        contents.push(name);
+    }
+    Ok((dir, contents))
+}
+
 /// An extracted FMU. The folder (mode 0700) is removed when the last handle drops.
 #[derive(Debug)]
 pub struct Archive {
@@ -90,97 +189,7 @@ impl Archive {
     /// [`Archive::extract`] with other limits.
     pub fn extract_with(fmu: impl AsRef<Path>, limits: &Limits) -> Result<Archive> {
         let fmu = fmu.as_ref();
-        let io = |path: &Path| {
-            let path = path.to_path_buf();
-            move |source| Error::Io { path, source }
-        };
-        let dir = tempfile::Builder::new()
-            .prefix("fmi2-import-")
-            .tempdir()
-            .map_err(io(&std::env::temp_dir()))?;
-        let file = std::fs::File::open(fmu).map_err(io(fmu))?;
-        let zip_err = |e: zip::result::ZipError| Error::Zip {
-            path: fmu.to_path_buf(),
-            message: e.to_string(),
-        };
-        let mut zip = zip::ZipArchive::new(file).map_err(zip_err)?;
-        let too_large = |entry: &str, what: String| Error::TooLarge {
-            archive: fmu.to_path_buf(),
-            entry: entry.to_owned(),
-            what,
-        };
-        if zip.len() > limits.max_entries {
-            return Err(too_large(
-                "",
-                format!(
-                    "has {} entries, more than the limit of {}",
-                    zip.len(),
-                    limits.max_entries
-                ),
-            ));
-        }
-        let mut contents = Vec::with_capacity(zip.len());
-        let mut total = 0u64;
-        for i in 0..zip.len() {
-            let mut entry = zip.by_index(i).map_err(zip_err)?;
-            let name = entry.name().to_owned();
-            let unsafe_entry = |why| Error::UnsafeEntry {
-                archive: fmu.to_path_buf(),
-                entry: name.clone(),
-                why,
-            };
-            let relative = safe_relative_path(&name).map_err(unsafe_entry)?;
-            if entry.is_symlink() {
-                return Err(unsafe_entry("is a symbolic link"));
-            }
-            let target = dir.path().join(&relative);
-            if entry.is_dir() {
-                std::fs::create_dir_all(&target).map_err(io(&target))?;
-            } else {
-                if let Some(parent) = target.parent() {
-                    std::fs::create_dir_all(parent).map_err(io(parent))?;
-                }
-                // create_new: an entry given twice does not overwrite the first.
-                let mut out = std::fs::OpenOptions::new()
-                    .write(true)
-                    .create_new(true)
-                    .open(&target)
-                    .map_err(io(&target))?;
-                let left = limits.max_total_bytes - total;
-                let limit = if relative == Path::new("modelDescription.xml") {
-                    left.min(limits.max_xml_bytes)
-                } else {
-                    left
-                };
-                let over = |size: String| {
-                    too_large(
-                        &name,
-                        format!(
-                            "unpacks to {size} bytes, beyond the limit of {} ({} bytes \
-                             unpacked for the whole archive, {} for modelDescription.xml)",
-                            limit, limits.max_total_bytes, limits.max_xml_bytes
-                        ),
-                    )
-                };
-                // The declared size first (cheap), then the bytes as they come: a header
-                // may lie.
-                if entry.size() > limit {
-                    return Err(over(entry.size().to_string()));
-                }
-                match copy_limited(&mut entry, &mut out, limit) {
-                    Ok(Some(n)) => total += n,
-                    Ok(None) => return Err(over(format!("more than {limit}"))),
-                    Err(CopyError::Read(e)) => {
-                        return Err(Error::Zip {
-                            path: fmu.to_path_buf(),
-                            message: format!("the entry {name:?}: {e}"),
-                        })
-                    }
-                    Err(CopyError::Write(e)) => return Err(io(&target)(e)),
-                }
-            }
-            contents.push(name);
-        }
+        let (dir, contents) = unpack(fmu, limits)?;
         Archive::read(fmu, dir, contents)
     }
 

@@ -31,7 +31,7 @@ mod fmu;
 mod instance;
 mod library;
 
-pub use archive::{copy_limited, Archive, CopyError, Limits, PLATFORM};
+pub use archive::{copy_limited, unpack, Archive, CopyError, Limits, PLATFORM};
 pub use error::{status_name, Error, RawStatus, Result, Status};
 pub use fmi2_sys as sys;
 pub use fmu::{find_cdylib, Fmu};

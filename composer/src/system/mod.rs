@@ -30,8 +30,9 @@ mod parser;
 mod resolve;
 mod value;
 
-pub use catalog::{Catalog, CatalogError, FmuEntry, MemoryCatalog, SearchPath};
+pub use catalog::{read_fmu, Catalog, CatalogError, FmuEntry, MemoryCatalog, SearchPath};
 pub use diagnostics::{Diagnostic, Diagnostics, Kind, Severity, Source};
+pub use lexer::written;
 pub use value::{real, Value};
 
 use model_description::ModelDescription;

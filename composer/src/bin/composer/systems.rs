@@ -14,15 +14,45 @@ fn rendered(d: &system::Diagnostics) -> String {
     d.render(std::io::stderr().is_terminal())
 }
 
+/// A loaded system, and the unpacked SSP archive its FMUs are in (if it came from one),
+/// kept until the run is done.
+pub struct Loaded {
+    system: System,
+    _archive: Option<composer::ssp_import::Imported>,
+}
+
+impl std::ops::Deref for Loaded {
+    type Target = System;
+    fn deref(&self) -> &System {
+        &self.system
+    }
+}
+
+impl std::ops::DerefMut for Loaded {
+    fn deref_mut(&mut self) -> &mut System {
+        &mut self.system
+    }
+}
+
 /// Loads the system with its `--set` overrides; prints its warnings.
-fn load(a: &SystemArgs) -> Result<System, Failure> {
+fn load(a: &SystemArgs) -> Result<Loaded, Failure> {
     load_with(a, &a.set)
 }
 
-/// Loads the system with the overrides `set` (one point of a sweep).
-pub fn load_with(a: &SystemArgs, set: &[String]) -> Result<System, Failure> {
-    let catalog = SearchPath::standard(&a.system, &a.fmu_path);
-    let mut s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
+/// Loads the system (a `.mo` file, or an `.ssp` archive) with the overrides `set` (one
+/// point of a sweep).
+pub fn load_with(a: &SystemArgs, set: &[String]) -> Result<Loaded, Failure> {
+    let (mut s, ssp) = if composer::ssp_import::is_ssp(&a.system) {
+        let imported = composer::ssp_import::import(&a.system).map_err(Failure::Usage)?;
+        for note in &imported.notes {
+            eprintln!("composer: note: {note}");
+        }
+        (imported.system.clone(), Some(imported))
+    } else {
+        let catalog = SearchPath::standard(&a.system, &a.fmu_path);
+        let s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
+        (s, None)
+    };
     for assignment in set {
         s.set(assignment)
             .map_err(|d| Failure::Usage(rendered(&d)))?;
@@ -30,7 +60,10 @@ pub fn load_with(a: &SystemArgs, set: &[String]) -> Result<System, Failure> {
     if !s.warnings.is_empty() {
         eprint!("{}", rendered(&s.warnings));
     }
-    Ok(s)
+    Ok(Loaded {
+        system: s,
+        _archive: ssp,
+    })
 }
 
 /// `composer run`.
