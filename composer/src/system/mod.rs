@@ -30,9 +30,10 @@ mod parser;
 mod resolve;
 mod value;
 
-pub use catalog::{Catalog, CatalogError, FmuEntry, MemoryCatalog, SearchPath};
+pub use catalog::{read_fmu, Catalog, CatalogError, FmuEntry, MemoryCatalog, SearchPath};
 pub use diagnostics::{Diagnostic, Diagnostics, Kind, Severity, Source};
-pub use value::Value;
+pub use lexer::written;
+pub use value::{real, Value};
 
 use model_description::ModelDescription;
 use std::path::{Path, PathBuf};

@@ -22,6 +22,8 @@ pub enum Command {
     /// declared order, or --jacobi) and writes `time` and one `component.variable` column
     /// per recorded variable, one row per communication point. Prints one summary line.
     Run(RunArgs),
+    /// Export a system file as an SSP 1.0 archive (SystemStructure.ssd and the FMUs)
+    ExportSsp(ExportSspArgs),
     /// Check a system file against its FMUs without running it
     Check(SystemArgs),
     /// List the components of a system and their variables (causality, type, unit, start)
@@ -36,7 +38,34 @@ pub enum Command {
     /// flushed as each finishes), DIR/summary.json, and histograms of M, M' and the dwell
     /// times and the survival curve as SVG. An interrupted ensemble is completed with
     /// --resume, which runs only the missing drops and ends with the same files.
+    ///
+    /// Sweeps: a --set whose value is a list (`controller.lim=0.02,0.04` or `{...}`) or a
+    /// range (`plant.drive_hi=0.2:0.1:0.5`, start:step:stop) runs the ensemble at every
+    /// point of the product of the swept values, each in its own sub-folder of DIR
+    /// (`00_controller.lim=0.02`, ...), with DIR/sweep.csv tabulating the points.
     Ensemble(EnsembleArgs),
+    /// Run every data set of the paper at its size and write the reproduction report
+    ///
+    /// Table I (3D), the 2D sets of section IV.E, the strategies beyond the paper, the
+    /// model's characteristic numbers, the rho period distribution (Fig. 3b) and the
+    /// timescale study, as Markdown with SVG figures and results.json in --out; the
+    /// ensembles' folders in --data.
+    Reproduce(ReproduceArgs),
+    /// Join the shards of an ensemble (DIR/shard-K/, from `ensemble --shard K/N`) into
+    /// the files one run writes, byte for byte; a sweep's folder merges every point
+    ///
+    /// Refuses missing or incomplete shards, duplicate drops, and shards of different
+    /// systems, overrides, seeds, sizes or versions, saying what to rerun.
+    Merge(MergeArgs),
+    /// Run an ensemble (or a sweep) on a Slurm cluster: one job array of shards and a
+    /// merge job after it
+    ///
+    /// Writes DIR/slurm/array.sh (task t runs sweep point t / M, shard t % M of M, with
+    /// --resume) and DIR/slurm/merge.sh (`composer merge DIR`); --submit submits both
+    /// with sbatch, the merge with --dependency=afterok. After a failed task, rerun with
+    /// --resume --submit: only the unfinished shards run again. The composer binary, the
+    /// system file, its FMUs and DIR must be on a file system every node sees.
+    Slurm(SlurmArgs),
 }
 
 /// A system file and where its FMUs are found.
@@ -52,7 +81,9 @@ pub struct SystemArgs {
     pub fmu_path: Vec<PathBuf>,
     /// Set a parameter or input start value, as in the system file: `plant.seed=7`,
     /// `controller.strategy=Strategy.naive`, or a system parameter `seed=7` (repeatable)
-    #[arg(long = "set", value_name = "NAME=VALUE")]
+    /// (`ensemble` and `slurm`: a list `a,b,c` or a range `start:step:stop` sweeps it;
+    /// `--sweep` is the same flag)
+    #[arg(long = "set", visible_alias = "sweep", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
 }
 
@@ -73,6 +104,15 @@ pub struct RunArgs {
     /// point: one step of delay on every connection) instead of Gauss-Seidel
     #[arg(long)]
     pub jacobi: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportSspArgs {
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// The archive to write
+    #[arg(short = 'o', long = "out", value_name = "FILE.ssp")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -110,6 +150,18 @@ pub struct EnsembleArgs {
     /// Complete the ensemble in DIR: run only the drops missing from its drops.csv
     #[arg(long)]
     pub resume: bool,
+    /// Also write the first K drops' whole runs (every output at every communication
+    /// point) to DIR/trajectories/drop-NNNNNN.csv, for figures
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub trajectories: u64,
+    /// Run only shard K of N (0 <= K < N): the contiguous drops floor(K D/N) ..
+    /// floor((K+1) D/N), into DIR/shard-K/; `composer merge DIR` joins the shards into
+    /// the files one run writes. With --resume a shard starts afresh if it has no folder
+    #[arg(long, value_name = "K/N", value_parser = composer::drops::Shard::parse)]
+    pub shard: Option<composer::drops::Shard>,
+    /// Run only point P (0-based, in the order of DIR/sweep.json) of a sweep
+    #[arg(long, value_name = "P")]
+    pub point: Option<u64>,
 }
 
 impl EnsembleArgs {
@@ -132,4 +184,73 @@ impl EnsembleArgs {
 /// The processors this process may use.
 pub fn available_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// The folder of the example system files
+    #[arg(long, value_name = "DIR", default_value = "examples")]
+    pub examples: PathBuf,
+    /// A folder searched for the FMUs, as in `composer run` (repeatable)
+    #[arg(long, value_name = "DIR")]
+    pub fmu_path: Vec<PathBuf>,
+    /// The ensembles' folders (drops.csv, summary.json, figures), one per data set
+    #[arg(long, value_name = "DIR", default_value = "target/reproduction")]
+    pub data: PathBuf,
+    /// Where the report (README.md), its figures and results.json go
+    #[arg(long, value_name = "DIR", default_value = "docs/reproduction")]
+    pub out: PathBuf,
+    /// Parallel jobs [default: the available cores]
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// The fraction of the paper's drop counts (1: the reproduction; less for a quick
+    /// look, and the report says so)
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = finite)]
+    pub fraction: f64,
+    /// Complete the data sets already in --data instead of running them afresh
+    #[arg(long)]
+    pub resume: bool,
+    /// The source revision to print in the report [default: unknown]
+    #[arg(long, value_name = "REV", default_value = "unknown")]
+    pub revision: String,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The ensemble's folder (the --out of its shards)
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SlurmArgs {
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// Number of drops of each ensemble (>= 1)
+    #[arg(long, value_name = "N")]
+    pub drops: u64,
+    /// Seed of drop 0: drop i has seed S + i, whatever the shards
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Shards of each ensemble (array tasks per sweep point), 1..=N
+    #[arg(long, value_name = "M")]
+    pub shards: u64,
+    /// The output folder, on a shared file system
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Threads of each task (its --cpus-per-task)
+    #[arg(long, value_name = "J", default_value_t = 1)]
+    pub jobs: usize,
+    /// Slurm partition (sbatch --partition)
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit of each task (sbatch --time, e.g. 1:00:00)
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// Submit the array and the merge job with sbatch
+    #[arg(long)]
+    pub submit: bool,
+    /// Only the shards not yet complete in DIR
+    #[arg(long)]
+    pub resume: bool,
 }

@@ -8,6 +8,7 @@
 //! ```
 
 mod args;
+mod cluster;
 mod systems;
 
 use args::{Cli, Command};
@@ -19,10 +20,14 @@ fn main() -> std::process::ExitCode {
         "composer",
         match cli.command {
             Command::Run(a) => systems::run(&a),
+            Command::ExportSsp(a) => systems::export_ssp(&a),
             Command::Check(a) => systems::check(&a),
             Command::List(a) => systems::list(&a),
             Command::Plot(a) => systems::plot(&a),
             Command::Ensemble(a) => systems::ensemble(&a),
+            Command::Reproduce(a) => systems::reproduce(&a),
+            Command::Merge(a) => systems::merge(&a),
+            Command::Slurm(a) => cluster::slurm(&a),
         },
     )
 }

@@ -1,6 +1,6 @@
 //! The subcommands on system files: `run`, `check`, `list`, and `plot` of a run's CSV.
 
-use crate::args::{EnsembleArgs, PlotArgs, RunArgs, SystemArgs};
+use crate::args::{EnsembleArgs, ExportSspArgs, PlotArgs, ReproduceArgs, RunArgs, SystemArgs};
 use cavity_qed::cli::{check_writable, print, Failure};
 use composer::master::Scheme;
 use composer::run::{run_to_file, FmuCache, RunOptions};
@@ -14,18 +14,56 @@ fn rendered(d: &system::Diagnostics) -> String {
     d.render(std::io::stderr().is_terminal())
 }
 
+/// A loaded system, and the unpacked SSP archive its FMUs are in (if it came from one),
+/// kept until the run is done.
+pub struct Loaded {
+    system: System,
+    _archive: Option<composer::ssp_import::Imported>,
+}
+
+impl std::ops::Deref for Loaded {
+    type Target = System;
+    fn deref(&self) -> &System {
+        &self.system
+    }
+}
+
+impl std::ops::DerefMut for Loaded {
+    fn deref_mut(&mut self) -> &mut System {
+        &mut self.system
+    }
+}
+
 /// Loads the system with its `--set` overrides; prints its warnings.
-fn load(a: &SystemArgs) -> Result<System, Failure> {
-    let catalog = SearchPath::standard(&a.system, &a.fmu_path);
-    let mut s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
-    for assignment in &a.set {
+fn load(a: &SystemArgs) -> Result<Loaded, Failure> {
+    load_with(a, &a.set)
+}
+
+/// Loads the system (a `.mo` file, or an `.ssp` archive) with the overrides `set` (one
+/// point of a sweep).
+pub fn load_with(a: &SystemArgs, set: &[String]) -> Result<Loaded, Failure> {
+    let (mut s, ssp) = if composer::ssp_import::is_ssp(&a.system) {
+        let imported = composer::ssp_import::import(&a.system).map_err(Failure::Usage)?;
+        for note in &imported.notes {
+            eprintln!("composer: note: {note}");
+        }
+        (imported.system.clone(), Some(imported))
+    } else {
+        let catalog = SearchPath::standard(&a.system, &a.fmu_path);
+        let s = system::load(&a.system, &catalog).map_err(|d| Failure::Usage(rendered(&d)))?;
+        (s, None)
+    };
+    for assignment in set {
         s.set(assignment)
             .map_err(|d| Failure::Usage(rendered(&d)))?;
     }
     if !s.warnings.is_empty() {
         eprint!("{}", rendered(&s.warnings));
     }
-    Ok(s)
+    Ok(Loaded {
+        system: s,
+        _archive: ssp,
+    })
 }
 
 /// `composer run`.
@@ -64,6 +102,20 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         "{}: {summary}; wrote {}\n",
         system.name,
         out.display()
+    ))
+}
+
+/// `composer export-ssp`.
+pub fn export_ssp(a: &ExportSspArgs) -> Result<(), Failure> {
+    let s = load(&a.system)?;
+    check_writable("--out", &a.out)?;
+    composer::ssp::export(&s, &a.out).map_err(Failure::Other)?;
+    print(&format!(
+        "{}: wrote {} ({} components, {} connections)\n",
+        s.name,
+        a.out.display(),
+        s.components.len(),
+        s.connections.len()
     ))
 }
 
@@ -175,26 +227,100 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
     ))
 }
 
-/// `composer ensemble`.
+/// `composer ensemble`: one ensemble, or one per point of a sweep; all drops, or one
+/// shard's.
 pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
     if a.drops == 0 {
         return Err(Failure::invalid("--drops", 0, "a whole number >= 1"));
     }
     let jobs = a.jobs()?;
-    let system = load(&a.system)?;
+    let points =
+        composer::sweep::expand(&a.system.set).map_err(|e| Failure::Usage(e.to_string()))?;
+    let selected: Vec<usize> = match a.point {
+        Some(p) if (p as usize) < points.len() => vec![p as usize],
+        Some(p) => {
+            return Err(Failure::invalid(
+                "--point",
+                p,
+                format!("a point of the sweep, 0..{}", points.len() - 1),
+            ))
+        }
+        None => (0..points.len()).collect(),
+    };
     let text = std::fs::read_to_string(&a.system.system)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.system.system.display())))?;
+    // Every point's system loads before any drop runs: a mistake in the last point's
+    // value is found at once, not after hours.
+    let systems = points
+        .iter()
+        .map(|p| load_with(&a.system, &p.assignments))
+        .collect::<Result<Vec<_>, _>>()?;
+    let sweep = points.len() > 1;
+    if sweep {
+        composer::sweep::write_layout(&a.out, &points).map_err(Failure::Other)?;
+    }
+    let mut table = Vec::new();
+    for &i in &selected {
+        let p = &points[i];
+        let mut out = if sweep {
+            a.out.join(composer::sweep::folder(&points, p))
+        } else {
+            a.out.clone()
+        };
+        if let Some(shard) = a.shard {
+            out = out.join(shard.folder());
+        }
+        if sweep {
+            eprintln!(
+                "composer: sweep point {}/{}: {}",
+                p.index + 1,
+                points.len(),
+                p.swept.join(" ")
+            );
+        }
+        let (lines, summary) = one_ensemble(a, &systems[i], &text, &p.assignments, &out, jobs)?;
+        print(&lines)?;
+        if let Some(s) = summary {
+            table.push((p.clone(), composer::sweep::folder(&points, p), s));
+        }
+    }
+    if sweep && table.len() == points.len() {
+        let path = composer::report::write_sweep(&a.out, &table).map_err(Failure::Other)?;
+        print(&format!(
+            "wrote {} ({} points)\n",
+            path.display(),
+            points.len()
+        ))?;
+    }
+    Ok(())
+}
+
+/// Runs one ensemble (or one shard of it) into `out` and writes its report; returns the
+/// lines to print and the summary (none for a shard: `composer merge` writes the report).
+fn one_ensemble(
+    a: &EnsembleArgs,
+    system: &System,
+    text: &str,
+    overrides: &[String],
+    out: &std::path::Path,
+    jobs: usize,
+) -> Result<(String, Option<composer::report::Summary>), Failure> {
+    // A shard's task may run for the first time or again after a failure: with
+    // --resume it starts afresh where nothing was written yet.
+    let resume = a.resume && (a.shard.is_none() || out.join("ensemble.json").exists());
     let spec = composer::drops::Spec {
         drops: a.drops,
         seed: a.seed,
         jobs,
-        out: a.out.clone(),
-        resume: a.resume,
+        out: out.to_path_buf(),
+        resume,
+        shard: a.shard,
+        trajectories: a.trajectories,
     };
     let bar = progress_bar(a.drops);
     let start = std::time::Instant::now();
     let (manifest, rows) =
-        composer::drops::run_ensemble(&system, &text, &a.system.set, &spec, &|done, total| {
+        composer::drops::run_ensemble(system, text, overrides, &spec, &|done, total| {
             bar(done, total)
         })
         .map_err(|e| match e {
@@ -203,40 +329,43 @@ pub fn ensemble(a: &EnsembleArgs) -> Result<(), Failure> {
             other => Failure::Other(other.to_string()),
         })?;
     let wall = start.elapsed().as_secs_f64();
-    let s = composer::report::write(&a.out, &manifest, &rows).map_err(Failure::Other)?;
-    let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
-        (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
-        (Some(m), None) => format!("{:.1} us", m * 1e6),
-        _ => "-".into(),
+    if let Some(shard) = a.shard {
+        let range = manifest.range();
+        let triggers = rows.iter().filter(|r| r.trigger_time.is_some()).count();
+        let lines = format!(
+            "{}: shard {}/{}: drops {}..{} (seeds {}..{}), {jobs} jobs, {wall:.1} s, {triggers} \
+             triggered\nwrote {}/drops.csv; when every shard is done: composer merge {}\n",
+            system.name,
+            shard.index,
+            shard.count,
+            range.start,
+            range.end,
+            a.seed + range.start,
+            a.seed + range.end.max(1) - 1,
+            out.display(),
+            out.parent().map_or(out, |p| p).display()
+        );
+        return Ok((lines, None));
+    }
+    let s = composer::report::write(out, &manifest, &rows).map_err(Failure::Other)?;
+    let trajectories = if a.trajectories > 0 {
+        format!(
+            "wrote {}/trajectories/ (drops 0..{})\n",
+            out.display(),
+            a.trajectories.min(a.drops)
+        )
+    } else {
+        String::new()
     };
-    let plain = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
-        (Some(m), Some(e)) => format!("{m:.3} ± {e:.3} (n = {})", x.n),
-        (Some(m), None) => format!("{m:.3} (n = {})", x.n),
-        _ => format!("- (n = {})", x.n),
-    };
-    print(&format!(
-        "{}: {} drops (seeds {}..{}), {jobs} jobs, {wall:.1} s\n\
-         triggered:        {} ({:.1} %)\n\
-         dwell >= 615 us:  {}\n\
-         mean dwell:       {}\n\
-         lifetime:         {} ({} losses)\n\
-         mean M:           {}\n\
-         mean M':          {}\n\
-         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n",
+    let lines = format!(
+        "{}: {} drops (seeds {}..{}), {jobs} jobs, {wall:.1} s\n{}{trajectories}",
         system.name,
         a.drops,
         a.seed,
         a.seed + a.drops - 1,
-        s.triggers,
-        100.0 * s.trigger_fraction.mean.unwrap_or(0.0),
-        s.dwell_ge_615us,
-        us(&s.mean_dwell_s),
-        us(&s.lifetime_s.estimate),
-        s.lifetime_s.losses,
-        plain(&s.mean_m),
-        plain(&s.mean_m_prime),
-        a.out.display()
-    ))
+        statistics(&s, out)
+    );
+    Ok((lines, Some(s)))
 }
 
 /// Progress: a bar with rate and ETA on a terminal, a plain line every 10 % otherwise.
@@ -262,5 +391,128 @@ fn progress_bar(total: u64) -> Box<dyn Fn(u64, u64) + Sync> {
                 eprintln!("composer: {done}/{total} drops");
             }
         })
+    }
+}
+
+/// `composer reproduce`.
+pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
+    if !(a.fraction > 0.0 && a.fraction <= 1.0) {
+        return Err(Failure::invalid(
+            "--fraction",
+            a.fraction,
+            "a fraction in (0, 1]",
+        ));
+    }
+    let cores = crate::args::available_cores();
+    let jobs = a.jobs.unwrap_or(cores);
+    if !(1..=4 * cores).contains(&jobs) {
+        return Err(Failure::invalid(
+            "--jobs",
+            jobs,
+            format!("1..={}", 4 * cores),
+        ));
+    }
+    if !a.examples.join("WaitCycle3D.mo").exists() {
+        return Err(Failure::Usage(format!(
+            "--examples {}: no WaitCycle3D.mo there; give the folder of the example systems",
+            a.examples.display()
+        )));
+    }
+    let command: Vec<String> = std::env::args()
+        .skip(1)
+        .map(|s| if s.contains(' ') { format!("'{s}'") } else { s })
+        .collect();
+    let options = composer::reproduce::Options {
+        examples: a.examples.clone(),
+        fmu_path: a.fmu_path.clone(),
+        data: a.data.clone(),
+        out: a.out.clone(),
+        jobs,
+        fraction: a.fraction,
+        resume: a.resume,
+        command: format!("composer {}", command.join(" ")),
+        revision: a.revision.clone(),
+    };
+    let start = std::time::Instant::now();
+    let r = composer::reproduce::run(options, &|step| {
+        eprintln!("composer: [{:6.1} s] {step}", start.elapsed().as_secs_f64())
+    })
+    .map_err(Failure::Other)?;
+    let path = composer::reproduce::write(&r).map_err(Failure::Other)?;
+    print(&format!(
+        "wrote {} ({} data sets, {:.1} min)\n",
+        path.display(),
+        r.sets.len(),
+        r.wall / 60.0
+    ))
+}
+
+/// The summary's lines: triggers, dwell, lifetime, M and M′, and the files written.
+fn statistics(s: &composer::report::Summary, out: &std::path::Path) -> String {
+    let us = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
+        (Some(m), Some(e)) => format!("{:.1} ± {:.1} us", m * 1e6, e * 1e6),
+        (Some(m), None) => format!("{:.1} us", m * 1e6),
+        _ => "-".into(),
+    };
+    let plain = |x: &composer::report::Stat| match (x.mean, x.standard_error) {
+        (Some(m), Some(e)) => format!("{m:.3} ± {e:.3} (n = {})", x.n),
+        (Some(m), None) => format!("{m:.3} (n = {})", x.n),
+        _ => format!("- (n = {})", x.n),
+    };
+    format!(
+        "triggered:        {} ({:.1} %)\n\
+         dwell >= 615 us:  {}\n\
+         mean dwell:       {}\n\
+         lifetime:         {} ({} losses)\n\
+         mean M:           {}\n\
+         mean M':          {}\n\
+         wrote {}/drops.csv, summary.json, m.svg, m_prime.svg, dwell.svg, survival.svg\n",
+        s.triggers,
+        100.0 * s.trigger_fraction.mean.unwrap_or(0.0),
+        s.dwell_ge_615us,
+        us(&s.mean_dwell_s),
+        us(&s.lifetime_s.estimate),
+        s.lifetime_s.losses,
+        plain(&s.mean_m),
+        plain(&s.mean_m_prime),
+        out.display()
+    )
+}
+
+/// `composer merge`: the shards of an ensemble, or of every point of a sweep.
+pub fn merge(a: &crate::args::MergeArgs) -> Result<(), Failure> {
+    let one = |dir: &std::path::Path| -> Result<composer::report::Summary, Failure> {
+        let (manifest, rows) = composer::merge::merge(dir).map_err(Failure::Usage)?;
+        let s = composer::report::write(dir, &manifest, &rows).map_err(Failure::Other)?;
+        print(&format!(
+            "{}: merged {} drops (seeds {}..{})\n{}",
+            manifest.system,
+            manifest.drops,
+            manifest.seed,
+            manifest.seed + manifest.drops - 1,
+            statistics(&s, dir)
+        ))?;
+        Ok(s)
+    };
+    match composer::sweep::read_layout(&a.dir).map_err(Failure::Usage)? {
+        None => one(&a.dir).map(|_| ()),
+        Some(layout) => {
+            let mut table = Vec::new();
+            for p in &layout.points {
+                eprintln!(
+                    "composer: sweep point {}: {}",
+                    p.point.index,
+                    p.point.swept.join(" ")
+                );
+                let s = one(&a.dir.join(&p.folder))?;
+                table.push((p.point.clone(), p.folder.clone(), s));
+            }
+            let path = composer::report::write_sweep(&a.dir, &table).map_err(Failure::Other)?;
+            print(&format!(
+                "wrote {} ({} points)\n",
+                path.display(),
+                table.len()
+            ))
+        }
     }
 }
