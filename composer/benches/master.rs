@@ -3,8 +3,11 @@
 //! ```text
 //! cargo xtask fmu                          # packages the FMUs into target/fmu/
 //! cargo bench -p composer --bench master [-- --steps 200000 --reps 7 --seeds 24]
-//!                                        [--only ring|loop]
+//!                                        [--only ring|loop] [--fmu-dir DIR]
 //! ```
+//!
+//! `--fmu-dir` takes the FMUs from another folder than `target/fmu/` (to compare two
+//! builds in one session).
 //!
 //! 1. **Overhead per FMU per step, trivial FMUs.** N `Fmi2Example` FMUs (k = 1 s⁻¹,
 //!    x0 = 1, so x stays near 1 in the ring and no subnormal arithmetic creeps in) in a
@@ -50,7 +53,10 @@ fn root() -> PathBuf {
 
 /// The packaged FMUs' folder; exits with the fix if one is missing.
 fn fmu_dir() -> PathBuf {
-    let dir = root().join("target/fmu");
+    let dir = std::env::args()
+        .skip_while(|a| a != "--fmu-dir")
+        .nth(1)
+        .map_or_else(|| root().join("target/fmu"), PathBuf::from);
     for name in ["Fmi2Example", "AtomCavity", "FeedbackController"] {
         let p = dir.join(format!("{name}.fmu"));
         if !p.exists() {

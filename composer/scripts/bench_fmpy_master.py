@@ -3,7 +3,7 @@
 script, and prints the ratio per FMU per communication step.
 
     .venv/bin/python composer/scripts/bench_fmpy_master.py [--n 4] [--fmpy-steps 20000]
-        [--composer-steps 1000000] [--reps 3]
+        [--composer-steps 1000000] [--reps 3] [--composer BIN] [--fmu-dir DIR]
 
 Needs `cargo xtask fmu` (target/fmu/Fmi2Example.fmu) and `cargo build --release -p
 composer` first. A benchmark, not a test: the ratio moves with the machine's load, so it
@@ -113,12 +113,18 @@ def read_column(csv_path):
 
 
 def main():
+    global COMPOSER, FMU
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=4, help="FMUs in the ring")
     ap.add_argument("--fmpy-steps", type=int, default=20_000)
     ap.add_argument("--composer-steps", type=int, default=1_000_000)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--composer", type=Path, default=COMPOSER,
+                    help="the composer binary (default target/release/composer)")
+    ap.add_argument("--fmu-dir", type=Path, default=FMU.parent,
+                    help="the folder of Fmi2Example.fmu (default target/fmu)")
     a = ap.parse_args()
+    COMPOSER, FMU = a.composer, a.fmu_dir / "Fmi2Example.fmu"
     for p, fix in [(FMU, "cargo xtask fmu"), (COMPOSER, "cargo build --release -p composer")]:
         if not p.exists():
             sys.exit(f"error: {p} is missing: run `{fix}` first")
