@@ -240,12 +240,156 @@ impl VrIndex {
         }
     }
 
+    #[inline]
     fn get(&self, vr: u32) -> Option<usize> {
         match self {
             VrIndex::Dense(t) => t.get(vr as usize).copied().flatten().map(|i| i as usize),
             VrIndex::Sparse(m) => m.get(&vr).copied(),
         }
     }
+}
+
+/// The kinds of variables as bits, so that a get's type check is one mask test.
+pub(crate) mod kind {
+    use model_description::VarKind;
+    pub const REAL: u8 = 1;
+    pub const INTEGER: u8 = 2;
+    pub const ENUMERATION: u8 = 4;
+    pub const BOOLEAN: u8 = 8;
+    pub const STRING: u8 = 16;
+    pub fn of(k: &VarKind) -> u8 {
+        match k {
+            VarKind::Real { .. } => REAL,
+            VarKind::Integer { .. } => INTEGER,
+            VarKind::Enumeration { .. } => ENUMERATION,
+            VarKind::Boolean { .. } => BOOLEAN,
+            VarKind::String { .. } => STRING,
+        }
+    }
+}
+
+/// What a set of one variable needs to know on its common path, derived from its row:
+/// a value that passes these tests passes [`Instance::check_set`]'s rules too; one that
+/// does not goes through those rules, which give the error (or, for enumerations, the
+/// answer).
+#[derive(Clone, Copy, Debug)]
+struct Quick {
+    /// [`kind`] bit of the variable.
+    kind: u8,
+    /// The states (mask of [`State`]s) in which causality and variability allow a set;
+    /// 0 for variables that are never set, or only through the full rules.
+    settable_in: u8,
+    /// Real and Integer variables: `[lo, hi]`, an absent bound infinite.
+    lo: f64,
+    hi: f64,
+}
+
+impl Quick {
+    fn new(sv: &model_description::ScalarVariable) -> Self {
+        let settable_in = match (sv.causality, sv.variability) {
+            (_, Variability::Constant) => 0,
+            (Causality::Parameter, Variability::Fixed) => {
+                State::Instantiated as u8 | State::InitializationMode as u8
+            }
+            (Causality::Parameter | Causality::Input, _) => u8::MAX,
+            _ => 0,
+        };
+        let bound = |b: Option<f64>, absent: f64| b.unwrap_or(absent);
+        let (lo, hi) = match &sv.kind {
+            VarKind::Real { min, max, .. } => {
+                (bound(*min, f64::NEG_INFINITY), bound(*max, f64::INFINITY))
+            }
+            VarKind::Integer { min, max, .. } => (
+                bound(min.map(f64::from), f64::NEG_INFINITY),
+                bound(max.map(f64::from), f64::INFINITY),
+            ),
+            _ => (f64::NAN, f64::NAN),
+        };
+        Quick {
+            kind: kind::of(&sv.kind),
+            settable_in,
+            lo,
+            hi,
+        }
+    }
+
+    /// Whether setting `value` in `state` certainly passes every rule.
+    #[inline]
+    fn allows(&self, value: Value, state: State) -> bool {
+        if self.settable_in & state as u8 == 0 {
+            return false;
+        }
+        match value {
+            Value::Real(x) => {
+                self.kind == kind::REAL && x.is_finite() && x >= self.lo && x <= self.hi
+            }
+            Value::Integer(x) => {
+                self.kind == kind::INTEGER && f64::from(x) >= self.lo && f64::from(x) <= self.hi
+            }
+            Value::Boolean(_) => self.kind == kind::BOOLEAN,
+            Value::String(_) => self.kind == kind::STRING,
+        }
+    }
+}
+
+/// What every instance of `M` in the process shares: the model description (built from
+/// the declarations and the start values of a fresh model, validated), its GUID, the
+/// rows and the value-reference index. They are a function of `M` alone, so they are
+/// built once per process ([`shared`]) and a new instance only makes its model.
+pub(crate) struct Shared<M> {
+    md: ModelDescription,
+    guid: String,
+    /// The model's declared variables, in the order of `md.variables`.
+    rows: Vec<Variable<M>>,
+    /// Value reference → index into `rows`, `md.variables` and `quick`.
+    index: VrIndex,
+    quick: Vec<Quick>,
+}
+
+impl<M: Model> Shared<M> {
+    /// Builds and validates the table; `Err` is the message fmi2Instantiate logs.
+    fn build() -> Result<Self, String> {
+        let rows = M::variables();
+        let fresh = M::new(&InstanceContext::default());
+        let md = crate::variables::model_description(M::INFO, &rows, &fresh)
+            .map_err(|e| format!("the variable table of {}: {e}", M::INFO.name))?;
+        let problems: Vec<String> = md.validate().iter().map(|e| e.to_string()).collect();
+        if !problems.is_empty() {
+            return Err(format!(
+                "the variable table of {} is invalid (a build of inconsistent sources): {}",
+                md.model_name,
+                problems.join("; ")
+            ));
+        }
+        let guid = md.guid();
+        let index = VrIndex::new(md.variables.iter().map(|sv| sv.value_reference));
+        let quick = md.variables.iter().map(Quick::new).collect();
+        Ok(Shared {
+            md,
+            guid,
+            rows,
+            index,
+            quick,
+        })
+    }
+}
+
+/// The process's [`Shared`] part of `M`, built by the first call. A map by type, as a
+/// static cannot be generic; it holds one entry per model type (one in an FMU binary),
+/// built once and kept for the life of the process.
+fn shared<M: Model>() -> &'static Result<Shared<M>, String> {
+    type Entry = (std::any::TypeId, &'static (dyn std::any::Any + Send + Sync));
+    static ALL: std::sync::Mutex<Vec<Entry>> = std::sync::Mutex::new(Vec::new());
+    let id = std::any::TypeId::of::<M>();
+    let mut all = ALL.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, entry)) = all.iter().find(|(t, _)| *t == id) {
+        return entry
+            .downcast_ref()
+            .expect("the entry of a type holds that type's table");
+    }
+    let entry: &'static Result<Shared<M>, String> = Box::leak(Box::new(Shared::<M>::build()));
+    all.push((id, entry));
+    entry
 }
 
 /// Identifies our instances behind the opaque fmi2Component pointer.
@@ -256,12 +400,8 @@ pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
 pub struct Instance<M: Model> {
     pub(crate) magic: u64,
     pub(crate) log: LogTarget,
-    md: ModelDescription,
-    guid: String,
-    /// The model's declared variables, in the order of `md.variables`.
-    rows: Vec<Variable<M>>,
-    /// Value reference → index into `rows` and `md.variables`.
-    index: VrIndex,
+    /// The model description, rows and index, shared by the process's instances of `M`.
+    shared: &'static Shared<M>,
     ctx: InstanceContext,
     layer: LayerState,
     model: M,
@@ -274,7 +414,7 @@ pub struct Instance<M: Model> {
 impl<M: Model> std::fmt::Debug for Instance<M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Instance")
-            .field("model", &self.md.model_name)
+            .field("model", &self.shared.md.model_name)
             .field("instance_name", &self.ctx.instance_name)
             .field("state", &self.layer.state)
             .field("time", &self.layer.clock.now())
@@ -298,43 +438,26 @@ impl<M: Model> Instance<M> {
         ctx: InstanceContext,
         log: LogTarget,
     ) -> Result<Box<Self>, (LogTarget, String)> {
-        let rows = M::variables();
-        let model = M::new(&ctx);
-        let md = match crate::variables::model_description(M::INFO, &rows, &model) {
-            Ok(md) => md,
-            Err(e) => return Err((log, format!("the variable table of {}: {e}", M::INFO.name))),
+        let shared = match shared::<M>() {
+            Ok(shared) => shared,
+            Err(message) => return Err((log, message.clone())),
         };
-        let problems: Vec<String> = md.validate().iter().map(|e| e.to_string()).collect();
-        if !problems.is_empty() {
-            return Err((
-                log,
-                format!(
-                    "the variable table of {} is invalid (a build of inconsistent sources): {}",
-                    md.model_name,
-                    problems.join("; ")
-                ),
-            ));
-        }
-        let expected = md.guid();
-        if guid != expected {
+        if guid != shared.guid {
             return Err((
                 log,
                 format!(
                     "GUID mismatch: the importer passed {guid:?} but this binary of {} has \
-                     {expected:?}; the modelDescription.xml does not belong to this binary \
+                     {:?}; the modelDescription.xml does not belong to this binary \
                      (rebuild the FMU with `cargo xtask fmu`)",
-                    md.model_name
+                    shared.md.model_name, shared.guid
                 ),
             ));
         }
-        let index = VrIndex::new(md.variables.iter().map(|sv| sv.value_reference));
+        let model = M::new(&ctx);
         let inst = Box::new(Instance {
             magic: INSTANCE_MAGIC,
             log,
-            md,
-            guid: expected,
-            rows,
-            index,
+            shared,
             ctx,
             layer: LayerState::initial(),
             model,
@@ -351,18 +474,16 @@ impl<M: Model> Instance<M> {
         self.layer.state = s;
     }
 
-    fn lookup(
-        &self,
-        vr: u32,
-    ) -> Result<(&Variable<M>, &model_description::ScalarVariable), Failure> {
-        let i = self.index.get(vr).ok_or_else(|| {
+    /// The row index of a value reference.
+    #[inline]
+    fn index_of(&self, vr: u32) -> Result<usize, Failure> {
+        self.shared.index.get(vr).ok_or_else(|| {
             Failure::rejected(format!(
                 "unknown value reference {vr}: {} has no such variable (see its \
                  modelDescription.xml)",
-                self.md.model_name
+                self.shared.md.model_name
             ))
-        })?;
-        Ok((&self.rows[i], &self.md.variables[i]))
+        })
     }
 
     pub(crate) fn log_call(&self, f: impl FnOnce() -> String) {
@@ -373,8 +494,9 @@ impl<M: Model> Instance<M> {
 
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
         for c in categories {
-            if !self.md.log_categories.iter().any(|l| &l.name == c) {
+            if !self.shared.md.log_categories.iter().any(|l| &l.name == c) {
                 let known: Vec<&str> = self
+                    .shared
                     .md
                     .log_categories
                     .iter()
@@ -444,19 +566,21 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    /// Reads values through `get` after checking each VR's type (`types` are the
-    /// accepted kinds' names, e.g. `["Integer", "Enumeration"]`).
+    /// Reads values through `get` after checking each VR's type (`kinds` are the
+    /// accepted [`kind`] bits, e.g. `kind::INTEGER | kind::ENUMERATION`).
     pub(crate) fn get<T>(
         &self,
         vrs: &[u32],
         out: &mut [T],
-        types: &[&str],
+        kinds: u8,
         fname: &str,
         get: impl Fn(&Self, &Variable<M>) -> Result<T, ModelError>,
     ) -> CallResult {
+        let shared = self.shared;
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let (row, sv) = self.lookup(*vr)?;
-            if !types.contains(&sv.kind.type_name()) {
+            let i = self.index_of(*vr)?;
+            if shared.quick[i].kind & kinds == 0 {
+                let sv = &shared.md.variables[i];
                 return Err(Failure::rejected(format!(
                     "variable \"{}\" (value reference {vr}) is of type {}; read it with \
                      fmi2Get{} instead of {fname}",
@@ -465,10 +589,10 @@ impl<M: Model> Instance<M> {
                     getter_suffix(sv.kind.type_name())
                 )));
             }
-            *slot = get(self, row).map_err(|e| {
+            *slot = get(self, &shared.rows[i]).map_err(|e| {
                 Failure::rejected(format!(
                     "reading \"{}\" (value reference {vr}): {e}",
-                    sv.name
+                    shared.md.variables[i].name
                 ))
             })?;
         }
@@ -517,10 +641,11 @@ impl<M: Model> Instance<M> {
         for (vr, x) in vrs.iter().zip(values) {
             self.check_set(*vr, value(x), fname)?;
         }
+        let shared = self.shared;
         for (vr, x) in vrs.iter().zip(values) {
-            let i = self.index.get(*vr).expect("checked by check_set");
+            let i = shared.index.get(*vr).expect("checked by check_set");
             let model = &mut self.model;
-            match (&self.rows[i].access, value(x)) {
+            match (&shared.rows[i].access, value(x)) {
                 (Access::Real(_, Some(set)), Value::Real(x)) => set(model, x),
                 (Access::Integer(_, Some(set)), Value::Integer(x)) => set(model, x),
                 (Access::Boolean(_, Some(set)), Value::Boolean(x)) => set(model, x),
@@ -528,8 +653,8 @@ impl<M: Model> Instance<M> {
                 (other, _) => {
                     return Err(Failure::rejected(format!(
                         "setting \"{}\" (value reference {vr}): {}",
-                        self.md.variables[i].name,
-                        wrong_access(&self.rows[i], other)
+                        shared.md.variables[i].name,
+                        wrong_access(&shared.rows[i], other)
                     )))
                 }
             }
@@ -537,9 +662,27 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
+    #[inline]
     fn check_set(&self, vr: u32, value: Value, fname: &str) -> Result<(), Failure> {
-        let (_, sv) = self.lookup(vr)?;
+        let i = self.index_of(vr)?;
         let state = self.layer.state;
+        if self.shared.quick[i].allows(value, state) {
+            return Ok(());
+        }
+        self.check_set_rules(i, vr, value, state, fname)
+    }
+
+    /// Every rule of a set, with the message of the one that fails.
+    #[cold]
+    fn check_set_rules(
+        &self,
+        i: usize,
+        vr: u32,
+        value: Value,
+        state: State,
+        fname: &str,
+    ) -> Result<(), Failure> {
+        let sv = &self.shared.md.variables[i];
         // Built only on the error paths: a set is on every communication step of a master.
         let who = || format!("variable \"{}\" (value reference {vr})", sv.name);
         match (sv.causality, sv.variability) {
@@ -601,6 +744,7 @@ impl<M: Model> Instance<M> {
             }
             (VarKind::Enumeration { type_name, .. }, Value::Integer(x)) => {
                 let e = self
+                    .shared
                     .md
                     .enumeration(type_name)
                     .expect("validated at instantiation");
@@ -693,7 +837,7 @@ impl<M: Model> Instance<M> {
         self.model.save_state(&mut model);
         crate::state::seal(&Frame {
             version: FORMAT_VERSION,
-            guid: self.guid.clone(),
+            guid: self.shared.guid.clone(),
             layer: self.layer,
             model,
         })
@@ -703,10 +847,10 @@ impl<M: Model> Instance<M> {
     /// loaded from it (a fresh instance, so a failure leaves `self` untouched).
     fn parse(&self, bytes: &[u8]) -> Result<(LayerState, M), ModelError> {
         let frame: Frame<LayerState> = crate::state::open(bytes)?;
-        if frame.guid != self.guid {
+        if frame.guid != self.shared.guid {
             return Err(ModelError::new(format!(
                 "the FMU state belongs to GUID {:?}, not to this FMU ({:?})",
-                frame.guid, self.guid
+                frame.guid, self.shared.guid
             )));
         }
         if frame.layer.state == State::Fatal {

@@ -4,7 +4,7 @@
 
 use super::args::{null_args, slice_arg, slice_mut_arg, str_arg};
 use super::guard::guarded;
-use crate::instance::{c_string, mask, Instance, Value};
+use crate::instance::{c_string, kind, mask, Instance, Value};
 use crate::model::{Model, ModelError};
 use crate::variables::Variable;
 use fmi2_sys::{fmi2Component, fmi2Status, fmi2String, fmi2ValueReference};
@@ -20,8 +20,8 @@ pub(crate) trait FmiType {
     type Staged: Clone;
     const GET: &'static str;
     const SET: &'static str;
-    /// The variable kinds this type reads (`type_name`s of the table).
-    const KINDS: &'static [&'static str];
+    /// The variable kinds this type reads ([`kind`] bits).
+    const KINDS: u8;
     /// Whether a get keeps its results alive in the instance (strings).
     const KEEPS_RESULTS: bool = false;
 
@@ -56,7 +56,7 @@ macro_rules! numeric {
                 type Staged = $c;
                 const GET: &'static str = $get;
                 const SET: &'static str = $set;
-                const KINDS: &'static [&'static str] = $kinds;
+                const KINDS: u8 = $kinds;
                 fn read<M: Model>(
                     $inst: &Instance<M>,
                     $row: &Variable<M>,
@@ -76,11 +76,11 @@ macro_rules! numeric {
 }
 
 numeric! {
-    Real: f64, "fmi2GetReal", "fmi2SetReal", &["Real"],
+    Real: f64, "fmi2GetReal", "fmi2SetReal", kind::REAL,
         read(inst, row) inst.read_real(row), value(x) Value::Real(*x);
-    Integer: c_int, "fmi2GetInteger", "fmi2SetInteger", &["Integer", "Enumeration"],
+    Integer: c_int, "fmi2GetInteger", "fmi2SetInteger", kind::INTEGER | kind::ENUMERATION,
         read(inst, row) inst.read_integer(row), value(x) Value::Integer(*x);
-    Boolean: c_int, "fmi2GetBoolean", "fmi2SetBoolean", &["Boolean"],
+    Boolean: c_int, "fmi2GetBoolean", "fmi2SetBoolean", kind::BOOLEAN,
         read(inst, row) inst.read_boolean(row).map(c_int::from),
         value(x) Value::Boolean(*x != 0);
 }
@@ -91,7 +91,7 @@ impl FmiType for Str {
     type Staged = String;
     const GET: &'static str = "fmi2GetString";
     const SET: &'static str = "fmi2SetString";
-    const KINDS: &'static [&'static str] = &["String"];
+    const KINDS: u8 = kind::STRING;
     const KEEPS_RESULTS: bool = true;
     fn read<M: Model>(
         inst: &Instance<M>,
