@@ -7,6 +7,7 @@ use std::collections::VecDeque;
 use std::ffi::{c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr::null_mut;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 /// How to instantiate. The defaults are an importer's usual call; the overrides of the
@@ -55,35 +56,41 @@ pub struct LogRecord {
     pub has_printf_directive: bool,
 }
 
-/// The latest lines, and how many were logged in all (to tell a call's own lines).
+/// The latest lines.
 #[derive(Debug)]
 struct LogBuffer {
     lines: VecDeque<LogRecord>,
     capacity: usize,
-    count: u64,
 }
 
 /// The logger's environment: boxed, so its address stays fixed while the instance lives.
+/// `count` is how many lines were logged in all (to tell a call's own lines): every call
+/// reads it before it starts, so it is an atomic beside the lock rather than under it,
+/// and the common call, which logs nothing, takes no lock.
 #[derive(Debug)]
-struct LogSink(Mutex<LogBuffer>);
+struct LogSink {
+    buffer: Mutex<LogBuffer>,
+    count: AtomicU64,
+}
 
 impl LogSink {
     fn lock(&self) -> MutexGuard<'_, LogBuffer> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
+        self.buffer.lock().unwrap_or_else(|e| e.into_inner())
     }
+    #[inline]
     fn mark(&self) -> u64 {
-        self.lock().count
+        self.count.load(Ordering::Acquire)
     }
     /// The lines logged since `mark` that are still kept.
     fn since(&self, mark: u64) -> Vec<LogRecord> {
         let b = self.lock();
-        let n = usize::try_from(b.count - mark).unwrap_or(usize::MAX);
+        let n = usize::try_from(self.count.load(Ordering::Acquire) - mark).unwrap_or(usize::MAX);
         let skip = b.lines.len().saturating_sub(n);
         b.lines.iter().skip(skip).cloned().collect()
     }
     fn last_since(&self, mark: u64) -> Option<String> {
         let b = self.lock();
-        (b.count > mark)
+        (self.count.load(Ordering::Acquire) > mark)
             .then(|| b.lines.back().map(|r| r.message.clone()))
             .flatten()
     }
@@ -96,7 +103,8 @@ impl LogSink {
             b.lines.pop_front();
         }
         b.lines.push_back(record);
-        b.count += 1;
+        // Under the lock, so `since` sees the lines and the count together.
+        self.count.fetch_add(1, Ordering::Release);
     }
 }
 
@@ -184,7 +192,7 @@ pub struct Instance {
 // SAFETY: the component is owned by this value alone and never used concurrently (no
 // `Sync`); the FMU keeps no thread affinity (FMUs of this project keep no thread-local
 // state, and FMI 2.0 allows calling an instance from the thread the importer chooses).
-// The logger's environment is a Mutex.
+// The logger's environment is a Mutex and an atomic.
 unsafe impl Send for Instance {}
 
 impl Drop for Instance {
@@ -250,11 +258,13 @@ impl Instance {
             .or(fmu.resource_uri())
             .map(|r| c_string(CALL, "fmuResourceLocation", r))
             .transpose()?;
-        let log = Box::new(LogSink(Mutex::new(LogBuffer {
-            lines: VecDeque::new(),
-            capacity: o.log_capacity,
-            count: 0,
-        })));
+        let log = Box::new(LogSink {
+            buffer: Mutex::new(LogBuffer {
+                lines: VecDeque::new(),
+                capacity: o.log_capacity,
+            }),
+            count: AtomicU64::new(0),
+        });
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_fn()),
             allocateMemory: Some(libc::calloc),
