@@ -28,6 +28,7 @@
 //! ρ_max. Either is reported as a [`Clamp`], counted in the controller's outputs.
 
 use crate::error::Error;
+use std::sync::Arc;
 
 /// Whether a lookup had to clamp the transmission to the table's range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -226,9 +227,11 @@ impl TransmissionMap {
 }
 
 /// The per-level tables: one [`TransmissionMap`] for each drive level that can be in force.
+/// The maps are immutable and held through `Arc`, so controllers (and their clones) can
+/// share one map: see [`crate::cavity::level_tables`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LevelTables {
-    maps: [Option<TransmissionMap>; 4],
+    maps: [Option<Arc<TransmissionMap>>; 4],
 }
 
 impl LevelTables {
@@ -264,17 +267,22 @@ impl LevelTables {
 
     /// Sets the table of `level`.
     pub fn insert(&mut self, level: crate::Level, map: TransmissionMap) -> &mut Self {
+        self.insert_shared(level, Arc::new(map))
+    }
+
+    /// Sets the table of `level` to a map shared with other tables.
+    pub fn insert_shared(&mut self, level: crate::Level, map: Arc<TransmissionMap>) -> &mut Self {
         self.maps[level.index()] = Some(map);
         self
     }
 
     /// The table of `level`, if given.
     pub fn get(&self, level: crate::Level) -> Option<&TransmissionMap> {
-        self.maps[level.index()].as_ref()
+        self.maps[level.index()].as_deref()
     }
 }
 
-fn with_level(e: Error, level: crate::Level) -> Error {
+pub(crate) fn with_level(e: Error, level: crate::Level) -> Error {
     match e {
         Error::InvalidTable { reason, .. } => Error::InvalidTable {
             level: Some(level),

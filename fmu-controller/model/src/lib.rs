@@ -31,8 +31,12 @@
 //! its own copy of the cavity parameters (the plant's names and defaults), sampled at
 //! [`TABLE_SAMPLES`] evenly spaced ρ on [0, [`TABLE_RHO_MAX_WAISTS`]·w0], and inverts its
 //! outer branch ρ ≥ ρ_peak (see `feedback::lookup` for the branch choice and clamping).
-//! The coefficient tables come from `cavity_qed::shared_table`, a process-wide cache, so
-//! many instances and `fmi2Reset` do not rebuild them.
+//! The coefficient tables come from `cavity_qed::shared_table`, and the sampled, inverted
+//! maps from `feedback::cavity::shared_map`, two process-wide caches keyed by what
+//! determines them (the cavity parameters and the drive), so many instances and
+//! `fmi2Reset` do not rebuild them: after the first drop, initialising a controller costs
+//! microseconds. The maps are immutable and shared through `Arc`; an instance's results
+//! do not depend on whether its map came from the cache.
 //!
 //! Why 3 w0 and 2001 samples: beyond 3 w0 the coupling is g0·e⁻⁹ ≈ 1.2e-4 g0 and T is
 //! within 1e-8 relative of the empty-cavity level, far below any detection noise, so an
