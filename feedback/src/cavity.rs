@@ -50,10 +50,36 @@ pub fn level_tables(params: &Params, cavity: &Parameters) -> Result<LevelTables,
 /// The most maps kept; the cache is cleared when full (it is a memo, not a store).
 const CAPACITY: usize = 64;
 
-/// The cavity parameters as their `Debug` text (every field, and f64 printed so that it
-/// reads back to the same bits, −0 and 0 apart) and the drive's bits: a key that stays
-/// complete when `Parameters` gains a field.
-type Key = (String, u64);
+/// Every cavity parameter's bits (−0 and 0 apart) and the drive's. The exhaustive
+/// destructuring in [`key`] stops the build when `Parameters` gains a field, so the key
+/// cannot silently leave one out.
+type Key = [u64; 10];
+
+fn key(p: &Parameters, drive: f64) -> Key {
+    let Parameters {
+        g0,
+        kappa,
+        gamma,
+        detuning_cavity,
+        detuning_probe,
+        wavelength,
+        waist,
+        mass,
+        fock_states,
+    } = *p;
+    [
+        g0.to_bits(),
+        kappa.to_bits(),
+        gamma.to_bits(),
+        detuning_cavity.to_bits(),
+        detuning_probe.to_bits(),
+        wavelength.to_bits(),
+        waist.to_bits(),
+        mass.to_bits(),
+        fock_states.map_or(u64::MAX, |n| n as u64),
+        drive.to_bits(),
+    ]
+}
 
 /// One slot per key: the first caller builds, concurrent callers for the same key wait
 /// for it instead of building the same map twice.
@@ -72,9 +98,7 @@ pub fn shared_map(cavity: &Parameters, drive: f64) -> Result<Arc<TransmissionMap
         if map.len() >= CAPACITY {
             map.clear();
         }
-        map.entry((format!("{cavity:?}"), drive.to_bits()))
-            .or_default()
-            .clone()
+        map.entry(key(cavity, drive)).or_default().clone()
     };
     slot.get_or_init(|| {
         let samples = transmission_samples(cavity, drive)?;

@@ -542,7 +542,10 @@ impl<M: Model> Instance<M> {
         // Disjoint borrows: the logger reads `self.log`, the model is `self.model`.
         let Instance { model, log, .. } = self;
         let sink = |m: &str| log.log(Status::Ok, "logEvents", m);
-        f(model, &Logger::new(&sink))
+        f(
+            model,
+            &Logger::with_enabled(&sink, log.enabled("logEvents")),
+        )
     }
 
     pub(crate) fn exit_initialization_mode(&mut self) -> CallResult {

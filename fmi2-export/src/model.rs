@@ -67,6 +67,9 @@ pub struct InstanceContext {
 /// [`ModelError`], which the layer logs as `logStatusError`.
 pub struct Logger<'a> {
     sink: &'a dyn Fn(&str),
+    /// Whether the lines reach the importer; [`Logger::event_with`] formats nothing
+    /// otherwise.
+    enabled: bool,
 }
 
 impl fmt::Debug for Logger<'_> {
@@ -78,14 +81,38 @@ impl fmt::Debug for Logger<'_> {
 impl<'a> Logger<'a> {
     /// A logger over any sink (tests of a model can collect the lines).
     pub fn new(sink: &'a dyn Fn(&str)) -> Self {
-        Logger { sink }
+        Logger {
+            sink,
+            enabled: true,
+        }
+    }
+    /// A logger over a sink that drops the lines unless `enabled` (the layer's, which
+    /// knows whether debug logging enables `logEvents`).
+    pub fn with_enabled(sink: &'a dyn Fn(&str), enabled: bool) -> Self {
+        Logger { sink, enabled }
     }
     /// A logger that drops everything.
     pub fn silent() -> Logger<'static> {
-        Logger { sink: &|_| {} }
+        Logger {
+            sink: &|_| {},
+            enabled: false,
+        }
+    }
+    /// Whether a line would reach the importer.
+    pub fn enabled(&self) -> bool {
+        self.enabled
     }
     pub fn event(&self, message: &str) {
-        (self.sink)(message)
+        if self.enabled {
+            (self.sink)(message)
+        }
+    }
+    /// A line built only when it would reach the importer: for messages that take work
+    /// to format, in calls every instance makes (initialisation, steps).
+    pub fn event_with(&self, message: impl FnOnce() -> String) {
+        if self.enabled {
+            (self.sink)(&message())
+        }
     }
 }
 

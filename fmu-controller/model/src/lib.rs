@@ -188,18 +188,20 @@ pub fn build_tables(
         let map = tables
             .get(level)
             .expect("level_tables covers every reachable level");
-        log.event(&format!(
-            "level {level} (n_{level} = {n} photons): T(rho) at an antinode from cavity-qed, \
+        log.event_with(|| {
+            format!(
+                "level {level} (n_{level} = {n} photons): T(rho) at an antinode from cavity-qed, \
              {TABLE_SAMPLES} samples on [0, {:e}] m; inverting the outer branch rho in \
              [{:e}, {:e}] m (rho_peak = {:.4} w0), T in [{:e}, {:e}] photons; T_f above the \
              peak reads rho_peak, below T(rho_max) (or negative) reads rho_max",
-            map.rho_max(),
-            map.rho_peak(),
-            map.rho_max(),
-            map.rho_peak() / cavity.waist,
-            map.t_min(),
-            map.t_peak(),
-        ));
+                map.rho_max(),
+                map.rho_peak(),
+                map.rho_max(),
+                map.rho_peak() / cavity.waist,
+                map.t_min(),
+                map.t_peak(),
+            )
+        });
     }
     Ok(tables)
 }
@@ -419,16 +421,18 @@ impl Model for FeedbackController {
         let tables = build_tables(&self.params, &self.cavity, log)?;
         let last = self.initial_outputs(Some(&tables));
         let controller = Controller::new(self.params, tables).map_err(param_error)?;
-        log.event(&format!(
-            "strategy {:?}: {} samples per slope window, low-pass alpha = {:e}, trigger at \
+        log.event_with(|| {
+            format!(
+                "strategy {:?}: {} samples per slope window, low-pass alpha = {:e}, trigger at \
              T_trig > {} photons (trigger low-pass at {} Hz, alpha = {:e})",
-            self.params.strategy,
-            controller.samples().slope_window,
-            controller.lowpass_alpha(),
-            self.params.trigger_threshold,
-            self.params.trigger_cutoff,
-            controller.trigger_lowpass_alpha()
-        ));
+                self.params.strategy,
+                controller.samples().slope_window,
+                controller.lowpass_alpha(),
+                self.params.trigger_threshold,
+                self.params.trigger_cutoff,
+                controller.trigger_lowpass_alpha()
+            )
+        });
         self.run = Some(Run {
             controller,
             last,
@@ -466,15 +470,17 @@ impl Model for FeedbackController {
                 .step(&inputs)
                 .map_err(|e| ModelError::new(format!("{e}; pass a finite value")))?;
             if !was_triggered && run.last.triggered {
-                log.event(&format!(
-                    "trigger at t = {:e} s: T_trig = {:e} photons > trigger_threshold = {} \
+                log.event_with(|| {
+                    format!(
+                        "trigger at t = {:e} s: T_trig = {:e} photons > trigger_threshold = {} \
                      photons; level {} (drive {} photons) in force",
-                    inputs.time,
-                    run.last.transmission_trigger,
-                    self.params.trigger_threshold,
-                    run.last.level,
-                    run.last.drive
-                ));
+                        inputs.time,
+                        run.last.transmission_trigger,
+                        self.params.trigger_threshold,
+                        run.last.level,
+                        run.last.drive
+                    )
+                });
             }
         }
         Ok(StepOutcome::Continue)
