@@ -21,29 +21,49 @@ pub enum Status {
 }
 
 /// A failed call: `fmi2Error` plus the message to log (panics, the only `fmi2Fatal`,
-/// are caught in `ffi::guarded`).
+/// are caught in `ffi::guarded`). Boxed, so that a [`CallResult`] is two words, returned
+/// in registers on the path every call takes.
 #[derive(Clone, PartialEq, Debug)]
-pub struct Failure {
+pub struct Failure(Box<FailureData>);
+
+/// What a [`Failure`] says.
+#[derive(Clone, PartialEq, Debug)]
+pub struct FailureData {
     pub message: String,
     /// Whether the instance moves to the Error state (model errors), or the call is
     /// merely rejected without effect (argument and state errors).
     pub enter_error_state: bool,
 }
 
+impl std::ops::Deref for Failure {
+    type Target = FailureData;
+    fn deref(&self) -> &FailureData {
+        &self.0
+    }
+}
+
 impl Failure {
     /// A rejected call: no effect, state unchanged.
+    #[cold]
     pub fn rejected(message: impl Into<String>) -> Self {
-        Failure {
+        Failure(Box::new(FailureData {
             message: message.into(),
             enter_error_state: false,
-        }
+        }))
     }
     /// The model failed: the instance is in the Error state afterwards.
+    #[cold]
     pub fn model(e: ModelError) -> Self {
-        Failure {
-            message: e.message().to_owned(),
+        Self::model_message(e.message().to_owned())
+    }
+    /// The model failed, with the message to log: the instance is in the Error state
+    /// afterwards.
+    #[cold]
+    pub fn model_message(message: String) -> Self {
+        Failure(Box::new(FailureData {
+            message,
             enter_error_state: true,
-        }
+        }))
     }
 }
 
@@ -571,6 +591,7 @@ impl<M: Model> Instance<M> {
 
     /// Reads values through `get` after checking each VR's type (`kinds` are the
     /// accepted [`kind`] bits, e.g. `kind::INTEGER | kind::ENUMERATION`).
+    #[inline(always)]
     pub(crate) fn get<T>(
         &self,
         vrs: &[u32],
@@ -634,6 +655,7 @@ impl<M: Model> Instance<M> {
     /// Checks every value, then sets them all (so a bad value sets none). `value` turns
     /// the importer's C values into [`Value`]s in place: fmi2SetReal is on every step of
     /// a master, so no per-call buffer is built.
+    #[inline(always)]
     pub(crate) fn set<'a, T>(
         &mut self,
         vrs: &[u32],
@@ -665,7 +687,7 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    #[inline]
+    #[inline(always)]
     fn check_set(&self, vr: u32, value: Value, fname: &str) -> Result<(), Failure> {
         let i = self.index_of(vr)?;
         let state = self.layer.state;
@@ -788,9 +810,10 @@ impl<M: Model> Instance<M> {
         }
         let outcome = self
             .with_model(|model, log| model.do_step(now, h, log))
-            .map_err(|e| Failure {
-                message: format!("step from t = {now:e} s with h = {h:e} s failed: {e}"),
-                ..Failure::model(e)
+            .map_err(|e| {
+                Failure::model_message(format!(
+                    "step from t = {now:e} s with h = {h:e} s failed: {e}"
+                ))
             })?;
         let layer = &mut self.layer;
         match outcome {

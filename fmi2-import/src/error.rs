@@ -20,6 +20,7 @@ pub enum Status {
 impl Status {
     /// Splits a raw status into success (`Ok`) and error (`Err`, with the raw value).
     #[allow(non_upper_case_globals)] // the C enumerators, as patterns
+    #[inline]
     pub fn from_raw(s: fmi2Status) -> Result<Status, fmi2Status> {
         match s {
             fmi2OK => Ok(Status::Ok),

@@ -303,6 +303,7 @@ impl Instance {
 
     /// Runs one raw call and splits its status: an error names the call, the status and
     /// the last line the FMU logged during it.
+    #[inline]
     fn call(
         &self,
         name: &'static str,
@@ -310,11 +311,18 @@ impl Instance {
     ) -> Result<Status> {
         let mark = self.log.mark();
         let raw = f(self.fmu.functions(), self.c);
-        Status::from_raw(raw).map_err(|status| Error::Call {
-            call: name,
+        Status::from_raw(raw).map_err(|status| self.call_error(name, status, mark))
+    }
+
+    /// The error of a call that returned `status`, with the last line logged since `mark`.
+    #[cold]
+    #[inline(never)]
+    fn call_error(&self, call: &'static str, status: fmi2Status, mark: u64) -> Error {
+        Error::Call {
+            call,
             status,
             last_log: self.log.last_since(mark),
-        })
+        }
     }
 
     pub fn name(&self) -> &str {
@@ -398,6 +406,7 @@ impl Instance {
         cancel_step "fmi2CancelStep";
     }
     /// fmi2DoStep; `Ok(Status::Discard)` when the FMU could not complete the step.
+    #[inline]
     pub fn do_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<Status> {
         self.call("fmi2DoStep", |f, c| {
             // SAFETY: a live instance, plain values.
@@ -406,6 +415,7 @@ impl Instance {
     }
 
     /// fmi2GetReal.
+    #[inline]
     pub fn get_real(&self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> Result<Status> {
         same_len("fmi2GetReal", vrs.len(), values.len())?;
         self.call("fmi2GetReal", |f, c| {
@@ -414,6 +424,7 @@ impl Instance {
         })
     }
     /// fmi2GetInteger (Integer and Enumeration variables).
+    #[inline]
     pub fn get_integer(&self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> Result<Status> {
         same_len("fmi2GetInteger", vrs.len(), values.len())?;
         self.call("fmi2GetInteger", |f, c| {
@@ -480,6 +491,7 @@ impl Instance {
     }
 
     /// fmi2SetReal.
+    #[inline]
     pub fn set_real(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> Result<Status> {
         same_len("fmi2SetReal", vrs.len(), values.len())?;
         self.call("fmi2SetReal", |f, c| {
@@ -488,6 +500,7 @@ impl Instance {
         })
     }
     /// fmi2SetInteger (Integer and Enumeration variables).
+    #[inline]
     pub fn set_integer(&self, vrs: &[fmi2ValueReference], values: &[i32]) -> Result<Status> {
         same_len("fmi2SetInteger", vrs.len(), values.len())?;
         self.call("fmi2SetInteger", |f, c| {
