@@ -191,6 +191,9 @@ impl LogTarget {
             )
         }
     }
+    /// Asked on every step (for `logCalls` and `logEvents`): inline, and the category
+    /// list only looked at with debug logging on.
+    #[inline]
     pub(crate) fn enabled(&self, category: &str) -> bool {
         self.logger.is_some()
             && self.logging_on
@@ -506,6 +509,7 @@ impl<M: Model> Instance<M> {
         })
     }
 
+    #[inline]
     pub(crate) fn log_call(&self, f: impl FnOnce() -> String) {
         if self.log.enabled("logCalls") {
             self.log.log(Status::Ok, "logCalls", &f());

@@ -221,14 +221,21 @@ fn handed_out(call: &'static str, state: &FmuState) -> Result<()> {
     Ok(())
 }
 
+#[inline]
 fn same_len(call: &'static str, vrs: usize, values: usize) -> Result<()> {
     if vrs == values {
         Ok(())
     } else {
-        Err(Error::Argument {
-            call,
-            what: format!("{vrs} value references but {values} values"),
-        })
+        Err(lengths_differ(call, vrs, values))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn lengths_differ(call: &'static str, vrs: usize, values: usize) -> Error {
+    Error::Argument {
+        call,
+        what: format!("{vrs} value references but {values} values"),
     }
 }
 
