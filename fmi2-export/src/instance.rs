@@ -8,6 +8,8 @@ use crate::variables::{Access, Variable};
 use model_description::{Causality, ModelDescription, VarKind, Variability};
 use std::collections::HashMap;
 use std::ffi::{c_int, c_void, CString};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// fmi2Status.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, PartialOrd, Ord)]
@@ -397,23 +399,69 @@ impl<M: Model> Shared<M> {
     }
 }
 
-/// The process's [`Shared`] part of `M`, built by the first call. A map by type, as a
-/// static cannot be generic; it holds one entry per model type (one in an FMU binary),
-/// built once and kept for the life of the process.
-fn shared<M: Model>() -> &'static Result<Shared<M>, String> {
-    type Entry = (std::any::TypeId, &'static (dyn std::any::Any + Send + Sync));
-    static ALL: std::sync::Mutex<Vec<Entry>> = std::sync::Mutex::new(Vec::new());
-    let id = std::any::TypeId::of::<M>();
-    let mut all = ALL.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, entry)) = all.iter().find(|(t, _)| *t == id) {
-        return entry
-            .downcast_ref()
-            .expect("the entry of a type holds that type's table");
+/// The process's [`Shared`] tables, one per model type (one in an FMU binary): a map
+/// by type, as a static cannot be generic. An entry is built by the first instance of its
+/// type and kept for the later ones; it is released only when the library is unloaded
+/// (or the process exits) with no instance alive, see [`release_shared`].
+type Entry = (std::any::TypeId, Box<dyn std::any::Any + Send + Sync>);
+static SHARED: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
+
+/// The instances alive, of every model type: the tables may be released only at zero.
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+
+/// One live instance, counted in [`LIVE`] while it exists.
+pub(crate) struct Live(());
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        LIVE.fetch_sub(1, Ordering::Release);
     }
-    let entry: &'static Result<Shared<M>, String> = Box::leak(Box::new(Shared::<M>::build()));
-    all.push((id, entry));
-    entry
 }
+
+/// The [`Shared`] part of `M` and the count of one more live instance, which keeps it.
+fn shared<M: Model>() -> (&'static Result<Shared<M>, String>, Live) {
+    let id = std::any::TypeId::of::<M>();
+    let mut all = SHARED.lock().unwrap_or_else(|e| e.into_inner());
+    let i = match all.iter().position(|(t, _)| *t == id) {
+        Some(i) => i,
+        None => {
+            all.push((id, Box::new(Shared::<M>::build())));
+            all.len() - 1
+        }
+    };
+    let entry: &Result<Shared<M>, String> = all[i]
+        .1
+        .downcast_ref()
+        .expect("the entry of a type holds that type's table");
+    // Counted under the lock, so `release_shared` (which takes it) never sees an instance
+    // being made as none.
+    LIVE.fetch_add(1, Ordering::AcqRel);
+    let live = Live(());
+    // SAFETY: the entry is boxed, so it stays where it is while the vector grows, and it
+    // is dropped only by `release_shared`, when no instance is alive; the reference lives
+    // in the instance that `live` counts, and goes with it.
+    let entry = unsafe { &*(entry as *const Result<Shared<M>, String>) };
+    (entry, live)
+}
+
+/// Releases the shared tables when the library is unloaded (`dlclose`) or the process
+/// exits, so that loading and unloading an FMU binary leaves no memory behind. Tables in
+/// use by instances still alive (a host that exits without freeing them) are kept.
+extern "C" fn release_shared() {
+    let _ = std::panic::catch_unwind(|| {
+        let mut all = SHARED.lock().unwrap_or_else(|e| e.into_inner());
+        if LIVE.load(Ordering::Acquire) == 0 {
+            // The vector's own buffer too.
+            *all = Vec::new();
+        }
+    });
+}
+
+/// The loader runs the functions of `.fini_array` when it unloads the library.
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".fini_array"]
+static RELEASE_SHARED: extern "C" fn() = release_shared;
 
 /// Identifies our instances behind the opaque fmi2Component pointer.
 pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
@@ -425,6 +473,8 @@ pub struct Instance<M: Model> {
     pub(crate) log: LogTarget,
     /// The model description, rows and index, shared by the process's instances of `M`.
     shared: &'static Shared<M>,
+    /// Counts this instance among the live ones while `shared` is in use.
+    _live: Live,
     ctx: InstanceContext,
     layer: LayerState,
     model: M,
@@ -461,7 +511,8 @@ impl<M: Model> Instance<M> {
         ctx: InstanceContext,
         log: LogTarget,
     ) -> Result<Box<Self>, (LogTarget, String)> {
-        let shared = match shared::<M>() {
+        let (shared, live) = shared::<M>();
+        let shared = match shared {
             Ok(shared) => shared,
             Err(message) => return Err((log, message.clone())),
         };
@@ -481,6 +532,7 @@ impl<M: Model> Instance<M> {
             magic: INSTANCE_MAGIC,
             log,
             shared,
+            _live: live,
             ctx,
             layer: LayerState::initial(),
             model,
