@@ -7,7 +7,11 @@
 //! * the CS state machine with an allowed-states mask per function ([`State`]);
 //! * value-reference lookup, set rules by causality/variability, range and finiteness
 //!   checks against the model's [`ModelDescription`] table;
-//! * the GUID check at instantiation (same table → same GUID as the packager);
+//! * the GUID check at instantiation (same table → same GUID as the packager); the
+//!   model description, GUID and value-reference index are a function of the model type
+//!   alone, built by the first instance and shared by the process's later ones (released
+//!   when the library is unloaded with no instance alive), so an instance costs what its
+//!   model's `new` costs;
 //! * logging through the importer's printf-style callback: the message is passed as
 //!   the format with `%` doubled, so no directive is ever interpreted and importers that
 //!   read the argument literally (fmpy) see the text too;
