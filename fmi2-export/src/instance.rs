@@ -971,3 +971,153 @@ fn getter_suffix(type_name: &str) -> &'static str {
         _ => "String",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Logger;
+    use crate::variables::{FmiEnum, ModelInfo, Rows};
+    use crate::{enum_field, field};
+
+    #[derive(Clone, Copy, PartialEq, Debug)]
+    enum Mode {
+        A,
+        B,
+    }
+
+    const MODE: FmiEnum<Mode> = FmiEnum {
+        name: "Mode",
+        description: "A test enumeration",
+        items: &[(Mode::A, "a", 1, "First"), (Mode::B, "b", 3, "Second")],
+    };
+
+    /// A model with a row of every kind the set rules tell apart.
+    #[derive(Debug)]
+    struct Probe {
+        p: f64,
+        q: f64,
+        u: f64,
+        n: i32,
+        k: i32,
+        mode: Mode,
+        flag: bool,
+        text: String,
+    }
+
+    impl Model for Probe {
+        const INFO: ModelInfo = ModelInfo {
+            name: "Probe",
+            description: "The set rules' test model",
+        };
+        fn variables() -> Vec<Variable<Self>> {
+            let v = Rows::<Self>::new();
+            vec![
+                v.time(0),
+                v.real(1, "p", field!(p)).parameter().range(-1.0, 2.0),
+                v.real(2, "q", field!(q)).tunable_parameter().min(0.0),
+                v.real(3, "u", field!(u)).input(),
+                v.integer(4, "n", field!(n)).parameter().range(-3.0, 5.0),
+                v.integer(5, "k", field!(k)).input(),
+                v.enumeration(6, "mode", &MODE, enum_field!(MODE, mode))
+                    .parameter(),
+                v.boolean(7, "flag", field!(flag)).input(),
+                v.string(8, "text", field!(text)).parameter(),
+                v.real_fn(9, "y", |m| Ok(m.u)).output(),
+                v.integer_fn(10, "count", |m| Ok(m.k)).output(),
+            ]
+        }
+        fn new(_ctx: &InstanceContext) -> Self {
+            Probe {
+                p: 0.0,
+                q: 1.0,
+                u: 0.0,
+                n: 0,
+                k: 0,
+                mode: Mode::A,
+                flag: false,
+                text: String::new(),
+            }
+        }
+        fn setup(&mut self, _: f64, _: Option<f64>, _: &Logger) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64, _: &Logger) -> Result<StepOutcome, ModelError> {
+            Ok(StepOutcome::Continue)
+        }
+        fn save_state(&self, _: &mut Vec<u8>) {}
+        fn load_state(&mut self, _: &[u8]) -> Result<(), ModelError> {
+            Ok(())
+        }
+    }
+
+    fn instance() -> Box<Instance<Probe>> {
+        let (shared, _live) = shared::<Probe>();
+        let guid = shared.as_ref().expect("a valid table").guid.clone();
+        let log = LogTarget {
+            logger: None,
+            env: std::ptr::null_mut(),
+            instance_name: CString::default(),
+            logging_on: false,
+            categories: Vec::new(),
+        };
+        match Instance::new(&guid, InstanceContext::default(), log) {
+            Ok(inst) => inst,
+            Err((_, message)) => panic!("{message}"),
+        }
+    }
+
+    #[test]
+    fn the_quick_set_check_admits_nothing_the_full_rules_reject() {
+        let mut inst = instance();
+        let reals = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN,
+            -2.0,
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            2.0,
+            2.5,
+            f64::MAX,
+        ];
+        let integers = [i32::MIN, -4, -3, 0, 1, 3, 5, 6, i32::MAX];
+        let mut values: Vec<Value> = reals.iter().map(|&x| Value::Real(x)).collect();
+        values.extend(integers.iter().map(|&x| Value::Integer(x)));
+        values.extend([Value::Boolean(true), Value::String("x")]);
+        let (mut admitted, mut rejected) = (0, 0);
+        for state in State::ALL {
+            inst.set_state(state);
+            let shared = inst.shared;
+            for (i, sv) in shared.md.variables.iter().enumerate() {
+                let vr = sv.value_reference;
+                for &v in &values {
+                    let quick = shared.quick[i].allows(v, state);
+                    let rules = inst.check_set_rules(i, vr, v, state, "fmi2Set*");
+                    assert!(
+                        !quick || rules.is_ok(),
+                        "{} = {v:?} in {state:?}: quick admits what the rules reject: {:?}",
+                        sv.name,
+                        rules
+                    );
+                    assert_eq!(inst.check_set(vr, v, "fmi2Set*"), rules);
+                    admitted += usize::from(quick);
+                    rejected += usize::from(rules.is_err());
+                }
+            }
+        }
+        assert!(admitted > 100 && rejected > 100, "{admitted} {rejected}");
+    }
+
+    #[test]
+    fn instances_share_one_table_and_keep_their_own_start_values() {
+        let mut a = instance();
+        let b = instance();
+        assert!(std::ptr::eq(a.shared, b.shared));
+        a.model.p = 1.5;
+        assert_eq!((instance().model.p, b.model.p), (0.0, 0.0));
+        assert!(LIVE.load(Ordering::Acquire) >= 2);
+    }
+}
