@@ -8,7 +8,7 @@ use crate::variables::{Access, Variable};
 use model_description::{Causality, ModelDescription, VarKind, Variability};
 use std::collections::HashMap;
 use std::ffi::{c_int, c_void, CString};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// fmi2Status.
@@ -402,7 +402,7 @@ impl<M: Model> Shared<M> {
 /// The process's [`Shared`] tables, one per model type (one in an FMU binary): a map
 /// by type, as a static cannot be generic. An entry is built by the first instance of its
 /// type and kept for the later ones; it is released only when the library is unloaded
-/// (or the process exits) with no instance alive, see [`release_shared`].
+/// with no instance alive, see [`release_shared`].
 type Entry = (std::any::TypeId, Box<dyn std::any::Any + Send + Sync>);
 static SHARED: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
 
@@ -420,6 +420,7 @@ impl Drop for Live {
 
 /// The [`Shared`] part of `M` and the count of one more live instance, which keeps it.
 fn shared<M: Model>() -> (&'static Result<Shared<M>, String>, Live) {
+    watch_exit();
     let id = std::any::TypeId::of::<M>();
     let mut all = SHARED.lock().unwrap_or_else(|e| e.into_inner());
     let i = match all.iter().position(|(t, _)| *t == id) {
@@ -444,10 +445,16 @@ fn shared<M: Model>() -> (&'static Result<Shared<M>, String>, Live) {
     (entry, live)
 }
 
-/// Releases the shared tables when the library is unloaded (`dlclose`) or the process
-/// exits, so that loading and unloading an FMU binary leaves no memory behind. Tables in
-/// use by instances still alive (a host that exits without freeing them) are kept.
+/// Releases the shared tables when the library is unloaded (`dlclose`), so that loading
+/// and unloading an FMU binary leaves no memory behind. Tables in use by instances still
+/// alive are kept. At process exit nothing is freed: it would gain nothing, and other
+/// libraries' exit handlers may have left the heap unfit for it (pythonfmu's binaries
+/// touch freed memory when they finalise their interpreter, and a free after that can
+/// abort the host).
 extern "C" fn release_shared() {
+    if EXITING.load(Ordering::Acquire) {
+        return;
+    }
     let _ = std::panic::catch_unwind(|| {
         let mut all = SHARED.lock().unwrap_or_else(|e| e.into_inner());
         if LIVE.load(Ordering::Acquire) == 0 {
@@ -457,11 +464,38 @@ extern "C" fn release_shared() {
     });
 }
 
-/// The loader runs the functions of `.fini_array` when it unloads the library.
+/// The loader runs the functions of `.fini_array` when it unloads the library, and at
+/// process exit.
 #[cfg(target_os = "linux")]
 #[used]
 #[link_section = ".fini_array"]
 static RELEASE_SHARED: extern "C" fn() = release_shared;
+
+/// Set by an `atexit` handler of this library. At process exit, glibc runs the `atexit`
+/// handlers before any library's `.fini_array`, so [`release_shared`] sees it set; at
+/// `dlclose` the library's `.fini_array` runs first (the handler comes last, from the C
+/// runtime's own `.fini_array` entry), so it sees it clear.
+static EXITING: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn mark_exiting() {
+    EXITING.store(true, Ordering::Release);
+}
+
+/// Registers [`mark_exiting`], once per load of the library.
+fn watch_exit() {
+    static REGISTERED: std::sync::Once = std::sync::Once::new();
+    #[cfg(target_os = "linux")]
+    REGISTERED.call_once(|| {
+        extern "C" {
+            fn atexit(f: extern "C" fn()) -> c_int;
+        }
+        // SAFETY: `atexit` is the C library's, given a function without arguments that
+        // only stores to an atomic; it runs at exit or when this library is unloaded.
+        unsafe { atexit(mark_exiting) };
+    });
+    #[cfg(not(target_os = "linux"))]
+    REGISTERED.call_once(|| {});
+}
 
 /// Identifies our instances behind the opaque fmi2Component pointer.
 pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
