@@ -8,6 +8,8 @@ use crate::variables::{Access, Variable};
 use model_description::{Causality, ModelDescription, VarKind, Variability};
 use std::collections::HashMap;
 use std::ffi::{c_int, c_void, CString};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// fmi2Status.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, PartialOrd, Ord)]
@@ -21,29 +23,49 @@ pub enum Status {
 }
 
 /// A failed call: `fmi2Error` plus the message to log (panics, the only `fmi2Fatal`,
-/// are caught in `ffi::guarded`).
+/// are caught in `ffi::guarded`). Boxed, so that a [`CallResult`] is two words, returned
+/// in registers on the path every call takes.
 #[derive(Clone, PartialEq, Debug)]
-pub struct Failure {
+pub struct Failure(Box<FailureData>);
+
+/// What a [`Failure`] says.
+#[derive(Clone, PartialEq, Debug)]
+pub struct FailureData {
     pub message: String,
     /// Whether the instance moves to the Error state (model errors), or the call is
     /// merely rejected without effect (argument and state errors).
     pub enter_error_state: bool,
 }
 
+impl std::ops::Deref for Failure {
+    type Target = FailureData;
+    fn deref(&self) -> &FailureData {
+        &self.0
+    }
+}
+
 impl Failure {
     /// A rejected call: no effect, state unchanged.
+    #[cold]
     pub fn rejected(message: impl Into<String>) -> Self {
-        Failure {
+        Failure(Box::new(FailureData {
             message: message.into(),
             enter_error_state: false,
-        }
+        }))
     }
     /// The model failed: the instance is in the Error state afterwards.
+    #[cold]
     pub fn model(e: ModelError) -> Self {
-        Failure {
-            message: e.message().to_owned(),
+        Self::model_message(e.message().to_owned())
+    }
+    /// The model failed, with the message to log: the instance is in the Error state
+    /// afterwards.
+    #[cold]
+    pub fn model_message(message: String) -> Self {
+        Failure(Box::new(FailureData {
+            message,
             enter_error_state: true,
-        }
+        }))
     }
 }
 
@@ -171,6 +193,9 @@ impl LogTarget {
             )
         }
     }
+    /// Asked on every step (for `logCalls` and `logEvents`): inline, and the category
+    /// list only looked at with debug logging on.
+    #[inline]
     pub(crate) fn enabled(&self, category: &str) -> bool {
         self.logger.is_some()
             && self.logging_on
@@ -240,12 +265,236 @@ impl VrIndex {
         }
     }
 
+    #[inline]
     fn get(&self, vr: u32) -> Option<usize> {
         match self {
             VrIndex::Dense(t) => t.get(vr as usize).copied().flatten().map(|i| i as usize),
             VrIndex::Sparse(m) => m.get(&vr).copied(),
         }
     }
+}
+
+/// The kinds of variables as bits, so that a get's type check is one mask test.
+pub(crate) mod kind {
+    use model_description::VarKind;
+    pub const REAL: u8 = 1;
+    pub const INTEGER: u8 = 2;
+    pub const ENUMERATION: u8 = 4;
+    pub const BOOLEAN: u8 = 8;
+    pub const STRING: u8 = 16;
+    pub fn of(k: &VarKind) -> u8 {
+        match k {
+            VarKind::Real { .. } => REAL,
+            VarKind::Integer { .. } => INTEGER,
+            VarKind::Enumeration { .. } => ENUMERATION,
+            VarKind::Boolean { .. } => BOOLEAN,
+            VarKind::String { .. } => STRING,
+        }
+    }
+}
+
+/// What a set of one variable needs to know on its common path, derived from its row:
+/// a value that passes these tests passes [`Instance::check_set`]'s rules too; one that
+/// does not goes through those rules, which give the error (or, for enumerations, the
+/// answer).
+#[derive(Clone, Copy, Debug)]
+struct Quick {
+    /// [`kind`] bit of the variable.
+    kind: u8,
+    /// The states (mask of [`State`]s) in which causality and variability allow a set;
+    /// 0 for variables that are never set, or only through the full rules.
+    settable_in: u8,
+    /// Real and Integer variables: `[lo, hi]`, an absent bound infinite.
+    lo: f64,
+    hi: f64,
+}
+
+impl Quick {
+    fn new(sv: &model_description::ScalarVariable) -> Self {
+        let settable_in = match (sv.causality, sv.variability) {
+            (_, Variability::Constant) => 0,
+            (Causality::Parameter, Variability::Fixed) => {
+                State::Instantiated as u8 | State::InitializationMode as u8
+            }
+            (Causality::Parameter | Causality::Input, _) => u8::MAX,
+            _ => 0,
+        };
+        let bound = |b: Option<f64>, absent: f64| b.unwrap_or(absent);
+        let (lo, hi) = match &sv.kind {
+            VarKind::Real { min, max, .. } => {
+                (bound(*min, f64::NEG_INFINITY), bound(*max, f64::INFINITY))
+            }
+            VarKind::Integer { min, max, .. } => (
+                bound(min.map(f64::from), f64::NEG_INFINITY),
+                bound(max.map(f64::from), f64::INFINITY),
+            ),
+            _ => (f64::NAN, f64::NAN),
+        };
+        Quick {
+            kind: kind::of(&sv.kind),
+            settable_in,
+            lo,
+            hi,
+        }
+    }
+
+    /// Whether setting `value` in `state` certainly passes every rule.
+    #[inline]
+    fn allows(&self, value: Value, state: State) -> bool {
+        if self.settable_in & state as u8 == 0 {
+            return false;
+        }
+        match value {
+            Value::Real(x) => {
+                self.kind == kind::REAL && x.is_finite() && x >= self.lo && x <= self.hi
+            }
+            Value::Integer(x) => {
+                self.kind == kind::INTEGER && f64::from(x) >= self.lo && f64::from(x) <= self.hi
+            }
+            Value::Boolean(_) => self.kind == kind::BOOLEAN,
+            Value::String(_) => self.kind == kind::STRING,
+        }
+    }
+}
+
+/// What every instance of `M` in the process shares: the model description (built from
+/// the declarations and the start values of a fresh model, validated), its GUID, the
+/// rows and the value-reference index. They are a function of `M` alone, so they are
+/// built once per process ([`shared`]) and a new instance only makes its model.
+pub(crate) struct Shared<M> {
+    md: ModelDescription,
+    guid: String,
+    /// The model's declared variables, in the order of `md.variables`.
+    rows: Vec<Variable<M>>,
+    /// Value reference → index into `rows`, `md.variables` and `quick`.
+    index: VrIndex,
+    quick: Vec<Quick>,
+}
+
+impl<M: Model> Shared<M> {
+    /// Builds and validates the table; `Err` is the message fmi2Instantiate logs.
+    fn build() -> Result<Self, String> {
+        let rows = M::variables();
+        let fresh = M::new(&InstanceContext::default());
+        let md = crate::variables::model_description(M::INFO, &rows, &fresh)
+            .map_err(|e| format!("the variable table of {}: {e}", M::INFO.name))?;
+        let problems: Vec<String> = md.validate().iter().map(|e| e.to_string()).collect();
+        if !problems.is_empty() {
+            return Err(format!(
+                "the variable table of {} is invalid (a build of inconsistent sources): {}",
+                md.model_name,
+                problems.join("; ")
+            ));
+        }
+        let guid = md.guid();
+        let index = VrIndex::new(md.variables.iter().map(|sv| sv.value_reference));
+        let quick = md.variables.iter().map(Quick::new).collect();
+        Ok(Shared {
+            md,
+            guid,
+            rows,
+            index,
+            quick,
+        })
+    }
+}
+
+/// The process's [`Shared`] tables, one per model type (one in an FMU binary): a map
+/// by type, as a static cannot be generic. An entry is built by the first instance of its
+/// type and kept for the later ones; it is released only when the library is unloaded
+/// with no instance alive, see [`release_shared`].
+type Entry = (std::any::TypeId, Box<dyn std::any::Any + Send + Sync>);
+static SHARED: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
+
+/// The instances alive, of every model type: the tables may be released only at zero.
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+
+/// One live instance, counted in [`LIVE`] while it exists.
+pub(crate) struct Live(());
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        LIVE.fetch_sub(1, Ordering::Release);
+    }
+}
+
+/// The [`Shared`] part of `M` and the count of one more live instance, which keeps it.
+fn shared<M: Model>() -> (&'static Result<Shared<M>, String>, Live) {
+    watch_exit();
+    let id = std::any::TypeId::of::<M>();
+    let mut all = SHARED.lock().unwrap_or_else(|e| e.into_inner());
+    let i = match all.iter().position(|(t, _)| *t == id) {
+        Some(i) => i,
+        None => {
+            all.push((id, Box::new(Shared::<M>::build())));
+            all.len() - 1
+        }
+    };
+    let entry: &Result<Shared<M>, String> = all[i]
+        .1
+        .downcast_ref()
+        .expect("the entry of a type holds that type's table");
+    // Counted under the lock, so `release_shared` (which takes it) never sees an instance
+    // being made as none.
+    LIVE.fetch_add(1, Ordering::AcqRel);
+    let live = Live(());
+    // SAFETY: the entry is boxed, so it stays where it is while the vector grows, and it
+    // is dropped only by `release_shared`, when no instance is alive; the reference lives
+    // in the instance that `live` counts, and goes with it.
+    let entry = unsafe { &*(entry as *const Result<Shared<M>, String>) };
+    (entry, live)
+}
+
+/// Releases the shared tables when the library is unloaded (`dlclose`), so that loading
+/// and unloading an FMU binary leaves no memory behind. Tables in use by instances still
+/// alive are kept. At process exit nothing is freed: it would gain nothing, and other
+/// libraries' exit handlers may have left the heap unfit for it (pythonfmu's binaries
+/// touch freed memory when they finalise their interpreter, and a free after that can
+/// abort the host).
+extern "C" fn release_shared() {
+    if EXITING.load(Ordering::Acquire) {
+        return;
+    }
+    let _ = std::panic::catch_unwind(|| {
+        let mut all = SHARED.lock().unwrap_or_else(|e| e.into_inner());
+        if LIVE.load(Ordering::Acquire) == 0 {
+            // The vector's own buffer too.
+            *all = Vec::new();
+        }
+    });
+}
+
+/// The loader runs the functions of `.fini_array` when it unloads the library, and at
+/// process exit.
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".fini_array"]
+static RELEASE_SHARED: extern "C" fn() = release_shared;
+
+/// Set by an `atexit` handler of this library. At process exit, glibc runs the `atexit`
+/// handlers before any library's `.fini_array`, so [`release_shared`] sees it set; at
+/// `dlclose` the library's `.fini_array` runs first (the handler comes last, from the C
+/// runtime's own `.fini_array` entry), so it sees it clear.
+static EXITING: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn mark_exiting() {
+    EXITING.store(true, Ordering::Release);
+}
+
+/// Registers [`mark_exiting`], once per load of the library.
+fn watch_exit() {
+    static REGISTERED: std::sync::Once = std::sync::Once::new();
+    #[cfg(target_os = "linux")]
+    REGISTERED.call_once(|| {
+        extern "C" {
+            fn atexit(f: extern "C" fn()) -> c_int;
+        }
+        // SAFETY: `atexit` is the C library's, given a function without arguments that
+        // only stores to an atomic; it runs at exit or when this library is unloaded.
+        unsafe { atexit(mark_exiting) };
+    });
+    #[cfg(not(target_os = "linux"))]
+    REGISTERED.call_once(|| {});
 }
 
 /// Identifies our instances behind the opaque fmi2Component pointer.
@@ -256,12 +505,10 @@ pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
 pub struct Instance<M: Model> {
     pub(crate) magic: u64,
     pub(crate) log: LogTarget,
-    md: ModelDescription,
-    guid: String,
-    /// The model's declared variables, in the order of `md.variables`.
-    rows: Vec<Variable<M>>,
-    /// Value reference → index into `rows` and `md.variables`.
-    index: VrIndex,
+    /// The model description, rows and index, shared by the process's instances of `M`.
+    shared: &'static Shared<M>,
+    /// Counts this instance among the live ones while `shared` is in use.
+    _live: Live,
     ctx: InstanceContext,
     layer: LayerState,
     model: M,
@@ -274,7 +521,7 @@ pub struct Instance<M: Model> {
 impl<M: Model> std::fmt::Debug for Instance<M> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Instance")
-            .field("model", &self.md.model_name)
+            .field("model", &self.shared.md.model_name)
             .field("instance_name", &self.ctx.instance_name)
             .field("state", &self.layer.state)
             .field("time", &self.layer.clock.now())
@@ -298,43 +545,28 @@ impl<M: Model> Instance<M> {
         ctx: InstanceContext,
         log: LogTarget,
     ) -> Result<Box<Self>, (LogTarget, String)> {
-        let rows = M::variables();
-        let model = M::new(&ctx);
-        let md = match crate::variables::model_description(M::INFO, &rows, &model) {
-            Ok(md) => md,
-            Err(e) => return Err((log, format!("the variable table of {}: {e}", M::INFO.name))),
+        let (shared, live) = shared::<M>();
+        let shared = match shared {
+            Ok(shared) => shared,
+            Err(message) => return Err((log, message.clone())),
         };
-        let problems: Vec<String> = md.validate().iter().map(|e| e.to_string()).collect();
-        if !problems.is_empty() {
-            return Err((
-                log,
-                format!(
-                    "the variable table of {} is invalid (a build of inconsistent sources): {}",
-                    md.model_name,
-                    problems.join("; ")
-                ),
-            ));
-        }
-        let expected = md.guid();
-        if guid != expected {
+        if guid != shared.guid {
             return Err((
                 log,
                 format!(
                     "GUID mismatch: the importer passed {guid:?} but this binary of {} has \
-                     {expected:?}; the modelDescription.xml does not belong to this binary \
+                     {:?}; the modelDescription.xml does not belong to this binary \
                      (rebuild the FMU with `cargo xtask fmu`)",
-                    md.model_name
+                    shared.md.model_name, shared.guid
                 ),
             ));
         }
-        let index = VrIndex::new(md.variables.iter().map(|sv| sv.value_reference));
+        let model = M::new(&ctx);
         let inst = Box::new(Instance {
             magic: INSTANCE_MAGIC,
             log,
-            md,
-            guid: expected,
-            rows,
-            index,
+            shared,
+            _live: live,
             ctx,
             layer: LayerState::initial(),
             model,
@@ -351,20 +583,19 @@ impl<M: Model> Instance<M> {
         self.layer.state = s;
     }
 
-    fn lookup(
-        &self,
-        vr: u32,
-    ) -> Result<(&Variable<M>, &model_description::ScalarVariable), Failure> {
-        let i = self.index.get(vr).ok_or_else(|| {
+    /// The row index of a value reference.
+    #[inline]
+    fn index_of(&self, vr: u32) -> Result<usize, Failure> {
+        self.shared.index.get(vr).ok_or_else(|| {
             Failure::rejected(format!(
                 "unknown value reference {vr}: {} has no such variable (see its \
                  modelDescription.xml)",
-                self.md.model_name
+                self.shared.md.model_name
             ))
-        })?;
-        Ok((&self.rows[i], &self.md.variables[i]))
+        })
     }
 
+    #[inline]
     pub(crate) fn log_call(&self, f: impl FnOnce() -> String) {
         if self.log.enabled("logCalls") {
             self.log.log(Status::Ok, "logCalls", &f());
@@ -373,8 +604,9 @@ impl<M: Model> Instance<M> {
 
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
         for c in categories {
-            if !self.md.log_categories.iter().any(|l| &l.name == c) {
+            if !self.shared.md.log_categories.iter().any(|l| &l.name == c) {
                 let known: Vec<&str> = self
+                    .shared
                     .md
                     .log_categories
                     .iter()
@@ -420,7 +652,10 @@ impl<M: Model> Instance<M> {
         // Disjoint borrows: the logger reads `self.log`, the model is `self.model`.
         let Instance { model, log, .. } = self;
         let sink = |m: &str| log.log(Status::Ok, "logEvents", m);
-        f(model, &Logger::new(&sink))
+        f(
+            model,
+            &Logger::with_enabled(&sink, log.enabled("logEvents")),
+        )
     }
 
     pub(crate) fn exit_initialization_mode(&mut self) -> CallResult {
@@ -444,19 +679,22 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    /// Reads values through `get` after checking each VR's type (`types` are the
-    /// accepted kinds' names, e.g. `["Integer", "Enumeration"]`).
+    /// Reads values through `get` after checking each VR's type (`kinds` are the
+    /// accepted [`kind`] bits, e.g. `kind::INTEGER | kind::ENUMERATION`).
+    #[inline(always)]
     pub(crate) fn get<T>(
         &self,
         vrs: &[u32],
         out: &mut [T],
-        types: &[&str],
+        kinds: u8,
         fname: &str,
         get: impl Fn(&Self, &Variable<M>) -> Result<T, ModelError>,
     ) -> CallResult {
+        let shared = self.shared;
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let (row, sv) = self.lookup(*vr)?;
-            if !types.contains(&sv.kind.type_name()) {
+            let i = self.index_of(*vr)?;
+            if shared.quick[i].kind & kinds == 0 {
+                let sv = &shared.md.variables[i];
                 return Err(Failure::rejected(format!(
                     "variable \"{}\" (value reference {vr}) is of type {}; read it with \
                      fmi2Get{} instead of {fname}",
@@ -465,10 +703,10 @@ impl<M: Model> Instance<M> {
                     getter_suffix(sv.kind.type_name())
                 )));
             }
-            *slot = get(self, row).map_err(|e| {
+            *slot = get(self, &shared.rows[i]).map_err(|e| {
                 Failure::rejected(format!(
                     "reading \"{}\" (value reference {vr}): {e}",
-                    sv.name
+                    shared.md.variables[i].name
                 ))
             })?;
         }
@@ -507,6 +745,7 @@ impl<M: Model> Instance<M> {
     /// Checks every value, then sets them all (so a bad value sets none). `value` turns
     /// the importer's C values into [`Value`]s in place: fmi2SetReal is on every step of
     /// a master, so no per-call buffer is built.
+    #[inline(always)]
     pub(crate) fn set<'a, T>(
         &mut self,
         vrs: &[u32],
@@ -517,10 +756,11 @@ impl<M: Model> Instance<M> {
         for (vr, x) in vrs.iter().zip(values) {
             self.check_set(*vr, value(x), fname)?;
         }
+        let shared = self.shared;
         for (vr, x) in vrs.iter().zip(values) {
-            let i = self.index.get(*vr).expect("checked by check_set");
+            let i = shared.index.get(*vr).expect("checked by check_set");
             let model = &mut self.model;
-            match (&self.rows[i].access, value(x)) {
+            match (&shared.rows[i].access, value(x)) {
                 (Access::Real(_, Some(set)), Value::Real(x)) => set(model, x),
                 (Access::Integer(_, Some(set)), Value::Integer(x)) => set(model, x),
                 (Access::Boolean(_, Some(set)), Value::Boolean(x)) => set(model, x),
@@ -528,8 +768,8 @@ impl<M: Model> Instance<M> {
                 (other, _) => {
                     return Err(Failure::rejected(format!(
                         "setting \"{}\" (value reference {vr}): {}",
-                        self.md.variables[i].name,
-                        wrong_access(&self.rows[i], other)
+                        shared.md.variables[i].name,
+                        wrong_access(&shared.rows[i], other)
                     )))
                 }
             }
@@ -537,9 +777,27 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
+    #[inline(always)]
     fn check_set(&self, vr: u32, value: Value, fname: &str) -> Result<(), Failure> {
-        let (_, sv) = self.lookup(vr)?;
+        let i = self.index_of(vr)?;
         let state = self.layer.state;
+        if self.shared.quick[i].allows(value, state) {
+            return Ok(());
+        }
+        self.check_set_rules(i, vr, value, state, fname)
+    }
+
+    /// Every rule of a set, with the message of the one that fails.
+    #[cold]
+    fn check_set_rules(
+        &self,
+        i: usize,
+        vr: u32,
+        value: Value,
+        state: State,
+        fname: &str,
+    ) -> Result<(), Failure> {
+        let sv = &self.shared.md.variables[i];
         // Built only on the error paths: a set is on every communication step of a master.
         let who = || format!("variable \"{}\" (value reference {vr})", sv.name);
         match (sv.causality, sv.variability) {
@@ -601,6 +859,7 @@ impl<M: Model> Instance<M> {
             }
             (VarKind::Enumeration { type_name, .. }, Value::Integer(x)) => {
                 let e = self
+                    .shared
                     .md
                     .enumeration(type_name)
                     .expect("validated at instantiation");
@@ -643,9 +902,10 @@ impl<M: Model> Instance<M> {
         }
         let outcome = self
             .with_model(|model, log| model.do_step(now, h, log))
-            .map_err(|e| Failure {
-                message: format!("step from t = {now:e} s with h = {h:e} s failed: {e}"),
-                ..Failure::model(e)
+            .map_err(|e| {
+                Failure::model_message(format!(
+                    "step from t = {now:e} s with h = {h:e} s failed: {e}"
+                ))
             })?;
         let layer = &mut self.layer;
         match outcome {
@@ -695,7 +955,7 @@ impl<M: Model> Instance<M> {
         self.model.save_state(&mut model);
         crate::state::seal(&Frame {
             version: FORMAT_VERSION,
-            guid: self.guid.clone(),
+            guid: self.shared.guid.clone(),
             layer: self.layer,
             model,
         })
@@ -705,10 +965,10 @@ impl<M: Model> Instance<M> {
     /// loaded from it (a fresh instance, so a failure leaves `self` untouched).
     fn parse(&self, bytes: &[u8]) -> Result<(LayerState, M), ModelError> {
         let frame: Frame<LayerState> = crate::state::open(bytes)?;
-        if frame.guid != self.guid {
+        if frame.guid != self.shared.guid {
             return Err(ModelError::new(format!(
                 "the FMU state belongs to GUID {:?}, not to this FMU ({:?})",
-                frame.guid, self.guid
+                frame.guid, self.shared.guid
             )));
         }
         if frame.layer.state == State::Fatal {
@@ -745,5 +1005,155 @@ fn getter_suffix(type_name: &str) -> &'static str {
         "Integer" | "Enumeration" => "Integer",
         "Boolean" => "Boolean",
         _ => "String",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Logger;
+    use crate::variables::{FmiEnum, ModelInfo, Rows};
+    use crate::{enum_field, field};
+
+    #[derive(Clone, Copy, PartialEq, Debug)]
+    enum Mode {
+        A,
+        B,
+    }
+
+    const MODE: FmiEnum<Mode> = FmiEnum {
+        name: "Mode",
+        description: "A test enumeration",
+        items: &[(Mode::A, "a", 1, "First"), (Mode::B, "b", 3, "Second")],
+    };
+
+    /// A model with a row of every kind the set rules tell apart.
+    #[derive(Debug)]
+    struct Probe {
+        p: f64,
+        q: f64,
+        u: f64,
+        n: i32,
+        k: i32,
+        mode: Mode,
+        flag: bool,
+        text: String,
+    }
+
+    impl Model for Probe {
+        const INFO: ModelInfo = ModelInfo {
+            name: "Probe",
+            description: "The set rules' test model",
+        };
+        fn variables() -> Vec<Variable<Self>> {
+            let v = Rows::<Self>::new();
+            vec![
+                v.time(0),
+                v.real(1, "p", field!(p)).parameter().range(-1.0, 2.0),
+                v.real(2, "q", field!(q)).tunable_parameter().min(0.0),
+                v.real(3, "u", field!(u)).input(),
+                v.integer(4, "n", field!(n)).parameter().range(-3.0, 5.0),
+                v.integer(5, "k", field!(k)).input(),
+                v.enumeration(6, "mode", &MODE, enum_field!(MODE, mode))
+                    .parameter(),
+                v.boolean(7, "flag", field!(flag)).input(),
+                v.string(8, "text", field!(text)).parameter(),
+                v.real_fn(9, "y", |m| Ok(m.u)).output(),
+                v.integer_fn(10, "count", |m| Ok(m.k)).output(),
+            ]
+        }
+        fn new(_ctx: &InstanceContext) -> Self {
+            Probe {
+                p: 0.0,
+                q: 1.0,
+                u: 0.0,
+                n: 0,
+                k: 0,
+                mode: Mode::A,
+                flag: false,
+                text: String::new(),
+            }
+        }
+        fn setup(&mut self, _: f64, _: Option<f64>, _: &Logger) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64, _: &Logger) -> Result<StepOutcome, ModelError> {
+            Ok(StepOutcome::Continue)
+        }
+        fn save_state(&self, _: &mut Vec<u8>) {}
+        fn load_state(&mut self, _: &[u8]) -> Result<(), ModelError> {
+            Ok(())
+        }
+    }
+
+    fn instance() -> Box<Instance<Probe>> {
+        let (shared, _live) = shared::<Probe>();
+        let guid = shared.as_ref().expect("a valid table").guid.clone();
+        let log = LogTarget {
+            logger: None,
+            env: std::ptr::null_mut(),
+            instance_name: CString::default(),
+            logging_on: false,
+            categories: Vec::new(),
+        };
+        match Instance::new(&guid, InstanceContext::default(), log) {
+            Ok(inst) => inst,
+            Err((_, message)) => panic!("{message}"),
+        }
+    }
+
+    #[test]
+    fn the_quick_set_check_admits_nothing_the_full_rules_reject() {
+        let mut inst = instance();
+        let reals = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN,
+            -2.0,
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            2.0,
+            2.5,
+            f64::MAX,
+        ];
+        let integers = [i32::MIN, -4, -3, 0, 1, 3, 5, 6, i32::MAX];
+        let mut values: Vec<Value> = reals.iter().map(|&x| Value::Real(x)).collect();
+        values.extend(integers.iter().map(|&x| Value::Integer(x)));
+        values.extend([Value::Boolean(true), Value::String("x")]);
+        let (mut admitted, mut rejected) = (0, 0);
+        for state in State::ALL {
+            inst.set_state(state);
+            let shared = inst.shared;
+            for (i, sv) in shared.md.variables.iter().enumerate() {
+                let vr = sv.value_reference;
+                for &v in &values {
+                    let quick = shared.quick[i].allows(v, state);
+                    let rules = inst.check_set_rules(i, vr, v, state, "fmi2Set*");
+                    assert!(
+                        !quick || rules.is_ok(),
+                        "{} = {v:?} in {state:?}: quick admits what the rules reject: {:?}",
+                        sv.name,
+                        rules
+                    );
+                    assert_eq!(inst.check_set(vr, v, "fmi2Set*"), rules);
+                    admitted += usize::from(quick);
+                    rejected += usize::from(rules.is_err());
+                }
+            }
+        }
+        assert!(admitted > 100 && rejected > 100, "{admitted} {rejected}");
+    }
+
+    #[test]
+    fn instances_share_one_table_and_keep_their_own_start_values() {
+        let mut a = instance();
+        let b = instance();
+        assert!(std::ptr::eq(a.shared, b.shared));
+        a.model.p = 1.5;
+        assert_eq!((instance().model.p, b.model.p), (0.0, 0.0));
+        assert!(LIVE.load(Ordering::Acquire) >= 2);
     }
 }

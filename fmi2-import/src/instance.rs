@@ -7,6 +7,7 @@ use std::collections::VecDeque;
 use std::ffi::{c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr::null_mut;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 /// How to instantiate. The defaults are an importer's usual call; the overrides of the
@@ -55,35 +56,41 @@ pub struct LogRecord {
     pub has_printf_directive: bool,
 }
 
-/// The latest lines, and how many were logged in all (to tell a call's own lines).
+/// The latest lines.
 #[derive(Debug)]
 struct LogBuffer {
     lines: VecDeque<LogRecord>,
     capacity: usize,
-    count: u64,
 }
 
 /// The logger's environment: boxed, so its address stays fixed while the instance lives.
+/// `count` is how many lines were logged in all (to tell a call's own lines): every call
+/// reads it before it starts, so it is an atomic beside the lock rather than under it,
+/// and the common call, which logs nothing, takes no lock.
 #[derive(Debug)]
-struct LogSink(Mutex<LogBuffer>);
+struct LogSink {
+    buffer: Mutex<LogBuffer>,
+    count: AtomicU64,
+}
 
 impl LogSink {
     fn lock(&self) -> MutexGuard<'_, LogBuffer> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
+        self.buffer.lock().unwrap_or_else(|e| e.into_inner())
     }
+    #[inline]
     fn mark(&self) -> u64 {
-        self.lock().count
+        self.count.load(Ordering::Acquire)
     }
     /// The lines logged since `mark` that are still kept.
     fn since(&self, mark: u64) -> Vec<LogRecord> {
         let b = self.lock();
-        let n = usize::try_from(b.count - mark).unwrap_or(usize::MAX);
+        let n = usize::try_from(self.count.load(Ordering::Acquire) - mark).unwrap_or(usize::MAX);
         let skip = b.lines.len().saturating_sub(n);
         b.lines.iter().skip(skip).cloned().collect()
     }
     fn last_since(&self, mark: u64) -> Option<String> {
         let b = self.lock();
-        (b.count > mark)
+        (self.count.load(Ordering::Acquire) > mark)
             .then(|| b.lines.back().map(|r| r.message.clone()))
             .flatten()
     }
@@ -96,7 +103,8 @@ impl LogSink {
             b.lines.pop_front();
         }
         b.lines.push_back(record);
-        b.count += 1;
+        // Under the lock, so `since` sees the lines and the count together.
+        self.count.fetch_add(1, Ordering::Release);
     }
 }
 
@@ -184,7 +192,7 @@ pub struct Instance {
 // SAFETY: the component is owned by this value alone and never used concurrently (no
 // `Sync`); the FMU keeps no thread affinity (FMUs of this project keep no thread-local
 // state, and FMI 2.0 allows calling an instance from the thread the importer chooses).
-// The logger's environment is a Mutex.
+// The logger's environment is a Mutex and an atomic.
 unsafe impl Send for Instance {}
 
 impl Drop for Instance {
@@ -213,14 +221,21 @@ fn handed_out(call: &'static str, state: &FmuState) -> Result<()> {
     Ok(())
 }
 
+#[inline]
 fn same_len(call: &'static str, vrs: usize, values: usize) -> Result<()> {
     if vrs == values {
         Ok(())
     } else {
-        Err(Error::Argument {
-            call,
-            what: format!("{vrs} value references but {values} values"),
-        })
+        Err(lengths_differ(call, vrs, values))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn lengths_differ(call: &'static str, vrs: usize, values: usize) -> Error {
+    Error::Argument {
+        call,
+        what: format!("{vrs} value references but {values} values"),
     }
 }
 
@@ -250,11 +265,13 @@ impl Instance {
             .or(fmu.resource_uri())
             .map(|r| c_string(CALL, "fmuResourceLocation", r))
             .transpose()?;
-        let log = Box::new(LogSink(Mutex::new(LogBuffer {
-            lines: VecDeque::new(),
-            capacity: o.log_capacity,
-            count: 0,
-        })));
+        let log = Box::new(LogSink {
+            buffer: Mutex::new(LogBuffer {
+                lines: VecDeque::new(),
+                capacity: o.log_capacity,
+            }),
+            count: AtomicU64::new(0),
+        });
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_fn()),
             allocateMemory: Some(libc::calloc),
@@ -293,6 +310,7 @@ impl Instance {
 
     /// Runs one raw call and splits its status: an error names the call, the status and
     /// the last line the FMU logged during it.
+    #[inline]
     fn call(
         &self,
         name: &'static str,
@@ -300,11 +318,18 @@ impl Instance {
     ) -> Result<Status> {
         let mark = self.log.mark();
         let raw = f(self.fmu.functions(), self.c);
-        Status::from_raw(raw).map_err(|status| Error::Call {
-            call: name,
+        Status::from_raw(raw).map_err(|status| self.call_error(name, status, mark))
+    }
+
+    /// The error of a call that returned `status`, with the last line logged since `mark`.
+    #[cold]
+    #[inline(never)]
+    fn call_error(&self, call: &'static str, status: fmi2Status, mark: u64) -> Error {
+        Error::Call {
+            call,
             status,
             last_log: self.log.last_since(mark),
-        })
+        }
     }
 
     pub fn name(&self) -> &str {
@@ -388,6 +413,7 @@ impl Instance {
         cancel_step "fmi2CancelStep";
     }
     /// fmi2DoStep; `Ok(Status::Discard)` when the FMU could not complete the step.
+    #[inline]
     pub fn do_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<Status> {
         self.call("fmi2DoStep", |f, c| {
             // SAFETY: a live instance, plain values.
@@ -396,6 +422,7 @@ impl Instance {
     }
 
     /// fmi2GetReal.
+    #[inline]
     pub fn get_real(&self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> Result<Status> {
         same_len("fmi2GetReal", vrs.len(), values.len())?;
         self.call("fmi2GetReal", |f, c| {
@@ -404,6 +431,7 @@ impl Instance {
         })
     }
     /// fmi2GetInteger (Integer and Enumeration variables).
+    #[inline]
     pub fn get_integer(&self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> Result<Status> {
         same_len("fmi2GetInteger", vrs.len(), values.len())?;
         self.call("fmi2GetInteger", |f, c| {
@@ -470,6 +498,7 @@ impl Instance {
     }
 
     /// fmi2SetReal.
+    #[inline]
     pub fn set_real(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> Result<Status> {
         same_len("fmi2SetReal", vrs.len(), values.len())?;
         self.call("fmi2SetReal", |f, c| {
@@ -478,6 +507,7 @@ impl Instance {
         })
     }
     /// fmi2SetInteger (Integer and Enumeration variables).
+    #[inline]
     pub fn set_integer(&self, vrs: &[fmi2ValueReference], values: &[i32]) -> Result<Status> {
         same_len("fmi2SetInteger", vrs.len(), values.len())?;
         self.call("fmi2SetInteger", |f, c| {
