@@ -257,13 +257,12 @@ impl Model for AtomCavity {
         self.fock_states = plant.coefficients().fock().fock_states as i32;
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
-        log.event(&format!(
-            "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {} photons ({} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
+        let (drive, fock) = (self.drive, self.fock_states);
+        log.event_with(|| format!(
+            "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {drive} photons ({fock} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
             params.motion,
             params.max_substep,
             params.seed,
-            self.drive,
-            self.fock_states,
             if params.drop.is_some() { " (drawn from the drop distribution)" } else { "" }
         ));
         self.plant = Some(plant);
@@ -284,9 +283,9 @@ impl Model for AtomCavity {
             SampleOutcome::Escaped { fraction } => {
                 let at_time = t + fraction * h;
                 let [x, y, z] = plant.position();
-                log.event(&format!(
-                    "the atom escaped at t = {at_time:.9e} s (r = ({x:.4e}, {y:.4e}, {z:.4e}) m, rho = {:.4e} m): the run ends",
-                    plant.rho()
+                let rho = plant.rho();
+                log.event_with(|| format!(
+                    "the atom escaped at t = {at_time:.9e} s (r = ({x:.4e}, {y:.4e}, {z:.4e}) m, rho = {rho:.4e} m): the run ends"
                 ));
                 Ok(StepOutcome::Terminated { at_time })
             }
