@@ -74,7 +74,7 @@ def test_the_report_is_written_and_says_it_is_partial(reproduction):
         assert (tmp / "out" / fig).stat().st_size > 1000, fig
         assert f"]({fig})" in text
     assert results["fraction"] == 0.02
-    assert len(results["sets"]) == 20
+    assert len(results["sets"]) == 22
 
 
 def test_set_statistics_from_the_rows(reproduction):

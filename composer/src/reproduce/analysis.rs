@@ -415,6 +415,8 @@ impl Results {
             (&["N3"], &["O1", "O2", "O3", "O4"]),
             (&["P3"], &["O1", "O2", "O3", "O4"]),
             (&["P3"], &["C1", "C2"]),
+            (&["M3"], &["O1", "O2", "O3", "O4"]),
+            (&["M3"], &["C1", "C2"]),
         ] {
             compare(a, b, "m");
         }
@@ -422,9 +424,10 @@ impl Results {
             for b in ["E2", "H2", "L2"] {
                 compare(&["W2"], &[b], quantity);
             }
-            for a in ["N2", "P2"] {
+            for a in ["N2", "P2", "M2"] {
                 compare(&[a], &["E2"], quantity);
             }
+            compare(&["M2"], &["W2"], quantity);
         }
         for (a, b) in [("C1s", "O1s"), ("C1s", "O3s")] {
             compare(&[a], &[b], "m");
@@ -443,6 +446,9 @@ impl Results {
             ("H2", "L2"),
             ("N2", "E2"),
             ("P2", "E2"),
+            ("M2", "E2"),
+            ("M2", "W2"),
+            ("M2", "P2"),
             ("C1", "O1"),
             ("C2", "O2"),
             ("W2s", "W2"),

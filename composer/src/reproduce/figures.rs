@@ -17,13 +17,14 @@ fn err<E: std::fmt::Display>(e: E) -> String {
 }
 
 /// Line colours of the series, in order.
-const COLOURS: [RGBColor; 6] = [
+const COLOURS: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
 ];
 
 /// Distributions of one quantity as step lines of the fraction of atoms per bin, on
@@ -264,6 +265,7 @@ pub fn write_all(out: &Path, r: &Reproduction, _results: &Results) -> Drawn {
             named(&["O3", "O4"], "O3+O4 open loop 35 µs", "m"),
             named(&["N3"], "N3 naive", "m"),
             named(&["P3"], "P3 perfect sensing", "m"),
+            named(&["M3"], "M3 model-based", "m"),
         ],
         25,
     )?;
@@ -278,6 +280,7 @@ pub fn write_all(out: &Path, r: &Reproduction, _results: &Results) -> Drawn {
             named(&["L2"], "L2 open loop 40 µs", "m_prime"),
             named(&["N2"], "N2 naive", "m_prime"),
             named(&["P2"], "P2 perfect sensing", "m_prime"),
+            named(&["M2"], "M2 model-based", "m_prime"),
         ],
         25,
     )?;
@@ -299,7 +302,7 @@ pub fn write_all(out: &Path, r: &Reproduction, _results: &Results) -> Drawn {
     survival(
         &out.join("fig10b_survival.svg"),
         "Atoms still trapped in 2D (Fig. 10b)",
-        &["W2", "E2", "H2", "L2", "N2", "P2"].map(dwells),
+        &["W2", "E2", "H2", "L2", "N2", "P2", "M2"].map(dwells),
     )?;
     period_amplitude(&out.join("fig3b_period.svg"), r)
 }

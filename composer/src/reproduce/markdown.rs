@@ -314,8 +314,10 @@ fn table_one(w: &mut String, r: &Results) {
         "3D motion, levels hi/lo after the exlo trigger. M = σ²(ρ̇_est; 15–215 µs) / \
          σ²(ρ̇_est; 415–615 µs) from the trigger, for the atoms trapped ≥ 615 µs. Dwell and \
          lifetime from the trigger; the lifetime is the exponential maximum-likelihood \
-         estimate with its 95 % interval (ms). N3 and P3 are beyond the paper: the naive rule \
-         (switch at each crossing) and perfect sensing (the true ρ̇).\n"
+         estimate with its 95 % interval (ms). N3, P3 and M3 are beyond the paper: the naive \
+         rule (switch at each crossing), perfect sensing (the true ρ̇) and the model-based \
+         estimator (an extended Kalman filter in the model's own potential; the README's \
+         section on it).\n"
     )
     .unwrap();
     writeln!(
@@ -627,14 +629,19 @@ fn timescale(w: &mut String, r: &Results) {
         )
         .unwrap();
     }
-    writeln!(w, "\n{COMPARISON_HEADER}").unwrap();
+    writeln!(
+        w,
+        "\n| quantity {}",
+        COMPARISON_HEADER.replacen("|---", "|---|---", 1)
+    )
+    .unwrap();
     for c in r.comparisons.iter().filter(|c| c.a[0].ends_with('s')) {
-        let (k, d) = if c.quantity == "energy_change" {
-            (1e6, 1)
-        } else {
-            (1.0, 3)
+        let (k, d, q) = match c.quantity {
+            "energy_change" => (1e6, 1, "ΔE (µK)"),
+            "m_prime" => (1.0, 3, "M′"),
+            _ => (1.0, 3, "M"),
         };
-        writeln!(w, "{} ({})", comparison_row(c, k, d), c.quantity).unwrap();
+        writeln!(w, "| {q} {}", comparison_row(c, k, d)).unwrap();
     }
     // What the study shows, by the numbers.
     let better = |a: &str, b: &str, q: &str| above(r, &[a], &[b], q).is_some_and(|x| x.0);

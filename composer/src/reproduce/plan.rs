@@ -42,6 +42,8 @@ pub enum Role {
     Constant,
     Naive,
     PerfectSensing,
+    /// The model-based estimator (beyond the paper; its section IV.D asks for one).
+    ModelBased,
 }
 
 /// One data set: an example system, its overrides, its drops and first seed.
