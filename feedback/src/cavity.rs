@@ -3,7 +3,9 @@
 //! copy of the cavity parameters (so a mismatch between the controller's model and the
 //! plant can be studied).
 
-use crate::{Error, LevelTables, Params};
+use crate::estimator::{LevelModel, RadialModel};
+use crate::{Controller, Error, LevelTables, Params, Strategy};
+use cavity_qed::params::HBAR;
 use cavity_qed::{antinode_map, shared_table, Mode, Parameters, DEFAULT_INTERVALS};
 
 /// The tabulated range of ρ in waists: far enough out that T has fallen to its empty-
@@ -46,4 +48,66 @@ pub fn level_tables(params: &Params, cavity: &Parameters) -> Result<LevelTables,
         tables.insert_samples(level, &samples)?;
     }
     Ok(tables)
+}
+
+/// Samples of the estimator's radial model per level on [0, [`TABLE_RHO_MAX_WAISTS`] w0].
+/// 1001 samples: 42 nm spacing, against a filter whose ρ uncertainty is ≳ 0.1 µm.
+pub const MODEL_SAMPLES: usize = 1001;
+
+/// The radial model of one drive level at an antinode, from the coefficient tables of
+/// `cavity-qed` (the controller's copy of the cavity parameters): T(ρ) = |⟨a⟩|²,
+/// a(ρ) = −U′(ρ)/m = ħ⟨X⟩(g)·2ρg/(w0² m) (U(g) = ħ∫⟨X⟩dg, g = g0 exp(−ρ²/w0²)), and the
+/// velocity-diffusion rates 2D/m² along ρ (dipole ħ²(∂ρg)²D̃ plus recoil) and across it
+/// (recoil ħ²k²γ⟨σ†σ⟩·3/10 only).
+pub fn level_model(cavity: &Parameters, drive: f64) -> Result<LevelModel, Error> {
+    let table =
+        shared_table(cavity, drive, DEFAULT_INTERVALS).map_err(|e| Error::InvalidTable {
+            level: None,
+            reason: format!("cannot compute the radial model for drive {drive} photons: {e}"),
+        })?;
+    let mode = Mode::new(cavity);
+    let w0 = cavity.waist;
+    let m = cavity.mass;
+    let k = cavity.wavenumber();
+    let step = TABLE_RHO_MAX_WAISTS * w0 / (MODEL_SAMPLES - 1) as f64;
+    let (mut t, mut a, mut dr, mut dt) = (vec![], vec![], vec![], vec![]);
+    for i in 0..MODEL_SAMPLES {
+        let rho = step * i as f64;
+        let g = mode.coupling_at_rho(rho);
+        let c = table.at(g);
+        let dg = -2.0 * rho * g / (w0 * w0);
+        let recoil = HBAR * HBAR * k * k * cavity.gamma * c.excited * 0.3;
+        t.push(c.abs_a_sq);
+        a.push(-HBAR * c.x_mean * dg / m);
+        dr.push(2.0 * (HBAR * HBAR * dg * dg * c.diffusion + recoil) / (m * m));
+        dt.push(2.0 * recoil / (m * m));
+    }
+    LevelModel::from_si(step, t, a, dr, dt)
+}
+
+/// The estimator's model for every level `params` can put in force.
+pub fn radial_model(params: &Params, cavity: &Parameters) -> Result<RadialModel, Error> {
+    let mut model = RadialModel::new(cavity.kappa);
+    for level in params.reachable_levels() {
+        let lm = level_model(cavity, params.drive(level)).map_err(|e| match e {
+            Error::InvalidTable { reason, .. } => Error::InvalidTable {
+                level: Some(level),
+                reason,
+            },
+            other => other,
+        })?;
+        model.insert(level, lm);
+    }
+    Ok(model)
+}
+
+/// A controller for `params` with its tables (and, for model_based, the estimator's
+/// model) from `cavity`.
+pub fn controller(params: &Params, cavity: &Parameters) -> Result<Controller, Error> {
+    let tables = level_tables(params, cavity)?;
+    if params.strategy == Strategy::ModelBased {
+        Controller::with_model(*params, tables, radial_model(params, cavity)?)
+    } else {
+        Controller::new(*params, tables)
+    }
 }

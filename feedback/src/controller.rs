@@ -18,11 +18,17 @@
 //!    of the trapped motion. While fewer than N samples are held, ρ̇_est is the least-squares
 //!    slope of the samples held (0 with fewer than 2) and `window_ready` is false; the
 //!    strategies act on ρ̇_est only once it is true;
-//! 6. the strategy decides the level for the next interval; the output `drive` is that
+//! 6. model_based only: from the trigger sample on, the Kalman filter of
+//!    [`crate::estimator`] steps on the raw T under the level in force during the sample
+//!    (started from its prior at the trigger sample, whose T it uses as its first
+//!    observation); its ρ̇ (+ ρ̈·`estimator_lead`) is the strategy's signal, ready once the
+//!    filter's reported standard deviation of ρ̇ is below `lim`;
+//! 7. the strategy decides the level for the next interval; the output `drive` is that
 //!    level's photon number.
 
 use crate::boxcar::BoxFilter;
 use crate::error::Error;
+use crate::estimator::{Estimate, Estimator, RadialEkf, RadialModel};
 use crate::lookup::{Clamp, LevelTables};
 use crate::lowpass::RcLowPass;
 use crate::params::{Level, Params, Samples, Strategy};
@@ -76,6 +82,8 @@ pub struct Outputs {
     pub window_ready: bool,
     /// The most recent measured cycle length of wait-cycle \[s\], if any.
     pub cycle_length: Option<f64>,
+    /// The model-based filter's estimate (model_based, from the trigger on).
+    pub filter: Option<Estimate>,
 }
 
 /// The feedback controller of the paper, stepped once per sample.
@@ -95,6 +103,8 @@ pub struct Controller {
     pub(crate) trigger: Option<(u64, f64)>,
     pub(crate) switch_count: u64,
     pub(crate) clamp_count: u64,
+    /// The model-based estimator (model_based only).
+    pub(crate) estimator: Option<Estimator>,
 }
 
 impl Controller {
@@ -102,7 +112,48 @@ impl Controller {
     ///
     /// `tables` must hold a T(ρ) map for every level the configuration can put in force
     /// (exlo, and the strategy's trapping levels), else [`Error::MissingTable`].
+    ///
+    /// The model_based strategy needs the estimator's model too: build it with
+    /// [`Controller::with_model`]; here it is an [`Error::InvalidParameter`].
     pub fn new(params: Params, tables: LevelTables) -> Result<Self, Error> {
+        if params.strategy == Strategy::ModelBased {
+            return Err(Error::InvalidParameter {
+                name: "strategy",
+                value: Strategy::ModelBased.index() as f64,
+                allowed: "a strategy other than model_based without a radial model \
+                          (Controller::with_model, feedback::cavity::radial_model)",
+            });
+        }
+        Self::build(params, tables, None)
+    }
+
+    /// A controller whose strategy may be model_based, with the estimator's `model`
+    /// (`feedback::cavity::radial_model`), which must cover every level the strategy
+    /// can put in force.
+    pub fn with_model(
+        params: Params,
+        tables: LevelTables,
+        model: RadialModel,
+    ) -> Result<Self, Error> {
+        for level in params.reachable_levels() {
+            if model.get(level).is_none() {
+                return Err(Error::MissingTable { level });
+            }
+        }
+        let estimator = Estimator::new(
+            model,
+            params.dt,
+            params.detection_efficiency,
+            params.process_noise,
+        )?;
+        Self::build(params, tables, Some(estimator))
+    }
+
+    fn build(
+        params: Params,
+        tables: LevelTables,
+        estimator: Option<Estimator>,
+    ) -> Result<Self, Error> {
         let samples = params.validate()?;
         for level in params.reachable_levels() {
             if tables.get(level).is_none() {
@@ -123,6 +174,7 @@ impl Controller {
             trigger: None,
             switch_count: 0,
             clamp_count: 0,
+            estimator,
         })
     }
 
@@ -149,6 +201,11 @@ impl Controller {
     /// The trigger filter's gain α = 1 − exp(−2π f_c Δt), f_c = `trigger_cutoff`.
     pub fn trigger_lowpass_alpha(&self) -> f64 {
         self.trigger_lowpass.alpha()
+    }
+
+    /// The model-based estimator, if the controller has one.
+    pub fn estimator(&self) -> Option<&Estimator> {
+        self.estimator.as_ref()
     }
 
     /// The level in force.
@@ -181,6 +238,20 @@ impl Controller {
         }
         let k = self.k;
         let measured_under = self.level;
+        // model_based: the filter's step first, so that its error leaves the controller
+        // untouched. It runs from the trigger sample on (the trigger low-pass peeked).
+        let mut next_filter = None;
+        if let Some(est) = &self.estimator {
+            let triggers = self.trigger.is_some() || {
+                let mut peek = self.trigger_lowpass.clone();
+                peek.push(inputs.transmission) > self.params.trigger_threshold
+            };
+            if triggers {
+                let from = est.filter.clone().unwrap_or_else(RadialEkf::prior);
+                next_filter = Some(est.stepped(&from, measured_under, inputs.transmission)?);
+            }
+        }
+        let filter = next_filter.as_ref().map(|f| f.1);
         let t_f = self.lowpass.push(inputs.transmission);
         let t_trig = self.trigger_lowpass.push(inputs.transmission);
         let (rho_est, clamp) = self
@@ -206,11 +277,17 @@ impl Controller {
             rho_dot_est = self.slope.slope().unwrap_or(0.0);
             let signal = match self.params.strategy {
                 Strategy::PerfectSensing => self.boxcar.is_full().then_some(rho_dot_box),
+                Strategy::ModelBased => filter
+                    .filter(|f| f.rho_dot_sd < self.params.lim)
+                    .map(|f| f.rho_dot + f.rho_ddot * self.params.estimator_lead),
                 _ => self.slope.is_full().then_some(rho_dot_est),
             };
             level = self
                 .switcher
                 .step(&self.params, &self.samples, k, k0, level, signal);
+        }
+        if let (Some(est), Some((f, _))) = (&mut self.estimator, next_filter) {
+            est.filter = Some(f);
         }
         if level != self.level {
             self.switch_count += 1;
@@ -233,6 +310,7 @@ impl Controller {
             clamp_count: self.clamp_count,
             window_ready: self.trigger.is_some() && self.slope.is_full(),
             cycle_length: self.switcher.cycle.map(|c| c as f64 * self.params.dt),
+            filter,
         })
     }
 }

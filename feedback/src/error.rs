@@ -36,6 +36,11 @@ pub enum Error {
         /// The rejected value.
         value: f64,
     },
+    /// The model-based estimator refused a step (its state would not be valid).
+    Estimator {
+        /// What went wrong.
+        reason: String,
+    },
     /// A saved state that is not consistent with itself (see [`crate::Snapshot`]).
     Corrupt {
         /// What did not check out.
@@ -69,6 +74,7 @@ impl fmt::Display for Error {
             Error::NonFiniteInput { name, value } => {
                 write!(f, "input {name} = {value} is not finite")
             }
+            Error::Estimator { reason } => write!(f, "model-based estimator: {reason}"),
             Error::Corrupt { reason } => write!(f, "saved state is corrupt: {reason}"),
         }
     }

@@ -78,7 +78,8 @@
 //! - [`lookup`]: T → ρ tables (branch choice, clamping);
 //! - [`slope`]: the O(1), drift-free least-squares slope;
 //! - [`boxcar`]: the moving average for perfect sensing;
-//! - [`strategy`]: the hysteresis and the five strategies (the wait-cycle reading);
+//! - [`strategy`]: the hysteresis and the six strategies (the wait-cycle reading);
+//! - [`estimator`]: the model-based extended Kalman filter of the `model_based` strategy;
 //! - [`controller`]: the per-sample pipeline and its inputs/outputs;
 //! - FMU state: [`Controller::snapshot`], [`Controller::restore`] (a serde value).
 
@@ -89,6 +90,7 @@ pub mod cavity;
 pub mod controller;
 mod dd;
 pub mod error;
+pub mod estimator;
 pub mod lookup;
 pub mod lowpass;
 pub mod params;

@@ -101,16 +101,24 @@ pub enum Strategy {
         )
     )]
     WaitCycle,
+    /// The same hysteresis on ρ̇ from the model-based Kalman filter (issue 13; see
+    /// [`crate::estimator`]), optionally forecast [`Params::estimator_lead`] ahead.
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "hysteresis on rho-dot from the model-based Kalman filter (issue 13)")
+    )]
+    ModelBased,
 }
 
 impl Strategy {
     /// All strategies, in the order of their index.
-    pub const ALL: [Strategy; 5] = [
+    pub const ALL: [Strategy; 6] = [
         Strategy::Constant,
         Strategy::OpenLoop,
         Strategy::Naive,
         Strategy::PerfectSensing,
         Strategy::WaitCycle,
+        Strategy::ModelBased,
     ];
 
     /// A stable small index, used for serialisation.
@@ -121,6 +129,7 @@ impl Strategy {
             Strategy::Naive => 2,
             Strategy::PerfectSensing => 3,
             Strategy::WaitCycle => 4,
+            Strategy::ModelBased => 5,
         }
     }
 
@@ -210,6 +219,15 @@ pub struct Params {
     /// Wait-cycle offset \[s\]: the wait after a crossing is (previous cycle − this)
     /// (paper: 20 µs, about the estimator delay of half the 40 µs window).
     pub wait_offset: f64,
+    /// Overall detection efficiency η the model-based estimator assumes for the heterodyne
+    /// noise of T (the plant's default: 0.3).
+    pub detection_efficiency: f64,
+    /// Scale of the model-based estimator's process noise: 1 is the model's own momentum
+    /// diffusion (see [`crate::estimator`]).
+    pub process_noise: f64,
+    /// Forecast horizon of the model-based switching signal \[s\]: the strategy acts on
+    /// ρ̇ + ρ̈·lead from the filter (0: on the present estimate).
+    pub estimator_lead: f64,
 }
 
 impl Default for Params {
@@ -234,6 +252,9 @@ impl Default for Params {
             box_filter: 10e-6,
             initial_switch_delay: 45e-6,
             wait_offset: 20e-6,
+            detection_efficiency: 0.3,
+            process_noise: 1.0,
+            estimator_lead: 0.0,
         }
     }
 }
@@ -302,6 +323,16 @@ impl Params {
         positive("n_exhi", self.n_exhi)?;
         non_negative("lim", self.lim)?;
         non_negative("delta", self.delta)?;
+        positive("detection_efficiency", self.detection_efficiency)?;
+        if self.detection_efficiency > 1.0 {
+            return Err(Error::InvalidParameter {
+                name: "detection_efficiency",
+                value: self.detection_efficiency,
+                allowed: "a value in (0, 1]",
+            });
+        }
+        non_negative("process_noise", self.process_noise)?;
+        non_negative("estimator_lead", self.estimator_lead)?;
         for (name, level) in [
             ("constant_level", self.constant_level),
             ("level_high", self.level_high),

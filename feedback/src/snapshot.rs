@@ -12,6 +12,7 @@ use crate::boxcar::BoxFilter;
 use crate::controller::Controller;
 use crate::dd::Dd;
 use crate::error::Error;
+use crate::estimator::Estimator;
 use crate::lookup::{LevelTables, TransmissionMap};
 use crate::params::{Level, Params};
 use crate::slope::LsqSlope;
@@ -38,6 +39,8 @@ pub struct Snapshot {
     pub trigger: Option<(u64, f64)>,
     pub switch_count: u64,
     pub clamp_count: u64,
+    /// The model-based estimator: its model and filter (model_based only).
+    pub estimator: Option<Estimator>,
 }
 
 fn corrupt(reason: impl Into<String>) -> Error {
@@ -64,6 +67,7 @@ impl Controller {
             trigger: self.trigger,
             switch_count: self.switch_count,
             clamp_count: self.clamp_count,
+            estimator: self.estimator.clone(),
         }
     }
 
@@ -76,7 +80,27 @@ impl Controller {
             }
         }
         // Validates the parameters and the tables, and derives α, limits, sizes.
-        let mut c = Controller::new(s.params, tables)?;
+        let mut c = match &s.estimator {
+            None => Controller::new(s.params, tables)?,
+            Some(e) => Controller::with_model(s.params, tables, e.model.clone())?,
+        };
+        if let Some(e) = s.estimator {
+            let built = c
+                .estimator
+                .as_mut()
+                .expect("with_model builds the estimator");
+            if (e.dt, e.eta, e.process_noise) != (built.dt, built.eta, built.process_noise) {
+                return Err(corrupt(
+                    "estimator settings differ from dt, detection_efficiency, process_noise",
+                ));
+            }
+            if let Some(f) = &e.filter {
+                if !f.is_valid() {
+                    return Err(corrupt(format!("estimator state {:?} is not valid", f.x)));
+                }
+            }
+            built.filter = e.filter;
+        }
         // The filter states (Controller::new built both filters at their cutoffs): finite,
         // as stepping only ever feeds them finite inputs.
         for (filter, y, name) in [

@@ -223,7 +223,7 @@ impl Switcher {
                     params.level_high
                 }
             }
-            Strategy::Naive | Strategy::PerfectSensing => {
+            Strategy::Naive | Strategy::PerfectSensing | Strategy::ModelBased => {
                 match signal.and_then(|s| self.hysteresis.update(s)) {
                     Some(Crossing::Up) => params.level_high,
                     Some(Crossing::Down) => params.level_low,

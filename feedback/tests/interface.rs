@@ -317,6 +317,9 @@ fn noisy_run(
 #[test]
 fn save_load_is_bit_exact_and_continues_identically() {
     for strategy in Strategy::ALL {
+        if strategy == Strategy::ModelBased {
+            continue; // needs the radial model: tests/model_based.rs saves and loads it
+        }
         // A threshold the exlo transmission at ρ ≈ 7–11 µm exceeds.
         let p = Params {
             strategy,

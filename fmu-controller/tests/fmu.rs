@@ -34,6 +34,7 @@ fn read_outputs(f: &Fmu) -> Outputs {
         clamp_count: f.int("clamp_count") as u64,
         window_ready: f.boolean("window_ready"),
         cycle_length: (cycle != NOT_YET).then_some(cycle),
+        filter: None, // model_based only; not compared here
     }
 }
 

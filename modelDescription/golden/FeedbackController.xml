@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FeedbackController" guid="{ca38bfec-a20a-9eb6-0c8d-aa3d734f6800}" description="Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum &amp; Kimble 2005, sections III-IV): RC low-pass, T -&gt; rho lookup, least-squares slope, a slower RC low-pass for the trigger, switching strategies; one sample per dt" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FeedbackController" guid="{fb6df385-27f9-8713-4b20-a00522c53f02}" description="Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum &amp; Kimble 2005, sections III-IV): RC low-pass, T -&gt; rho lookup, least-squares slope, a slower RC low-pass for the trigger, switching strategies; one sample per dt" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FeedbackController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -34,6 +34,7 @@
         <Item name="naive" value="2" description="Asymmetric hysteresis on rho_dot_est (section IV.B)"/>
         <Item name="perfect_sensing" value="3" description="The same hysteresis on the box-filtered true rho_dot (section IV.A)"/>
         <Item name="wait_cycle" value="4" description="One forced switch, then wait (previous cycle - wait_offset) after each crossing (C1/C2, section IV.C)"/>
+        <Item name="model_based" value="5" description="The same hysteresis on rho_dot from the model-based Kalman filter (issue 13)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -120,106 +121,134 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 19 -->
+    <ScalarVariable name="rho_filter" valueReference="24" description="model_based: the Kalman filter&apos;s rho; 0 before the trigger and for other strategies" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="rho_dot_filter" valueReference="25" description="model_based: the Kalman filter&apos;s rho_dot; 0 before the trigger and for other strategies" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="rho_dot_filter_sd" valueReference="26" description="model_based: the standard deviation of rho_dot the filter reports; 0 before the trigger" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="angular_momentum_filter" valueReference="27" description="model_based: the filter&apos;s angular momentum per mass about the axis [m2/s]; 0 before the trigger" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- 23 -->
     <ScalarVariable name="strategy" valueReference="30" description="Switching strategy (default wait_cycle: the paper&apos;s C1/C2)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Strategy" start="4"/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 24 -->
     <ScalarVariable name="dt" valueReference="31" description="Sampling interval: one controller sample per dt; communication steps must be whole multiples of it" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="1e-6"/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 25 -->
     <ScalarVariable name="lowpass_cutoff" valueReference="32" description="Cut-off of the RC low-pass on the transmission (paper: 100 kHz)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" start="100000"/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 26 -->
     <ScalarVariable name="slope_window" valueReference="33" description="Least-squares slope window, a whole number &gt;= 2 of dt (paper: 30-40 us)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="4e-5"/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 27 -->
     <ScalarVariable name="trigger_threshold" valueReference="34" description="Trigger threshold on transmission_trigger [photons] (0.02: 7.4 sigma of its empty-cavity shot noise at detection efficiency 0.4, 5.6 at 0.3)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0.02"/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 28 -->
     <ScalarVariable name="trigger_cutoff" valueReference="48" description="Cut-off of the trigger&apos;s own RC low-pass on the transmission (10 kHz, tau = 16 us: a few times faster than an atom&apos;s transit of the mode centre, shot noise 0.18 of its per-sample value)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Hz" min="0" start="10000"/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 29 -->
     <ScalarVariable name="n_exlo" valueReference="35" description="Drive of exlo [photons in the empty cavity on resonance] (paper: 0.05)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="5" start="0.05"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 30 -->
     <ScalarVariable name="n_lo" valueReference="36" description="Drive of lo [photons] (paper: 0.15)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="5" start="0.15"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 31 -->
     <ScalarVariable name="n_hi" valueReference="37" description="Drive of hi [photons] (paper: 0.3)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="5" start="0.3"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 32 -->
     <ScalarVariable name="n_exhi" valueReference="38" description="Drive of exhi [photons] (paper 2D: 0.6)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="5" start="0.6"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 33 -->
     <ScalarVariable name="constant_level" valueReference="39" description="Level the constant strategy holds after the trigger (not exlo)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Level" start="2"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 34 -->
     <ScalarVariable name="level_high" valueReference="40" description="Deep level of a switching pair, put in force by the trigger (not exlo)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Level" start="2"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 35 -->
     <ScalarVariable name="level_low" valueReference="41" description="Shallow level of a switching pair (not exlo, not level_high)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Level" start="1"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 36 -->
     <ScalarVariable name="open_loop_period" valueReference="42" description="Open-loop switching interval (O1/O2: 45 us, O3/O4: 35 us)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="4.5e-5"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 37 -->
     <ScalarVariable name="lim" valueReference="43" description="Hysteresis limit lim: low -&gt; high when rho_dot rises through +lim" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" start="0.05"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 38 -->
     <ScalarVariable name="delta" valueReference="44" description="Hysteresis asymmetry: high -&gt; low when rho_dot falls through -(lim + delta)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" start="0.03"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 39 -->
     <ScalarVariable name="box_filter" valueReference="45" description="Box filter on the true rho_dot for perfect sensing (paper: 10 us)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="1e-5"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 40 -->
     <ScalarVariable name="initial_switch_delay" valueReference="46" description="Delay of wait-cycle&apos;s one forced high -&gt; low switch after the trigger (45 us)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="4.5e-5"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 41 -->
     <ScalarVariable name="wait_offset" valueReference="47" description="Wait-cycle offset: a crossing schedules its switch (previous cycle - this) later" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="2e-5"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 42 -->
+    <ScalarVariable name="detection_efficiency" valueReference="90" description="model_based: detection efficiency eta the filter assumes for the heterodyne noise of T (the plant&apos;s default 0.3)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="1" start="0.3"/>
+    </ScalarVariable>
+    <!-- 43 -->
+    <ScalarVariable name="process_noise" valueReference="91" description="model_based: scale of the filter&apos;s process noise (1: the model&apos;s own momentum diffusion)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="1"/>
+    </ScalarVariable>
+    <!-- 44 -->
+    <ScalarVariable name="estimator_lead" valueReference="92" description="model_based: the strategy acts on rho_dot + rho_ddot * lead from the filter (0: the present estimate)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- 45 -->
     <ScalarVariable name="g0" valueReference="50" description="Peak atom-field coupling g0 (half the single-photon Rabi frequency); paper: 2pi x 110 MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="691150383.7897545"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 46 -->
     <ScalarVariable name="kappa" valueReference="51" description="Cavity field decay rate kappa (energy decays at 2 kappa); paper: 2pi x 14.2 MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="89221231.36195011"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 47 -->
     <ScalarVariable name="gamma" valueReference="52" description="Atomic dipole decay rate gamma (population decays at 2 gamma); paper: 2pi x 2.6 MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="16336281.798666924"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 48 -->
     <ScalarVariable name="detuning_cavity" valueReference="53" description="Cavity detuning from the atom, wc - wa; paper: 2pi x (-47) MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="-295309709.4374405"/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 49 -->
     <ScalarVariable name="detuning_probe" valueReference="54" description="Probe detuning from the atom, wp - wa; paper: 2pi x (-125) MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="-785398163.3974483"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 50 -->
     <ScalarVariable name="wavelength" valueReference="55" description="Wavelength lambda of the Cs D2 line (k = 2pi/lambda)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="8.5235e-7"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 51 -->
     <ScalarVariable name="waist" valueReference="56" description="Cavity mode waist w0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="1.4e-5"/>
     </ScalarVariable>
@@ -240,6 +269,10 @@
       <Unknown index="16"/>
       <Unknown index="17"/>
       <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="5"/>
@@ -256,6 +289,10 @@
       <Unknown index="16"/>
       <Unknown index="17"/>
       <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -136,6 +136,12 @@ pub const STRATEGY: FmiEnum<Strategy> = FmiEnum {
             "One forced switch, then wait (previous cycle - wait_offset) after each crossing \
              (C1/C2, section IV.C)",
         ),
+        (
+            Strategy::ModelBased,
+            "model_based",
+            5,
+            "The same hysteresis on rho_dot from the model-based Kalman filter (issue 13)",
+        ),
     ],
 };
 
@@ -247,6 +253,7 @@ impl FeedbackController {
             clamp_count: 0,
             window_ready: false,
             cycle_length: None,
+            filter: None,
         }
     }
 
@@ -351,6 +358,14 @@ impl Model for FeedbackController {
                 .describe("Most recent wait-cycle cycle length; -1 before the first is measured"),
             v.real_fn(22, "rho_dot_true_filtered", |m| m.out(|o| o.rho_dot_true_filtered)).output().variability(discrete).unit("m/s")
                 .describe("Box-filtered true rho_dot (the perfect-sensing signal)"),
+            v.real_fn(24, "rho_filter", |m| m.out(|o| o.filter.map_or(0.0, |f| f.rho))).output().variability(discrete).unit("m")
+                .describe("model_based: the Kalman filter's rho; 0 before the trigger and for other strategies"),
+            v.real_fn(25, "rho_dot_filter", |m| m.out(|o| o.filter.map_or(0.0, |f| f.rho_dot))).output().variability(discrete).unit("m/s")
+                .describe("model_based: the Kalman filter's rho_dot; 0 before the trigger and for other strategies"),
+            v.real_fn(26, "rho_dot_filter_sd", |m| m.out(|o| o.filter.map_or(0.0, |f| f.rho_dot_sd))).output().variability(discrete).unit("m/s")
+                .describe("model_based: the standard deviation of rho_dot the filter reports; 0 before the trigger"),
+            v.real_fn(27, "angular_momentum_filter", |m| m.out(|o| o.filter.map_or(0.0, |f| f.angular_momentum))).output().variability(discrete)
+                .describe("model_based: the filter's angular momentum per mass about the axis [m2/s]; 0 before the trigger"),
             // Controller parameters.
             v.enumeration(30, "strategy", &STRATEGY, enum_field!(STRATEGY, params.strategy)).parameter()
                 .describe("Switching strategy (default wait_cycle: the paper's C1/C2)"),
@@ -386,6 +401,12 @@ impl Model for FeedbackController {
                 "Delay of wait-cycle's one forced high -> low switch after the trigger (45 us)"),
             duration(47, "wait_offset", field!(params.wait_offset),
                 "Wait-cycle offset: a crossing schedules its switch (previous cycle - this) later"),
+            v.real(90, "detection_efficiency", field!(params.detection_efficiency)).parameter().range(0.0, 1.0)
+                .describe("model_based: detection efficiency eta the filter assumes for the heterodyne noise of T (the plant's default 0.3)"),
+            v.real(91, "process_noise", field!(params.process_noise)).parameter().min(0.0)
+                .describe("model_based: scale of the filter's process noise (1: the model's own momentum diffusion)"),
+            duration(92, "estimator_lead", field!(params.estimator_lead),
+                "model_based: the strategy acts on rho_dot + rho_ddot * lead from the filter (0: the present estimate)"),
         ];
         rows.extend(cavity::rows(&v, 50));
         rows
@@ -414,7 +435,18 @@ impl Model for FeedbackController {
         })?;
         let tables = build_tables(&self.params, &self.cavity, log)?;
         let last = self.initial_outputs(Some(&tables));
-        let controller = Controller::new(self.params, tables).map_err(param_error)?;
+        let controller = if self.params.strategy == Strategy::ModelBased {
+            let model =
+                feedback::cavity::radial_model(&self.params, &self.cavity).map_err(|e| {
+                    ModelError::new(format!(
+                        "{e}; check the cavity parameters and the n_* levels"
+                    ))
+                })?;
+            Controller::with_model(self.params, tables, model)
+        } else {
+            Controller::new(self.params, tables)
+        }
+        .map_err(param_error)?;
         log.event(&format!(
             "strategy {:?}: {} samples per slope window, low-pass alpha = {:e}, trigger at \
              T_trig > {} photons (trigger low-pass at {} Hz, alpha = {:e})",

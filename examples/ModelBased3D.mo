@@ -1,0 +1,25 @@
+// Issue 13, beyond the paper: 3D motion, levels hi/lo, switched by the asymmetric
+// hysteresis on rho_dot from the model-based Kalman filter. The filter models the radial
+// motion at an antinode; the axial motion (not in its model) modulates T and is covered
+// only by the measurement noise.
+model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi and lo"
+  parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  AtomCavity plant(
+    motion = Motion.three_d,
+    seed = seed,
+    drive = n_exlo) "the atom in the cavity; drive starts at exlo";
+  FeedbackController controller(
+    strategy = Strategy.model_based,
+    n_exlo = n_exlo,
+    level_high = Level.hi,
+    level_low = Level.lo,
+    detection_efficiency = 0.3,
+    estimator_lead = 0) "Kalman filter and hysteresis switching";
+equation
+  connect(plant.transmission, controller.transmission);
+  connect(plant.rho, controller.rho_true);
+  connect(plant.rho_dot, controller.rho_dot_true);
+  connect(controller.drive, plant.drive);
+  annotation(experiment(StartTime = 0, StopTime = 5e-3, Interval = 1e-6));
+end ModelBased3D;
