@@ -103,8 +103,7 @@ fn errors(runs: usize, at: &[usize], level: impl Fn(usize) -> Level) -> Vec<Vec<
     let mut run = 0;
     while run < runs {
         let mut truth = start(&mut rng);
-        let pn: f64 = std::env::var("PN").map_or(1.0, |s| s.parse().unwrap());
-        let mut est = Estimator::new(model.clone(), dt, eta, pn).unwrap();
+        let mut est = Estimator::new(model.clone(), dt, eta, 1.0).unwrap();
         est.start();
         let mut row = vec![];
         let mut lost = false;
@@ -123,10 +122,6 @@ fn errors(runs: usize, at: &[usize], level: impl Fn(usize) -> Level) -> Vec<Vec<
                 .unwrap();
             if let Some(i) = at.iter().position(|&a| a == k) {
                 let err = e.rho_dot - truth.rho_dot();
-                if std::env::var("SHOW").is_ok() && err * err > 9.0 * e.rho_dot_sd * e.rho_dot_sd {
-                    let l = (truth.r[0] * truth.v[1] - truth.r[1] * truth.v[0]).abs();
-                    eprintln!("outlier run {run} k {k}: rho {:.2} est {:.2}, rho_dot {:.3} est {:.3} sd {:.3}, l {l:.3} est {:.3}", truth.rho(), e.rho * 1e6, truth.rho_dot(), e.rho_dot, e.rho_dot_sd, e.angular_momentum * 1e6);
-                }
                 row.push((i, err, e.rho_dot_sd * e.rho_dot_sd));
             }
         }
@@ -149,30 +144,43 @@ fn chi2_bounds(n: usize) -> (f64, f64) {
     (b(-3.0), b(3.0))
 }
 
-fn check(label: &str, set: &[Vec<(f64, f64)>], at: &[usize]) {
+/// What the errors at one time are: (n, mean, rms, rms of the reported sd, NEES sum,
+/// the number beyond 3 reported σ).
+fn summary(samples: &[(f64, f64)]) -> (usize, f64, f64, f64, f64, usize) {
+    let n = samples.len();
+    let nf = n as f64;
+    let mean = samples.iter().map(|s| s.0).sum::<f64>() / nf;
+    let rms = (samples.iter().map(|s| s.0 * s.0).sum::<f64>() / nf).sqrt();
+    let sd = (samples.iter().map(|s| s.1).sum::<f64>() / nf).sqrt();
+    let nees: f64 = samples.iter().map(|(e, p)| e * e / p).sum();
+    let beyond = samples.iter().filter(|(e, p)| e * e > 9.0 * p).count();
+    (n, mean, rms, sd, nees, beyond)
+}
+
+/// Unbiased (|mean| < 3 standard errors) and accurate (rms below `max_rms`, against the
+/// 0.15 m/s rms of the paper's least-squares ρ̇_est in the closed-loop 2D drops).
+fn check_unbiased(label: &str, set: &[Vec<(f64, f64)>], at: &[usize], max_rms: f64) {
     for (samples, k) in set.iter().zip(at) {
-        let n = samples.len();
-        let nees: f64 = samples.iter().map(|(e, p)| e * e / p).sum();
+        let (n, mean, rms, sd, nees, beyond) = summary(samples);
         let (lo, hi) = chi2_bounds(n);
-        let mean = samples.iter().map(|s| s.0).sum::<f64>() / n as f64;
-        let rms = (samples.iter().map(|s| s.0 * s.0).sum::<f64>() / n as f64).sqrt();
-        let sd_reported = (samples.iter().map(|s| s.1).sum::<f64>() / n as f64).sqrt();
-        let mut z: Vec<f64> = samples.iter().map(|(e, p)| e * e / p).collect();
-        z.sort_by(f64::total_cmp);
         eprintln!(
-            "{label} t = {k} us: nees median {:.3} (chi2_1: 0.455), > 9: {}, max {:.1}",
-            z[n / 2],
-            z.iter().filter(|&&v| v > 9.0).count(),
-            z[n - 1]
-        );
-        eprintln!(
-            "{label} t = {k} us: {n} runs, rho_dot error mean {mean:.4} m/s, rms {rms:.4}, \
-             reported sd {sd_reported:.4}, NEES {nees:.1} in [{lo:.1}, {hi:.1}]"
+            "{label} t = {k} us: {n} runs, rho_dot error mean {mean:+.4} m/s, rms {rms:.4}, \
+             reported sd (rms) {sd:.4}; NEES {nees:.1} (chi2_{n} 99.7 %: [{lo:.1}, {hi:.1}]), \
+             {beyond} beyond 3 sigma"
         );
         assert!(
             mean.abs() < 3.0 * rms / (n as f64).sqrt(),
             "{label} at {k} us: biased, mean error {mean} m/s vs rms {rms}"
         );
+        assert!(rms < max_rms, "{label} at {k} us: rms error {rms} m/s");
+    }
+}
+
+/// The normalised estimation error squared of ρ̇ within its χ²_n bounds.
+fn check_nees(label: &str, set: &[Vec<(f64, f64)>], at: &[usize]) {
+    for (samples, k) in set.iter().zip(at) {
+        let (n, _, _, _, nees, _) = summary(samples);
+        let (lo, hi) = chi2_bounds(n);
         assert!(
             (lo..=hi).contains(&nees),
             "{label} at {k} us: NEES {nees} outside its chi2 bounds [{lo}, {hi}]"
@@ -180,27 +188,42 @@ fn check(label: &str, set: &[Vec<(f64, f64)>], at: &[usize]) {
     }
 }
 
-#[test]
-#[ignore = "fails: the EKF takes the wrong branch of T(rho) on some passages (see the README)"]
-fn estimator_is_consistent_on_synthetic_trajectories() {
-    let at = [300, 500, 700];
-    let set = errors(300, &at, |_| Level::ExHi);
-    check("exhi", &set, &at);
+const AT: [usize; 3] = [300, 500, 700];
+
+fn switching(k: usize) -> Level {
+    // exhi and hi alternating every 40 us, the switching of the 2D systems.
+    if (k / 40) % 2 == 0 {
+        Level::ExHi
+    } else {
+        Level::Hi
+    }
 }
 
 #[test]
-#[ignore = "fails: the EKF takes the wrong branch of T(rho) on some passages (see the README)"]
+fn estimator_rho_dot_is_unbiased_on_synthetic_trajectories() {
+    let set = errors(300, &AT, |_| Level::ExHi);
+    check_unbiased("exhi", &set, &AT, 0.08);
+}
+
+#[test]
 fn estimator_tracks_through_drive_switches() {
-    // exhi and hi alternating every 40 us, the switching of the 2D systems.
     let at = [301, 455, 702];
-    let set = errors(300, &at, |k| {
-        if (k / 40) % 2 == 0 {
-            Level::ExHi
-        } else {
-            Level::Hi
-        }
-    });
-    check("switching", &set, &at);
+    let set = errors(300, &at, switching);
+    check_unbiased("switching", &set, &at, 0.08);
+}
+
+/// Measured (300 runs each): NEES 876 at 300 us against [232, 379]: the core of the errors
+/// is consistent (median e²/σ² 0.56 against χ²₁'s 0.45) but about 5 % of the runs are beyond
+/// 3 reported σ, where the filter took the wrong branch of T(ρ) or lost the phase of the
+/// oscillation near the axis; see the README.
+#[test]
+#[ignore = "fails: the EKF's error has heavy tails (wrong-branch passages), NEES ~2-3x chi2"]
+fn estimator_nees_is_within_chi2_bounds() {
+    let set = errors(300, &AT, |_| Level::ExHi);
+    check_unbiased("exhi", &set, &AT, 0.08);
+    check_nees("exhi", &set, &AT);
+    let set = errors(300, &AT, switching);
+    check_nees("switching", &set, &AT);
 }
 
 #[test]
@@ -298,37 +321,4 @@ fn controller_runs_model_based_and_refuses_non_finite_inputs() {
     // The snapshot round-trips the filter bit for bit.
     let restored = feedback::Controller::restore(c.snapshot()).unwrap();
     assert_eq!(restored, c);
-}
-
-#[test]
-#[ignore]
-fn debug_one_run() {
-    let model = model();
-    let mut rng =
-        ChaCha8Rng::seed_from_u64(std::env::var("SEED").map_or(1, |s| s.parse().unwrap()));
-    let mut truth = start(&mut rng);
-    let mut est = Estimator::new(model.clone(), 1e-6, 0.3, 1.0).unwrap();
-    est.start();
-    let m = model.get(Level::ExHi).unwrap();
-    for k in 0..700 {
-        truth.advance(m, &mut rng);
-        let t = lin(&m.transmission, truth.rho() / m.step);
-        let e = est
-            .step(Level::ExHi, detect(t, model.kappa, 0.3, 1e-6, &mut rng))
-            .unwrap()
-            .unwrap();
-        if k % 10 == 0 {
-            let l = truth.r[0] * truth.v[1] - truth.r[1] * truth.v[0];
-            eprintln!(
-                "{k} rho {:.3} {:.3} v {:.4} {:.4} sd {:.4} l {:.4} {:.4} T {t:.4}",
-                truth.rho(),
-                e.rho * 1e6,
-                truth.rho_dot(),
-                e.rho_dot,
-                e.rho_dot_sd,
-                l.abs(),
-                e.angular_momentum * 1e6
-            );
-        }
-    }
 }
