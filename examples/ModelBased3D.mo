@@ -2,6 +2,8 @@
 // hysteresis on rho_dot from the model-based Kalman filter. The filter models the radial
 // motion at an antinode; the axial motion (not in its model) modulates T and is covered
 // only by the measurement noise.
+// The switching signal is the filter's rho_dot forecast 10 us ahead (rho_dot + rho_ddot *
+// 10 us): over 2000 2D drops it gave a mean dwell of 1.96 ms against 1.72 ms at 0.
 model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi and lo"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
   parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
@@ -15,7 +17,7 @@ model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi an
     level_high = Level.hi,
     level_low = Level.lo,
     detection_efficiency = 0.3,
-    estimator_lead = 0) "Kalman filter and hysteresis switching";
+    estimator_lead = 10e-6) "Kalman filter and hysteresis switching, 10 us forecast";
 equation
   connect(plant.transmission, controller.transmission);
   connect(plant.rho, controller.rho_true);
