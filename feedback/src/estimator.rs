@@ -239,12 +239,12 @@ pub struct Estimate {
 
 type M4 = [[f64; 4]; 4];
 
-const I4: M4 = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-    [0.0, 0.0, 0.0, 1.0],
-];
+/// √(a² + b²) for the µm-scale coordinates here (no overflow or underflow to guard
+/// against, so not the slower `f64::hypot`).
+#[inline]
+fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
+}
 
 #[inline]
 fn mul(a: &M4, b: &M4) -> M4 {
@@ -335,10 +335,11 @@ impl RadialEkf {
     ) -> RadialEkf {
         let [mut y, mut z, mut vy, mut vz] = self.x;
         let h = dt_us / SUBSTEPS as f64;
-        // Jacobian of the whole step, accumulated: F = J_n ⋯ J_1.
-        let mut f = I4;
+        // The Jacobian of the whole step from the force gradient G = ∂A/∂r averaged over
+        // the substeps: F = exp([[0, 1], [G, 0]] T) to O((G T²)²) ≈ 1e-6 relative.
+        let mut gm = [[0.0; 2]; 2];
         for _ in 0..SUBSTEPS {
-            let rho = y.hypot(z);
+            let rho = norm(y, z);
             let (_, over, da) = Self::accel(m, rho);
             // A(r) = a(ρ) r/ρ; ∂A/∂r = a′ r̂r̂ᵀ + (a/ρ)(1 − r̂r̂ᵀ).
             let (ey, ez) = if rho > 0.0 {
@@ -346,28 +347,48 @@ impl RadialEkf {
             } else {
                 (1.0, 0.0)
             };
-            let g = [
-                [over + (da - over) * ey * ey, (da - over) * ey * ez],
-                [(da - over) * ey * ez, over + (da - over) * ez * ez],
-            ];
+            let w = 1.0 / SUBSTEPS as f64;
+            gm[0][0] += w * (over + (da - over) * ey * ey);
+            gm[0][1] += w * (da - over) * ey * ez;
+            gm[1][1] += w * (over + (da - over) * ez * ez);
             // kick: v += h A(r); drift: r += h v.
             vy += h * over * y;
             vz += h * over * z;
             y += h * vy;
             z += h * vz;
-            // J = [[1 + h² G, h], [h G, 1]] in (r, v) blocks.
-            let hh = h * h;
-            let j: M4 = [
-                [1.0 + hh * g[0][0], hh * g[0][1], h, 0.0],
-                [hh * g[1][0], 1.0 + hh * g[1][1], 0.0, h],
-                [h * g[0][0], h * g[0][1], 1.0, 0.0],
-                [h * g[1][0], h * g[1][1], 0.0, 1.0],
-            ];
-            f = mul(&j, &f);
         }
+        gm[1][0] = gm[0][1];
+        let tt = dt_us;
+        let (c2, c3) = (tt * tt / 2.0, tt * tt * tt / 6.0);
+        let f: M4 = [
+            [
+                1.0 + c2 * gm[0][0],
+                c2 * gm[0][1],
+                tt + c3 * gm[0][0],
+                c3 * gm[0][1],
+            ],
+            [
+                c2 * gm[1][0],
+                1.0 + c2 * gm[1][1],
+                c3 * gm[1][0],
+                tt + c3 * gm[1][1],
+            ],
+            [
+                tt * gm[0][0],
+                tt * gm[0][1],
+                1.0 + c2 * gm[0][0],
+                c2 * gm[0][1],
+            ],
+            [
+                tt * gm[1][0],
+                tt * gm[1][1],
+                c2 * gm[1][0],
+                1.0 + c2 * gm[1][1],
+            ],
+        ];
         let mut p = mul_t(&mul(&f, &self.p), &f);
         // Process noise: white acceleration, 2D/m² along r̂ and across it.
-        let rho = y.hypot(z);
+        let rho = norm(y, z);
         let u = rho / m.step;
         let (ey, ez) = if rho > 0.0 {
             (y / rho, z / rho)
@@ -409,20 +430,15 @@ impl RadialEkf {
             vy + k[2] * innov,
             vz + k[3] * innov,
         ];
-        // Joseph form: P' = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
-        let mut a = I4;
-        for i in 0..4 {
-            a[i][0] -= k[i] * hv[0];
-            a[i][1] -= k[i] * hv[1];
-        }
-        let mut pn = mul_t(&mul(&a, &p), &a);
+        // P' = P − (P Hᵀ)(P Hᵀ)ᵀ / S (H is rank one; symmetric by construction).
+        let mut pn = p;
         for i in 0..4 {
             for j in 0..4 {
-                pn[i][j] += k[i] * r * k[j];
+                pn[i][j] -= ph[i] * ph[j] / s_inn;
             }
         }
         // Rotate the frame about the axis so that the mean lies on +y.
-        let rho = x[0].hypot(x[1]);
+        let rho = norm(x[0], x[1]);
         let (c, sn) = if rho > 0.0 {
             (x[0] / rho, x[1] / rho)
         } else {
@@ -462,7 +478,7 @@ impl RadialEkf {
     /// The estimate in SI units under `m`.
     pub fn estimate(&self, m: &LevelModel) -> Estimate {
         let [y, z, vy, vz] = self.x;
-        let rho = y.hypot(z);
+        let rho = norm(y, z);
         let (ey, ez) = if rho > 0.0 {
             (y / rho, z / rho)
         } else {
@@ -573,7 +589,7 @@ impl Estimator {
             });
         }
         let m = self.model.get(level).ok_or(Error::MissingTable { level })?;
-        let t_hat = interp(&m.transmission, from.x[0].hypot(from.x[1]) / m.step)
+        let t_hat = interp(&m.transmission, norm(from.x[0], from.x[1]) / m.step)
             .0
             .max(0.0);
         let spread = self.measurement_variance(t_hat).sqrt();
