@@ -608,3 +608,86 @@ fn lookup_error_is_negligible() {
         assert!(worst_all <= max / 2000.0, "{level}: {worst_all:e} m");
     }
 }
+
+#[test]
+fn model_based_runs_the_filter_and_its_fmu_state_restores_it_exactly() {
+    let params = Params {
+        strategy: Strategy::ModelBased,
+        level_high: Level::ExHi,
+        level_low: Level::Hi,
+        estimator_lead: 10e-6,
+        ..Params::default()
+    };
+    // A bright oscillating atom after 100 dark samples (the trigger fires on it).
+    let x = |k: usize| {
+        if k < 100 {
+            0.0
+        } else {
+            0.13 + 0.04 * (k as f64 * 2.0 * std::f64::consts::PI / 110.0).sin()
+        }
+    };
+    let drive = |f: &Fmu, from: usize, n: usize| -> Vec<[f64; 5]> {
+        (from..from + n)
+            .map(|k| {
+                assert_eq!(f.set_real("transmission", x(k)), OK);
+                assert_eq!(f.step(k as f64 * DT, DT), OK, "{}", f.last());
+                [
+                    f.real("drive"),
+                    f.real("rho_filter"),
+                    f.real("rho_dot_filter"),
+                    f.real("rho_dot_filter_sd"),
+                    f.real("angular_momentum_filter"),
+                ]
+            })
+            .collect()
+    };
+    let configure = |f: &Fmu| {
+        assert_eq!(
+            f.set_int("strategy", STRATEGY.to_fmi(Strategy::ModelBased)),
+            OK
+        );
+        assert_eq!(f.set_int("level_high", LEVEL.to_fmi(Level::ExHi)), OK);
+        assert_eq!(f.set_int("level_low", LEVEL.to_fmi(Level::Hi)), OK);
+        assert_eq!(f.set_real("estimator_lead", 10e-6), OK);
+    };
+    let f = Fmu::new();
+    configure(&f);
+    f.init(0.0);
+    let head = drive(&f, 0, 300);
+    // The FMU is the library's controller, bit for bit.
+    let mut reference = feedback::cavity::controller(&params, &Parameters::default()).unwrap();
+    for (k, got) in head.iter().enumerate() {
+        let want = reference
+            .step(&Inputs {
+                time: (k + 1) as f64 * DT,
+                transmission: x(k),
+                rho_true: 0.0,
+                rho_dot_true: 0.0,
+            })
+            .unwrap();
+        let fl = want.filter.map_or([0.0; 4], |e| {
+            [e.rho, e.rho_dot, e.rho_dot_sd, e.angular_momentum]
+        });
+        assert_eq!(got[0].to_bits(), want.drive.to_bits(), "drive at {k}");
+        for i in 0..4 {
+            assert_eq!(
+                got[i + 1].to_bits(),
+                fl[i].to_bits(),
+                "filter output {i} at {k}"
+            );
+        }
+    }
+    assert!(head[299][3] > 0.0 && head[299][1] > 0.0, "the filter runs");
+    let s = f.get_state();
+    let bytes = f.serialize(&s);
+    let first = drive(&f, 300, 300);
+    assert_eq!(f.set_state(&s), OK);
+    assert_eq!(drive(&f, 300, 300), first);
+    f.free_state(s);
+    let g = Fmu::new();
+    g.init(0.0);
+    let s = g.deserialize(&bytes).unwrap();
+    assert_eq!(g.set_state(&s), OK);
+    assert_eq!(drive(&g, 300, 300), first);
+    g.free_state(s);
+}
