@@ -4,7 +4,7 @@
 // its heterodyne noise). M' compares the windows 15-215 us and 1015-1215 us after the
 // trigger; the controller's rho_dot_est (the paper's estimator) is still what M measures.
 // The switching signal is the filter's rho_dot forecast 10 us ahead (rho_dot + rho_ddot *
-// 10 us): over 2000 2D drops it gave a mean dwell of 1.96 ms against 1.72 ms at 0.
+// 10 us): over 2000 2D drops it gave a mean dwell of 1.98 ms against 1.77 ms at 0.
 model ModelBased2D "Issue 13: 2D motion, model-based Kalman filter between exhi and hi"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
   parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";

@@ -3,7 +3,7 @@
 // motion at an antinode; the axial motion (not in its model) modulates T and is covered
 // only by the measurement noise.
 // The switching signal is the filter's rho_dot forecast 10 us ahead (rho_dot + rho_ddot *
-// 10 us): over 2000 2D drops it gave a mean dwell of 1.96 ms against 1.72 ms at 0.
+// 10 us): over 2000 2D drops it gave a mean dwell of 1.98 ms against 1.77 ms at 0.
 model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi and lo"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
   parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
