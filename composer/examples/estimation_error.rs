@@ -2,7 +2,7 @@
 //! in-process loop, stepped sample by sample as `crossing_stats` does):
 //!
 //! ```text
-//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA]
+//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA]
 //! cargo run --release -p composer --example estimation_error -- two_d model_based 2000
 //! ```
 //!
@@ -129,6 +129,12 @@ fn main() {
     }
     if let Some(delta) = args.get(6) {
         setting.controller.delta = delta.parse().expect("delta [m/s]");
+    }
+    if let Some(eta) = args.get(7) {
+        // The detection efficiency of the plant and the one the filter assumes.
+        let eta: f64 = eta.parse().expect("detection efficiency");
+        setting.plant.detection_efficiency = eta;
+        setting.controller.detection_efficiency = eta;
     }
     let cfg = setting.build().unwrap();
     let stats: Vec<DropStats> = (1..=drops)
