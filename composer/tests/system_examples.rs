@@ -44,7 +44,7 @@ fn every_example_resolves_without_error_or_warning() {
         .filter(|p| p.extension().is_some_and(|e| e == "mo"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 11, "{names:?}");
+    assert_eq!(names.len(), 13, "{names:?}");
     for path in &names {
         let s = load(path, &golden()).unwrap_or_else(|d| panic!("{}:\n{d}", path.display()));
         assert!(s.warnings.is_empty(), "{}:\n{}", path.display(), s.warnings);
@@ -69,6 +69,8 @@ fn closed_loops_step_the_plant_first_and_feed_every_controller_input() {
         "ConstantExhi2D",
         "ConstantHi2D",
         "OpenLoop40us2D",
+        "ModelBased2D",
+        "ModelBased3D",
         "FrozenAtom",
     ] {
         let s = example(name);
@@ -111,6 +113,8 @@ fn each_data_set_sets_its_protocol() {
         ("ConstantExhi2D", "two_d", "constant", 30e-3),
         ("ConstantHi2D", "two_d", "constant", 30e-3),
         ("OpenLoop40us2D", "two_d", "open_loop", 30e-3),
+        ("ModelBased2D", "two_d", "model_based", 30e-3),
+        ("ModelBased3D", "three_d", "model_based", 5e-3),
     ];
     for (name, motion, strategy, stop) in sets {
         let s = example(name);
