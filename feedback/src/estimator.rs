@@ -39,11 +39,15 @@
 //! uses T for a small correction each µs (σ_T ≈ 0.06–0.1 photons per sample at η = 0.3
 //! against a peak of ≈ 0.18 at exhi). A trapped 2D atom spends much of its time inside
 //! ρ_peak, where the EKF can take the wrong branch after a passage through the peak or
-//! the axis; the measurements of that (the README's model-based section and the test
-//! `estimator_is_consistent_on_synthetic_trajectories`) are what a particle filter would
-//! improve, at tens of times the cost: an EKF step costs ~0.1–0.2 µs, inside the 1 µs
-//! budget; a particle filter with enough particles to represent the two branches in
-//! 4 states would not be. Units inside are µm and µs (every state component O(1)).
+//! the axis. Measured on synthetic trajectories (tests/model_based.rs): the ρ̇ error is
+//! unbiased with an rms of ≈ 0.06 m/s, but heavy-tailed (≈ 6 % of the runs beyond 3
+//! reported σ, NEES 2–3× its χ² bound; `estimator_nees_is_within_chi2_bounds` fails and
+//! is ignored). A two-hypothesis version (the EKF and its mirror on the other branch)
+//! was measured and gave nothing in closed loop (README). A particle filter with enough
+//! particles to represent the two branches in 4 states would cost, by estimate, ≳ 10×
+//! this EKF, whose controller step measures 4× the paper's pipeline (1.1 µs against
+//! 0.28 µs on the loaded 2-core machine, ≈ 0.3 µs scaled to the quiet machine's 70 ns).
+//! Units inside are µm and µs (every state component O(1)).
 
 use crate::error::Error;
 use crate::params::Level;
