@@ -2,8 +2,11 @@
 // hysteresis on rho_dot from the model-based Kalman filter. The filter models the radial
 // motion at an antinode; the axial motion (not in its model) modulates T and is covered
 // only by the measurement noise.
-// The switching signal is the filter's rho_dot forecast 10 us ahead (rho_dot + rho_ddot *
-// 10 us): over 2000 2D drops it gave a mean dwell of 1.98 ms against 1.77 ms at 0.
+// The switching signal is the filter's rho_dot forecast 15 us ahead (rho_dot + rho_ddot *
+// 15 us), on a symmetric band (delta = 0): in 2D, chosen on seeds 1-2000 from leads 10 and
+// 15 us and bands lim = 0.02-0.07 m/s with delta = 0 or 0.03, and checked on seeds
+// 2001-4000 (in-process loop): mean dwell 2.18 ms against 1.95 ms for lead 10 us with the
+// paper's delta = 0.03 m/s.
 model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi and lo"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
   parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
@@ -17,7 +20,8 @@ model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi an
     level_high = Level.hi,
     level_low = Level.lo,
     detection_efficiency = 0.3,
-    estimator_lead = 10e-6) "Kalman filter and hysteresis switching, 10 us forecast";
+    estimator_lead = 15e-6,
+    delta = 0) "Kalman filter and hysteresis switching, 15 us forecast";
 equation
   connect(plant.transmission, controller.transmission);
   connect(plant.rho, controller.rho_true);

@@ -2,7 +2,7 @@
 //! in-process loop, stepped sample by sample as `crossing_stats` does):
 //!
 //! ```text
-//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA]
+//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA] [FIRST_SEED]
 //! cargo run --release -p composer --example estimation_error -- two_d model_based 2000
 //! ```
 //!
@@ -137,7 +137,8 @@ fn main() {
         setting.controller.detection_efficiency = eta;
     }
     let cfg = setting.build().unwrap();
-    let stats: Vec<DropStats> = (1..=drops)
+    let first: u64 = args.get(8).map_or(1, |s| s.parse().expect("first seed"));
+    let stats: Vec<DropStats> = (first..first + drops)
         .into_par_iter()
         .map(|seed| run(&cfg, seed))
         .collect();
@@ -158,8 +159,9 @@ fn main() {
         acc[2].merge(&s.filter);
     }
     println!(
-        "{motion:?} {strategy:?} lead {lead} us, {drops} drops (seeds 1..{drops}), {} triggered; \
+        "{motion:?} {strategy:?} lead {lead} us, {drops} drops (seeds {first}..{}), {} triggered; \
          mean dwell {:.1} ± {:.1} us; {:.2} switches per ms trapped",
+        first + drops - 1,
         trig.len(),
         dwell * 1e6,
         dwell_sd / n.sqrt() * 1e6,
