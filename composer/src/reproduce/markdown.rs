@@ -748,7 +748,8 @@ fn free_parameters(w: &mut String, r: &Results) {
         "- **Feedback.** In 3D closed loop is {} above open loop on M. In 2D perfect \
          sensing (the true ρ̇) is {} above constant exhi on M′, so the physics {} cooling \
          by this switching; what the estimators lose is noise and delay (compare P2 with N2 \
-         and W2).\n",
+         and W2). The model-based estimator (M2) has a lifetime of {:.2} ms, against \
+         perfect sensing's {:.2} ms, constant exhi's {:.2} ms and wait-a-cycle's {:.2} ms.\n",
         if closed_wins_3d {
             "significantly"
         } else {
@@ -763,7 +764,11 @@ fn free_parameters(w: &mut String, r: &Results) {
             "allows"
         } else {
             "does not clearly allow"
-        }
+        },
+        r.set("M2").lifetime.tau.unwrap_or(f64::NAN) * 1e3,
+        r.set("P2").lifetime.tau.unwrap_or(f64::NAN) * 1e3,
+        r.set("E2").lifetime.tau.unwrap_or(f64::NAN) * 1e3,
+        r.set("W2").lifetime.tau.unwrap_or(f64::NAN) * 1e3
     )
     .unwrap();
     let _ = Role::Closed;
