@@ -108,7 +108,8 @@ pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<MannWhitney> {
         return None;
     }
     let d = u - mean;
-    let z = (d - 0.5 * d.signum()).abs().max(0.0) * d.signum() / var.sqrt();
+    // The continuity correction moves |U − mean| half a unit towards 0, never past it.
+    let z = (d.abs() - 0.5).max(0.0) * d.signum() / var.sqrt();
     Some(MannWhitney {
         u,
         z,
@@ -197,6 +198,14 @@ mod tests {
         assert_eq!(t.u, 1.0);
         // Σ(t³ − t) = 24 for the triple 2: var = 6/12·(6 − 24/20) = 2.4.
         assert!((t.z - (-1.5 / 2.4f64.sqrt())).abs() < 1e-15, "{t:?}");
+        // |U − mean| below ½: the corrected deviate is 0 and p = 1, as scipy gives.
+        let c = mann_whitney(&[1.0, 4.0], &[2.0, 3.0]).unwrap();
+        assert_eq!((c.u, c.z, c.p), (2.0, 0.0, 1.0));
+        let c = mann_whitney(&[1.0, 2.0, 6.0], &[3.0, 4.0, 5.0]).unwrap();
+        // 6 beats 3, 4 and 5: U = 3, mean 4.5, |d| = 1.5 corrected to 1; var = 9/12·7.
+        assert_eq!(c.u, 3.0);
+        assert!((c.z - (-1.0 / 5.25f64.sqrt())).abs() < 1e-15, "{c:?}");
+        assert!((c.p - 0.662_520_583_540_057).abs() < 1e-12, "{c:?}"); // scipy
         assert!(mann_whitney(&[1.0], &[]).is_none());
         assert!(mann_whitney(&[1.0, 1.0], &[1.0]).is_none(), "all tied");
         // Separated samples: a tiny p, effect 1.
