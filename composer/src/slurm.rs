@@ -69,25 +69,30 @@ impl Job {
         self.points as u64 * self.shards
     }
 
-    /// The array's script; `array` is Slurm's `--array` list (`0-7`, or `1,5` to rerun).
-    pub fn array_script(&self, array: &str) -> String {
+    /// A job script's first lines: the shell, its name, its CPUs, its log (in
+    /// `out/slurm/`), and the partition and time limit if given.
+    fn header(&self, name: &str, cpus: usize, log: &str) -> String {
         let mut s = String::from("#!/bin/bash\n");
-        let name = format!("composer-{}", self.system_name);
         writeln!(s, "#SBATCH --job-name={name}").unwrap();
-        writeln!(s, "#SBATCH --array={array}").unwrap();
-        writeln!(s, "#SBATCH --cpus-per-task={}", self.jobs).unwrap();
-        writeln!(
-            s,
-            "#SBATCH --output={}/task-%a.out",
-            self.slurm_dir().display()
-        )
-        .unwrap();
+        writeln!(s, "#SBATCH --cpus-per-task={cpus}").unwrap();
+        writeln!(s, "#SBATCH --output={}/{log}", self.slurm_dir().display()).unwrap();
         if let Some(p) = &self.partition {
             writeln!(s, "#SBATCH --partition={p}").unwrap();
         }
         if let Some(t) = &self.time {
             writeln!(s, "#SBATCH --time={t}").unwrap();
         }
+        s
+    }
+
+    /// The array's script; `array` is Slurm's `--array` list (`0-7`, or `1,5` to rerun).
+    pub fn array_script(&self, array: &str) -> String {
+        let mut s = self.header(
+            &format!("composer-{}", self.system_name),
+            self.jobs,
+            "task-%a.out",
+        );
+        writeln!(s, "#SBATCH --array={array}").unwrap();
         writeln!(
             s,
             "# Task t: sweep point t / {m}, shard t % {m} of {m}. Written by `composer slurm`.\n\
@@ -126,21 +131,11 @@ impl Job {
 
     /// The merge job's script.
     pub fn merge_script(&self) -> String {
-        let mut s = String::from("#!/bin/bash\n");
-        writeln!(s, "#SBATCH --job-name=composer-merge-{}", self.system_name).unwrap();
-        writeln!(s, "#SBATCH --cpus-per-task=1").unwrap();
-        writeln!(
-            s,
-            "#SBATCH --output={}/merge.out",
-            self.slurm_dir().display()
-        )
-        .unwrap();
-        if let Some(p) = &self.partition {
-            writeln!(s, "#SBATCH --partition={p}").unwrap();
-        }
-        if let Some(t) = &self.time {
-            writeln!(s, "#SBATCH --time={t}").unwrap();
-        }
+        let mut s = self.header(
+            &format!("composer-merge-{}", self.system_name),
+            1,
+            "merge.out",
+        );
         writeln!(
             s,
             "set -euo pipefail\nexec {} merge {}",

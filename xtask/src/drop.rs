@@ -25,17 +25,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
             }
         }
     }
-    crate::fmu::run(root, &[])?;
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    run_checked(Command::new(&cargo).current_dir(root).args([
-        "build",
-        "--release",
-        "--quiet",
-        "-p",
-        "composer",
-        "--bins",
-    ]))?;
-    let composer = root.join("target/release/composer");
+    let composer = crate::fmu::composer(root)?;
     run_checked(Command::new(&composer).arg("run").arg(&system).args([
         "--set",
         &format!("seed={seed}"),

@@ -170,3 +170,19 @@ fn package(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
         .with_context(|| format!("renaming {} to {}", tmp.display(), fmu.display()))?;
     Ok(())
 }
+
+/// Packages the FMUs and builds the composer binary; returns the binary's path (for the
+/// tasks that run it: `drop`, `reproduce`).
+pub fn composer(root: &Path) -> Result<PathBuf> {
+    run(root, &[])?;
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    run_checked(std::process::Command::new(&cargo).current_dir(root).args([
+        "build",
+        "--release",
+        "--quiet",
+        "-p",
+        "composer",
+        "--bins",
+    ]))?;
+    Ok(root.join("target/release/composer"))
+}

@@ -11,16 +11,7 @@ use std::path::Path;
 use std::process::Command;
 
 pub fn run(root: &Path, args: &[String]) -> Result<()> {
-    crate::fmu::run(root, &[])?;
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    run_checked(Command::new(&cargo).current_dir(root).args([
-        "build",
-        "--release",
-        "--quiet",
-        "-p",
-        "composer",
-        "--bins",
-    ]))?;
+    let composer = crate::fmu::composer(root)?;
     let revision = Command::new("git")
         .current_dir(root)
         .args(["describe", "--always", "--dirty"])
@@ -30,7 +21,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_else(|| "unknown".into());
     run_checked(
-        Command::new(root.join("target/release/composer"))
+        Command::new(&composer)
             .current_dir(root)
             .args(["reproduce", "--revision", &revision])
             .args(args),
