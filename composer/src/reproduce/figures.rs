@@ -2,7 +2,7 @@
 //! (Figs. 9 and 10a), the 2D survival curves (Fig. 10b), ρ period against amplitude with
 //! the potential's curve (Fig. 3b), and the period distribution.
 
-use super::analysis::{values, Results};
+use super::analysis::values;
 use super::orbit::RadialPotential;
 use super::plan::PAPER_RHO_PERIOD;
 use super::Reproduction;
@@ -245,7 +245,7 @@ fn period_amplitude(path: &Path, r: &Reproduction) -> Drawn {
 }
 
 /// Writes every figure of the report into `out`.
-pub fn write_all(out: &Path, r: &Reproduction, _results: &Results) -> Drawn {
+pub fn write_all(out: &Path, r: &Reproduction) -> Drawn {
     let pooled = |ids: &[&str], quantity: &str| -> Vec<f64> {
         r.sets
             .iter()

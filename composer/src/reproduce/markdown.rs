@@ -4,8 +4,7 @@
 //! text is written for a particular outcome.
 
 use super::analysis::{Comparison, Results, SetStats, Stat};
-use super::plan::{Group, Paper, Role, PAPER_RHO_PERIOD};
-use super::Reproduction;
+use super::plan::{Group, Paper, PAPER_RHO_PERIOD};
 use std::fmt::Write;
 
 /// `x` with `d` decimals, or `–`.
@@ -81,7 +80,7 @@ fn mean(s: &Stat) -> f64 {
 }
 
 /// The report.
-pub fn report(rep: &Reproduction, r: &Results) -> String {
+pub fn report(r: &Results) -> String {
     let mut t = String::new();
     let w = &mut t;
     let full = (r.fraction - 1.0).abs() < 1e-12;
@@ -117,7 +116,7 @@ pub fn report(rep: &Reproduction, r: &Results) -> String {
     summary(w, r);
     table_one(w, r);
     two_d(w, r);
-    model_numbers(w, rep, r);
+    model_numbers(w, r);
     timescale(w, r);
     free_parameters(w, r);
     data_sets(w, r);
@@ -140,10 +139,6 @@ fn summary(w: &mut String, r: &Results) {
         .filter_map(|b| above(r, &closed, b, "m"))
         .collect();
     let all = tests.len() == 2 && tests.iter().all(|t| t.0);
-    let pm = |ids: &[&str]| {
-        let v: Vec<f64> = ids.iter().map(|i| mean(&r.set(i).m)).collect();
-        v.iter().sum::<f64>() / v.len() as f64
-    };
     writeln!(
         w,
         "| Fig. 9: closed-loop M distributions have larger means than every open-loop set | mean M: C1 {}, C2 {}; O1–O4 {} | C1+C2 above O1+O2 and above O3+O4 by Mann–Whitney, p < 0.05 | {} (p = {}) |",
@@ -154,7 +149,6 @@ fn summary(w: &mut String, r: &Results) {
         tests.iter().map(|t| p(Some(t.1))).collect::<Vec<_>>().join(", ")
     )
     .unwrap();
-    let _ = pm;
     // 2. Triggers.
     let trig: Vec<String> = ["C1", "C2", "O1", "O2", "O3", "O4"]
         .iter()
@@ -468,7 +462,7 @@ fn two_d(w: &mut String, r: &Results) {
     writeln!(w).unwrap();
 }
 
-fn model_numbers(w: &mut String, rep: &Reproduction, r: &Results) {
+fn model_numbers(w: &mut String, r: &Results) {
     let m = &r.model;
     writeln!(w, "## The model's characteristic numbers\n").unwrap();
     writeln!(
@@ -573,7 +567,6 @@ fn model_numbers(w: &mut String, rep: &Reproduction, r: &Results) {
         r.median_rho_period_s / PAPER_RHO_PERIOD
     )
     .unwrap();
-    let _ = rep;
 }
 
 fn timescale(w: &mut String, r: &Results) {
@@ -771,7 +764,6 @@ fn free_parameters(w: &mut String, r: &Results) {
         r.set("W2").lifetime.tau.unwrap_or(f64::NAN) * 1e3
     )
     .unwrap();
-    let _ = Role::Closed;
 }
 
 fn data_sets(w: &mut String, r: &Results) {

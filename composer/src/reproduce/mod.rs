@@ -251,10 +251,10 @@ pub fn write(r: &Reproduction) -> Result<PathBuf, String> {
     let out = &r.options.out;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let results = analysis::Results::of(r);
-    figures::write_all(out, r, &results)?;
+    figures::write_all(out, r)?;
     let json = serde_json::to_string_pretty(&results).map_err(|e| e.to_string())? + "\n";
     write_file(&out.join("results.json"), &json)?;
-    let text = markdown::report(r, &results);
+    let text = markdown::report(&results);
     let path = out.join("README.md");
     write_file(&path, &text)?;
     Ok(path)

@@ -167,18 +167,23 @@ pub struct EnsembleArgs {
 impl EnsembleArgs {
     /// The checked number of jobs.
     pub fn jobs(&self) -> Result<usize, cavity_qed::cli::Failure> {
-        let cores = available_cores();
-        let jobs = self.jobs.unwrap_or(cores);
-        let most = 4 * cores;
-        if !(1..=most).contains(&jobs) {
-            return Err(cavity_qed::cli::Failure::invalid(
-                "--jobs",
-                jobs,
-                format!("1..={most} (4 x the {cores} available cores)"),
-            ));
-        }
-        Ok(jobs)
+        checked_jobs(self.jobs)
     }
+}
+
+/// `--jobs`, checked: 1 to 4 × the available cores, the cores when not given.
+pub fn checked_jobs(jobs: Option<usize>) -> Result<usize, cavity_qed::cli::Failure> {
+    let cores = available_cores();
+    let jobs = jobs.unwrap_or(cores);
+    let most = 4 * cores;
+    if !(1..=most).contains(&jobs) {
+        return Err(cavity_qed::cli::Failure::invalid(
+            "--jobs",
+            jobs,
+            format!("1..={most} (4 x the {cores} available cores)"),
+        ));
+    }
+    Ok(jobs)
 }
 
 /// The processors this process may use.

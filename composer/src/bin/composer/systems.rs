@@ -403,15 +403,7 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
             "a fraction in (0, 1]",
         ));
     }
-    let cores = crate::args::available_cores();
-    let jobs = a.jobs.unwrap_or(cores);
-    if !(1..=4 * cores).contains(&jobs) {
-        return Err(Failure::invalid(
-            "--jobs",
-            jobs,
-            format!("1..={}", 4 * cores),
-        ));
-    }
+    let jobs = crate::args::checked_jobs(a.jobs)?;
     if !a.examples.join("WaitCycle3D.mo").exists() {
         return Err(Failure::Usage(format!(
             "--examples {}: no WaitCycle3D.mo there; give the folder of the example systems",
