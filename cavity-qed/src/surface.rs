@@ -54,7 +54,6 @@ use crate::cache::shared_table;
 use crate::fock::FockChoice;
 use crate::params::{validate_drive, ParameterError, Parameters, MAX_DRIVE};
 use crate::table::{CoefficientTable, Coefficients, Interval, LANES, NQ};
-use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -452,18 +451,7 @@ impl DriveTable {
             return t.at(g);
         }
         let (b, k, t) = self.locate(g);
-        let v = CoefficientTable::eval::<NQ>(&b.combine(k), t);
-        let sign = if g < 0.0 { -1.0 } else { 1.0 };
-        Coefficients {
-            x_mean: sign * v[0],
-            diffusion: v[1],
-            friction: v[2],
-            excited: v[3],
-            a: C64::new(v[4], v[5]),
-            abs_a_sq: v[6],
-            photons: v[7],
-            potential: v[8],
-        }
+        Coefficients::from_values(&CoefficientTable::eval::<NQ>(&b.combine(k), t), g)
     }
 
     /// (⟨X⟩, D̃, β̃, ⟨σ†σ⟩, Re⟨a⟩, Im⟨a⟩) at `g` (as [`CoefficientTable::dynamics_at`]).

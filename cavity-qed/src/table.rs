@@ -51,6 +51,25 @@ pub struct Coefficients {
     pub potential: f64,
 }
 
+impl Coefficients {
+    /// The coefficients from the tabulated quantities in table order (⟨X⟩, D̃, β̃, ⟨σ†σ⟩,
+    /// Re⟨a⟩, Im⟨a⟩, |⟨a⟩|², ⟨a†a⟩, U) at |g|; ⟨X⟩ is odd in g, so it takes g's sign.
+    #[inline]
+    pub(crate) fn from_values(v: &[f64; NQ], g: f64) -> Coefficients {
+        let sign = if g < 0.0 { -1.0 } else { 1.0 };
+        Coefficients {
+            x_mean: sign * v[0],
+            diffusion: v[1],
+            friction: v[2],
+            excited: v[3],
+            a: C64::new(v[4], v[5]),
+            abs_a_sq: v[6],
+            photons: v[7],
+            potential: v[8],
+        }
+    }
+}
+
 /// Tables of every coefficient over g for one drive level.
 #[derive(Clone, Debug)]
 pub struct CoefficientTable {
@@ -260,18 +279,7 @@ impl CoefficientTable {
     #[inline]
     pub fn at(&self, g: f64) -> Coefficients {
         let (c, t) = self.locate(g);
-        let v = Self::eval::<NQ>(c, t);
-        let sign = if g < 0.0 { -1.0 } else { 1.0 };
-        Coefficients {
-            x_mean: sign * v[0],
-            diffusion: v[1],
-            friction: v[2],
-            excited: v[3],
-            a: C64::new(v[4], v[5]),
-            abs_a_sq: v[6],
-            photons: v[7],
-            potential: v[8],
-        }
+        Coefficients::from_values(&Self::eval::<NQ>(c, t), g)
     }
 
     /// What the motion and the detection need at every substep:
