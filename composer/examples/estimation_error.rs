@@ -2,7 +2,7 @@
 //! in-process loop, stepped sample by sample as `crossing_stats` does):
 //!
 //! ```text
-//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA] [FIRST_SEED]
+//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA] [FIRST_SEED] [PARTICLES]
 //! cargo run --release -p composer --example estimation_error -- two_d model_based 2000
 //! ```
 //!
@@ -135,6 +135,9 @@ fn main() {
         let eta: f64 = eta.parse().expect("detection efficiency");
         setting.plant.detection_efficiency = eta;
         setting.controller.detection_efficiency = eta;
+    }
+    if let Some(n) = args.get(9) {
+        setting.controller.estimator_particles = n.parse().expect("particles");
     }
     let cfg = setting.build().unwrap();
     let first: u64 = args.get(8).map_or(1, |s| s.parse().expect("first seed"));

@@ -28,7 +28,7 @@
 
 use crate::boxcar::BoxFilter;
 use crate::error::Error;
-use crate::estimator::{Estimate, Estimator, RadialEkf, RadialModel};
+use crate::estimator::{Estimate, Estimator, RadialModel};
 use crate::lookup::{Clamp, LevelTables};
 use crate::lowpass::RcLowPass;
 use crate::params::{Level, Params, Samples, Strategy};
@@ -145,6 +145,7 @@ impl Controller {
             params.dt,
             params.detection_efficiency,
             params.process_noise,
+            params.estimator_particles as usize,
         )?;
         Self::build(params, tables, Some(estimator))
     }
@@ -238,20 +239,20 @@ impl Controller {
         }
         let k = self.k;
         let measured_under = self.level;
-        // model_based: the filter's step first, so that its error leaves the controller
-        // untouched. It runs from the trigger sample on (the trigger low-pass peeked).
-        let mut next_filter = None;
-        if let Some(est) = &self.estimator {
+        // model_based: the filter's step first (its checks before any change), so that an
+        // error leaves the controller untouched. It runs from the trigger sample on (the
+        // trigger low-pass peeked), seeded from that sample's index and value.
+        let mut filter = None;
+        if let Some(est) = &mut self.estimator {
             let triggers = self.trigger.is_some() || {
                 let mut peek = self.trigger_lowpass.clone();
                 peek.push(inputs.transmission) > self.params.trigger_threshold
             };
             if triggers {
-                let from = est.filter.clone().unwrap_or_else(RadialEkf::prior);
-                next_filter = Some(est.stepped(&from, measured_under, inputs.transmission)?);
+                let seed = k ^ inputs.transmission.to_bits().rotate_left(32);
+                filter = Some(est.step(measured_under, inputs.transmission, seed)?);
             }
         }
-        let filter = next_filter.as_ref().map(|f| f.1);
         let t_f = self.lowpass.push(inputs.transmission);
         let t_trig = self.trigger_lowpass.push(inputs.transmission);
         let (rho_est, clamp) = self
@@ -285,9 +286,6 @@ impl Controller {
             level = self
                 .switcher
                 .step(&self.params, &self.samples, k, k0, level, signal);
-        }
-        if let (Some(est), Some((f, _))) = (&mut self.estimator, next_filter) {
-            est.filter = Some(f);
         }
         if level != self.level {
             self.switch_count += 1;

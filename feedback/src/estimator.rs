@@ -51,6 +51,7 @@
 
 use crate::error::Error;
 use crate::params::Level;
+use crate::particle::{Cloud, Grids};
 use serde::{Deserialize, Serialize};
 
 /// The innovation gate in standard deviations of the predicted T (see
@@ -510,6 +511,26 @@ impl RadialEkf {
     }
 }
 
+/// The filter in use: the EKF ([`RadialEkf`]) or a particle cloud
+/// ([`crate::particle::Cloud`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Filter {
+    /// The extended Kalman filter.
+    Kalman(RadialEkf),
+    /// The particle filter.
+    Particles(Cloud),
+}
+
+impl Filter {
+    /// Whether the state is usable (see [`RadialEkf::is_valid`], [`Cloud::is_valid`]).
+    pub fn is_valid(&self) -> bool {
+        match self {
+            Filter::Kalman(f) => f.is_valid(),
+            Filter::Particles(c) => c.is_valid(),
+        }
+    }
+}
+
 /// The estimator the controller runs: model, sample interval, detector and the filter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimator {
@@ -521,13 +542,24 @@ pub struct Estimator {
     pub eta: f64,
     /// Scale of the process noise (1 = the model's momentum diffusion).
     pub process_noise: f64,
+    /// Particles of the particle filter; 0 runs the EKF.
+    pub particles: usize,
+    /// The model's tables on the particle filter's grid (derived from `model`).
+    #[serde(skip)]
+    grids: Option<Grids>,
     /// The filter, from the trigger on.
-    pub filter: Option<RadialEkf>,
+    pub filter: Option<Filter>,
 }
 
 impl Estimator {
-    /// An estimator not yet started.
-    pub fn new(model: RadialModel, dt: f64, eta: f64, process_noise: f64) -> Result<Self, Error> {
+    /// An estimator not yet started, with `particles` particles (0: the EKF).
+    pub fn new(
+        model: RadialModel,
+        dt: f64,
+        eta: f64,
+        process_noise: f64,
+        particles: usize,
+    ) -> Result<Self, Error> {
         model.check()?;
         for (name, value) in [("dt", dt), ("detection_efficiency", eta)] {
             if !(value.is_finite() && value > 0.0) {
@@ -545,11 +577,14 @@ impl Estimator {
                 allowed: "a finite value >= 0",
             });
         }
+        let grids = (particles > 0).then(|| Grids::new(&model));
         Ok(Estimator {
             model,
             dt,
             eta,
             process_noise,
+            particles,
+            grids,
             filter: None,
         })
     }
@@ -561,31 +596,25 @@ impl Estimator {
         t / k + 1.0 / (4.0 * k * k)
     }
 
-    /// Starts the filter from its prior (at the trigger).
-    pub fn start(&mut self) {
-        self.filter = Some(RadialEkf::prior());
+    /// The filter's prior (at the trigger); `seed` seeds a particle cloud's random stream.
+    pub fn prior(&self, seed: u64) -> Filter {
+        if self.particles > 0 {
+            Filter::Particles(Cloud::prior(self.particles, seed))
+        } else {
+            Filter::Kalman(RadialEkf::prior())
+        }
     }
 
-    /// One sample `t` \[photons\] taken under `level`; `None` before [`Estimator::start`].
-    /// A non-finite `t`, a level without a model, or a step that would leave the state
-    /// invalid is an error and leaves the state unchanged.
-    pub fn step(&mut self, level: Level, t: f64) -> Result<Option<Estimate>, Error> {
-        let Some(filter) = &self.filter else {
-            return Ok(None);
-        };
-        let (next, e) = self.stepped(filter, level, t)?;
-        self.filter = Some(next);
-        Ok(Some(e))
+    /// Starts the filter from its prior (at the trigger), seeded with `seed`.
+    pub fn start(&mut self, seed: u64) {
+        self.filter = Some(self.prior(seed));
     }
 
-    /// The filter `from` stepped by one sample `t` \[photons\] taken under `level`, and its
-    /// estimate; `self` is not changed. Errors as [`Estimator::step`].
-    pub fn stepped(
-        &self,
-        from: &RadialEkf,
-        level: Level,
-        t: f64,
-    ) -> Result<(RadialEkf, Estimate), Error> {
+    /// One sample `t` \[photons\] taken under `level`, starting the filter from its prior
+    /// seeded with `seed` if it has not started. A non-finite `t`, a level without a
+    /// model, or a step that would leave the state invalid is an error and leaves the
+    /// state unchanged.
+    pub fn step(&mut self, level: Level, t: f64, seed: u64) -> Result<Estimate, Error> {
         if !t.is_finite() {
             return Err(Error::NonFiniteInput {
                 name: "transmission",
@@ -593,6 +622,55 @@ impl Estimator {
             });
         }
         let m = self.model.get(level).ok_or(Error::MissingTable { level })?;
+        let dt_us = self.dt * 1e6;
+        match self.filter.take().unwrap_or_else(|| self.prior(seed)) {
+            Filter::Kalman(from) => {
+                let result = self.kalman_step(&from, m, level, t);
+                self.filter = Some(Filter::Kalman(from));
+                let (next, e) = result?;
+                self.filter = Some(Filter::Kalman(next));
+                Ok(e)
+            }
+            Filter::Particles(mut cloud) => {
+                // No single expected T to compare with: refuse what no level's
+                // transmission could give, REJECT σ beyond the grid's brightest T.
+                let t_max = m.transmission.iter().fold(0.0f64, |a, &b| a.max(b));
+                let (lo, hi) = (
+                    -REJECT * self.measurement_variance(0.0).sqrt(),
+                    t_max + REJECT * self.measurement_variance(t_max).sqrt(),
+                );
+                if !(lo..=hi).contains(&t) {
+                    self.filter = Some(Filter::Particles(cloud));
+                    return Err(Error::Estimator {
+                        reason: format!(
+                            "T = {t:e} photons is outside [{lo:.3e}, {hi:.3e}], {REJECT:e} \
+                             standard deviations beyond any transmission under {level}: not a \
+                             detected transmission"
+                        ),
+                    });
+                }
+                let g = self
+                    .grids
+                    .as_ref()
+                    .and_then(|g| g.get(level))
+                    .ok_or(Error::MissingTable { level })?;
+                let k = self.model.kappa * self.eta * self.dt;
+                let e = cloud.step(g, level, dt_us, k, self.process_noise, t);
+                self.filter = Some(Filter::Particles(cloud));
+                Ok(e)
+            }
+        }
+    }
+
+    /// The EKF `from` stepped by one sample `t` \[photons\] taken under `level` (model `m`),
+    /// and its estimate. Errors as [`Estimator::step`].
+    fn kalman_step(
+        &self,
+        from: &RadialEkf,
+        m: &LevelModel,
+        level: Level,
+        t: f64,
+    ) -> Result<(RadialEkf, Estimate), Error> {
         let t_hat = interp(&m.transmission, norm(from.x[0], from.x[1]) / m.step)
             .0
             .max(0.0);
@@ -625,6 +703,9 @@ impl Estimator {
     /// The present estimate under `level`, if started.
     pub fn estimate(&self, level: Level) -> Option<Estimate> {
         let m = self.model.get(level)?;
-        self.filter.as_ref().map(|f| f.estimate(m))
+        match self.filter.as_ref()? {
+            Filter::Kalman(f) => Some(f.estimate(m)),
+            Filter::Particles(c) => Some(c.estimate()),
+        }
     }
 }

@@ -94,6 +94,7 @@ pub mod estimator;
 pub mod lookup;
 pub mod lowpass;
 pub mod params;
+pub mod particle;
 pub mod slope;
 mod snapshot;
 pub mod strategy;

@@ -228,6 +228,9 @@ pub struct Params {
     /// Forecast horizon of the model-based switching signal \[s\]: the strategy acts on
     /// ρ̇ + ρ̈·lead from the filter (0: on the present estimate).
     pub estimator_lead: f64,
+    /// Particles of the model-based estimator's particle filter ([`crate::particle`]);
+    /// 0 runs the extended Kalman filter ([`crate::estimator::RadialEkf`]) instead.
+    pub estimator_particles: u32,
 }
 
 impl Default for Params {
@@ -255,6 +258,7 @@ impl Default for Params {
             detection_efficiency: 0.3,
             process_noise: 1.0,
             estimator_lead: 0.0,
+            estimator_particles: 0,
         }
     }
 }
@@ -262,6 +266,9 @@ impl Default for Params {
 /// The largest slope window in samples: keeps N(N²−1) an exact integer in an f64 and
 /// (N−1)·y an exact two-term product (see `slope.rs`).
 pub const MAX_WINDOW_SAMPLES: u64 = 100_000;
+
+/// The most particles [`Params::estimator_particles`] may ask for.
+pub const MAX_PARTICLES: u32 = 100_000;
 
 /// The durations of [`Params`] converted to whole numbers of samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -333,6 +340,13 @@ impl Params {
         }
         non_negative("process_noise", self.process_noise)?;
         non_negative("estimator_lead", self.estimator_lead)?;
+        if self.estimator_particles > MAX_PARTICLES {
+            return Err(Error::InvalidParameter {
+                name: "estimator_particles",
+                value: self.estimator_particles as f64,
+                allowed: "0 (the Kalman filter) to 100000 particles",
+            });
+        }
         for (name, level) in [
             ("constant_level", self.constant_level),
             ("level_high", self.level_high),

@@ -12,7 +12,7 @@ use crate::boxcar::BoxFilter;
 use crate::controller::Controller;
 use crate::dd::Dd;
 use crate::error::Error;
-use crate::estimator::Estimator;
+use crate::estimator::{Estimator, Filter};
 use crate::lookup::{LevelTables, TransmissionMap};
 use crate::params::{Level, Params};
 use crate::slope::LsqSlope;
@@ -89,15 +89,37 @@ impl Controller {
                 .estimator
                 .as_mut()
                 .expect("with_model builds the estimator");
-            if (e.dt, e.eta, e.process_noise) != (built.dt, built.eta, built.process_noise) {
+            if (e.dt, e.eta, e.process_noise, e.particles)
+                != (built.dt, built.eta, built.process_noise, built.particles)
+            {
                 return Err(corrupt(
-                    "estimator settings differ from dt, detection_efficiency, process_noise",
+                    "estimator settings differ from dt, detection_efficiency, process_noise, \
+                     estimator_particles",
                 ));
             }
-            if let Some(f) = &e.filter {
-                if !f.is_valid() {
-                    return Err(corrupt(format!("estimator state {:?} is not valid", f.x)));
+            match &e.filter {
+                None => {}
+                Some(f) if !f.is_valid() => {
+                    return Err(corrupt(match f {
+                        Filter::Kalman(k) => format!("estimator state {:?} is not valid", k.x),
+                        Filter::Particles(_) => "particle cloud is not valid (a non-finite \
+                                                 value, sizes or log-weights inconsistent)"
+                            .to_string(),
+                    }));
                 }
+                Some(Filter::Kalman(_)) if e.particles > 0 => {
+                    return Err(corrupt(
+                        "a Kalman filter state with estimator_particles > 0",
+                    ));
+                }
+                Some(Filter::Particles(c)) if c.len() != e.particles => {
+                    return Err(corrupt(format!(
+                        "{} particles, estimator_particles = {}",
+                        c.len(),
+                        e.particles
+                    )));
+                }
+                Some(_) => {}
             }
             built.filter = e.filter;
         }

@@ -71,6 +71,13 @@ impl Truth {
     }
 }
 
+/// A filter: (particles, 0 for the EKF; process-noise scale).
+type Kind = (usize, f64);
+/// The EKF at the model's own diffusion.
+const EKF: Kind = (0, 1.0);
+/// The particle filter as the example systems run it.
+const PARTICLES: Kind = (256, 1.0);
+
 /// One detected sample of true transmission `t`: the heterodyne detector's model.
 fn detect(t: f64, kappa: f64, eta: f64, dt: f64, rng: &mut impl Rng) -> f64 {
     let scale = (2.0 * kappa * eta).sqrt();
@@ -92,8 +99,14 @@ fn start(rng: &mut impl Rng) -> Truth {
 }
 
 /// The errors ρ̇_filter − ρ̇_true and the filter's variances at the `at` sample indices,
-/// over `runs` trajectories, with the level at sample k from `level(k)`.
-fn errors(runs: usize, at: &[usize], level: impl Fn(usize) -> Level) -> Vec<Vec<(f64, f64)>> {
+/// over `runs` trajectories, with the level at sample k from `level(k)`, for the filter
+/// `kind` (its particles, 0 for the EKF, and its process-noise scale).
+fn errors(
+    runs: usize,
+    at: &[usize],
+    level: impl Fn(usize) -> Level,
+    kind: Kind,
+) -> Vec<Vec<(f64, f64)>> {
     let model = model();
     let eta = 0.3;
     let dt = 1e-6;
@@ -103,8 +116,8 @@ fn errors(runs: usize, at: &[usize], level: impl Fn(usize) -> Level) -> Vec<Vec<
     let mut run = 0;
     while run < runs {
         let mut truth = start(&mut rng);
-        let mut est = Estimator::new(model.clone(), dt, eta, 1.0).unwrap();
-        est.start();
+        let mut est = Estimator::new(model.clone(), dt, eta, kind.1, kind.0).unwrap();
+        est.start(run as u64);
         let mut row = vec![];
         let mut lost = false;
         for k in 0..=last {
@@ -117,11 +130,16 @@ fn errors(runs: usize, at: &[usize], level: impl Fn(usize) -> Level) -> Vec<Vec<
             }
             let t = lin(&m.transmission, truth.rho() / m.step);
             let e = est
-                .step(lv, detect(t, model.kappa, eta, dt, &mut rng))
-                .unwrap()
+                .step(lv, detect(t, model.kappa, eta, dt, &mut rng), 0)
                 .unwrap();
             if let Some(i) = at.iter().position(|&a| a == k) {
                 let err = e.rho_dot - truth.rho_dot();
+                if std::env::var("DEBUG_NEES").is_ok()
+                    && err * err > 16.0 * e.rho_dot_sd * e.rho_dot_sd
+                {
+                    let l = truth.r[0] * truth.v[1] - truth.r[1] * truth.v[0];
+                    eprintln!("k {k} err {err:+.3} sd {:.3} | truth rho {:.2} rho_dot {:+.3} l {:.3} | filter rho {:.2} rho_dot {:+.3} l {:.3}", e.rho_dot_sd, truth.rho(), truth.rho_dot(), l, e.rho*1e6, e.rho_dot, e.angular_momentum*1e6);
+                }
                 row.push((i, err, e.rho_dot_sd * e.rho_dot_sd));
             }
         }
@@ -201,78 +219,111 @@ fn switching(k: usize) -> Level {
 
 #[test]
 fn estimator_rho_dot_is_unbiased_on_synthetic_trajectories() {
-    let set = errors(300, &AT, |_| Level::ExHi);
-    check_unbiased("exhi", &set, &AT, 0.08);
+    let set = errors(300, &AT, |_| Level::ExHi, EKF);
+    check_unbiased("EKF exhi", &set, &AT, 0.08);
 }
 
 #[test]
 fn estimator_tracks_through_drive_switches() {
     let at = [301, 455, 702];
-    let set = errors(300, &at, switching);
-    check_unbiased("switching", &set, &at, 0.08);
+    let set = errors(300, &at, switching, EKF);
+    check_unbiased("EKF switching", &set, &at, 0.08);
 }
 
 /// Measured (300 runs each): NEES 876 at 300 us against [232, 379]: the core of the errors
 /// is consistent (median e²/σ² 0.56 against χ²₁'s 0.45) but about 5 % of the runs are beyond
 /// 3 reported σ, where the filter took the wrong branch of T(ρ) or lost the phase of the
-/// oscillation near the axis; see the README.
+/// oscillation near the axis; see the README. The particle filter's version passes.
 #[test]
 #[ignore = "fails: the EKF's error has heavy tails (wrong-branch passages), NEES ~2-3x chi2"]
 fn estimator_nees_is_within_chi2_bounds() {
-    let set = errors(300, &AT, |_| Level::ExHi);
-    check_unbiased("exhi", &set, &AT, 0.08);
-    check_nees("exhi", &set, &AT);
-    let set = errors(300, &AT, switching);
-    check_nees("switching", &set, &AT);
+    let set = errors(300, &AT, |_| Level::ExHi, EKF);
+    check_unbiased("EKF exhi", &set, &AT, 0.08);
+    check_nees("EKF exhi", &set, &AT);
+    let set = errors(300, &AT, switching, EKF);
+    check_nees("EKF switching", &set, &AT);
+}
+
+#[test]
+fn particle_filter_is_unbiased_and_consistent_on_synthetic_trajectories() {
+    let set = errors(300, &AT, |_| Level::ExHi, PARTICLES);
+    check_unbiased("particles exhi", &set, &AT, 0.06);
+    check_nees("particles exhi", &set, &AT);
+}
+
+#[test]
+fn particle_filter_tracks_through_drive_switches_consistently() {
+    let at = [301, 455, 702];
+    let set = errors(300, &at, switching, PARTICLES);
+    check_unbiased("particles switching", &set, &at, 0.06);
+    check_nees("particles switching", &set, &at);
 }
 
 #[test]
 fn bad_input_is_an_error_never_a_nan_state() {
-    let mut est = Estimator::new(model().clone(), 1e-6, 0.3, 1.0).unwrap();
-    est.start();
-    for _ in 0..50 {
-        est.step(Level::ExHi, 0.1).unwrap();
+    for kind in [EKF, PARTICLES] {
+        let mut est = Estimator::new(model().clone(), 1e-6, 0.3, kind.1, kind.0).unwrap();
+        est.start(7);
+        for _ in 0..50 {
+            est.step(Level::ExHi, 0.1, 0).unwrap();
+        }
+        let before = est.clone();
+        for t in [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            -1e30,
+            1e12,
+        ] {
+            let e = est.step(Level::ExHi, t, 0).unwrap_err();
+            assert!(
+                matches!(e, Error::NonFiniteInput { .. } | Error::Estimator { .. }),
+                "{kind:?} {t}: {e}"
+            );
+            assert_eq!(
+                est, before,
+                "{kind:?}: a refused sample {t} changed the state"
+            );
+        }
+        // A level without a model.
+        assert!(matches!(
+            est.step(Level::Lo, 0.1, 0),
+            Err(Error::MissingTable { level: Level::Lo })
+        ));
+        assert_eq!(est, before);
+        // Extreme but finite noise samples are absorbed, and the state stays valid.
+        for t in [5.0, -3.0, 0.0, 20.0, -0.018] {
+            let e = est.step(Level::ExHi, t, 0).unwrap();
+            assert!(est.filter.as_ref().unwrap().is_valid(), "{kind:?} {t}");
+            assert!(e.rho.is_finite() && e.rho_dot.is_finite() && e.rho_dot_sd.is_finite());
+        }
     }
-    let before = est.clone();
-    for t in [
-        f64::NAN,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        1e300,
-        -1e30,
-        1e12,
-    ] {
-        let e = est.step(Level::ExHi, t).unwrap_err();
-        assert!(
-            matches!(e, Error::NonFiniteInput { .. } | Error::Estimator { .. }),
-            "{t}: {e}"
-        );
-        assert_eq!(est, before, "a refused sample {t} changed the state");
-    }
-    // A level without a model.
-    assert!(matches!(
-        est.step(Level::Lo, 0.1),
-        Err(Error::MissingTable { level: Level::Lo })
-    ));
-    // Extreme but finite noise samples are absorbed, and the state stays finite.
-    for t in [5.0, -3.0, 0.0, 20.0] {
-        est.step(Level::ExHi, t).unwrap();
-        assert!(est.filter.as_ref().unwrap().is_valid());
-    }
-    // An invalid prior state is refused by the step.
+    // An invalid state is recognised as such.
     let bad = RadialEkf {
         x: [f64::NAN, 0.0, 0.0, 0.0],
         ..RadialEkf::prior()
     };
     assert!(!bad.is_valid());
+    let mut cloud = feedback::particle::Cloud::prior(8, 1);
+    assert!(cloud.is_valid());
+    cloud.vy[3] = f64::INFINITY;
+    assert!(!cloud.is_valid());
 }
 
 #[test]
 fn controller_runs_model_based_and_refuses_non_finite_inputs() {
+    for particles in [0, 64] {
+        controller_runs_model_based(particles);
+    }
+}
+
+fn controller_runs_model_based(particles: u32) {
     let params = Params {
         strategy: Strategy::ModelBased,
         level_high: Level::ExHi,
         level_low: Level::Hi,
+        estimator_particles: particles,
         ..Params::default()
     };
     let cavity = Parameters::default();
