@@ -623,6 +623,7 @@ impl Estimator {
         }
         let m = self.model.get(level).ok_or(Error::MissingTable { level })?;
         let dt_us = self.dt * 1e6;
+        let grid = self.grids.as_ref().and_then(|g| g.get(level));
         match self.filter.take().unwrap_or_else(|| self.prior(seed)) {
             Filter::Kalman(from) => {
                 let result = self.kalman_step(&from, m, level, t);
@@ -634,7 +635,8 @@ impl Estimator {
             Filter::Particles(mut cloud) => {
                 // No single expected T to compare with: refuse what no level's
                 // transmission could give, REJECT σ beyond the grid's brightest T.
-                let t_max = m.transmission.iter().fold(0.0f64, |a, &b| a.max(b));
+                let g = grid.expect("Estimator::new builds a grid for every level of the model");
+                let t_max = g.transmission_max();
                 let (lo, hi) = (
                     -REJECT * self.measurement_variance(0.0).sqrt(),
                     t_max + REJECT * self.measurement_variance(t_max).sqrt(),
@@ -649,11 +651,6 @@ impl Estimator {
                         ),
                     });
                 }
-                let g = self
-                    .grids
-                    .as_ref()
-                    .and_then(|g| g.get(level))
-                    .ok_or(Error::MissingTable { level })?;
                 let k = self.model.kappa * self.eta * self.dt;
                 let e = cloud.step(g, level, dt_us, k, self.process_noise, t);
                 self.filter = Some(Filter::Particles(cloud));

@@ -54,6 +54,13 @@ pub const NOISE_EVERY: u32 = 4;
 /// the slow diffusion of ℓ put them.
 pub const PRIOR_SD_V_T: f64 = 0.1;
 
+/// Bandwidth h of the regularisation of |ℓ| after a resampling (a fraction of the
+/// cloud's spread; see [`Cloud::regularise_angular_momentum`]).
+pub const REGULARISE_L: f64 = 0.3;
+
+/// Particles closer to the axis than this \[µm\] are not regularised (ℓ/ρ is ill-defined).
+pub const REGULARISE_MIN_RHO: f64 = 0.5;
+
 /// Resample when the effective number of particles falls below this fraction.
 pub const RESAMPLE_BELOW: f64 = 0.5;
 
@@ -76,6 +83,8 @@ type Cell = [f64; 8];
 pub struct LevelGrid {
     /// 1 / (grid step in s) \[1/µm²\].
     inv_ds: f64,
+    /// The largest √T on the grid.
+    sqrt_t_max: f64,
     cells: Box<[Cell; GRID]>,
 }
 
@@ -117,8 +126,14 @@ impl LevelGrid {
             .collect();
         LevelGrid {
             inv_ds: 1.0 / ds,
+            sqrt_t_max: cells.iter().fold(0.0, |a, c| a.max(c[2])),
             cells: cells.try_into().expect("GRID cells"),
         }
+    }
+
+    /// The largest T on the grid \[photons\].
+    pub fn transmission_max(&self) -> f64 {
+        self.sqrt_t_max * self.sqrt_t_max
     }
 
     /// The cell of s = ρ² \[µm²\] and the fraction of the way to the next.
@@ -194,6 +209,86 @@ fn ln_i0_minus_x_fast(tab: &[[f64; 2]], x: f64) -> f64 {
     }
 }
 
+/// Weighted sums over the cloud for its [`Estimate`] (µm, µs units inside).
+#[derive(Default)]
+struct Moments {
+    w: f64,
+    rho: f64,
+    rho_dot: f64,
+    rho_dot_sq: f64,
+    l: f64,
+    rho_ddot: f64,
+}
+
+impl Moments {
+    /// One particle (y, z, v_y, v_z) with s = ρ² and a = a(ρ)/ρ, of weight `w`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn add(&mut self, w: f64, y: f64, z: f64, vy: f64, vz: f64, s: f64, a: f64) {
+        let rho = s.sqrt().max(1e-9);
+        let rd = (y * vy + z * vz) / rho;
+        let l = y * vz - z * vy;
+        self.w += w;
+        self.rho += w * rho;
+        self.rho_dot += w * rd;
+        self.rho_dot_sq += w * rd * rd;
+        self.l += w * l.abs();
+        // ρ̈ = a(ρ) + ℓ²/ρ³ = (a/ρ)·ρ + ℓ²/ρ³.
+        self.rho_ddot += w * (a * rho + l * l / (rho * s.max(1e-18)));
+    }
+
+    /// The estimate, SI units.
+    fn estimate(&self) -> Estimate {
+        let rho_dot = self.rho_dot / self.w;
+        Estimate {
+            rho: self.rho / self.w * 1e-6,
+            rho_dot,
+            rho_dot_sd: (self.rho_dot_sq / self.w - rho_dot * rho_dot)
+                .max(0.0)
+                .sqrt(),
+            angular_momentum: self.l / self.w * 1e-6,
+            rho_ddot: self.rho_ddot / self.w * 1e6,
+        }
+    }
+}
+
+/// e^x for the weights, −700 ≤ x ≤ 709 (0 below): 2ⁿ·e^r with n = round(x/ln 2) and
+/// |r| ≤ ln 2 / 2, e^r by its Taylor polynomial of degree 7 (relative error < 1e-8, against
+/// the 1e-6 the weights need). The rounding and 2ⁿ are bit operations on x/ln 2 + 1.5·2⁵²
+/// (baseline x86-64 has no rounding instruction, and `as` casts saturate); measured faster
+/// than `f64::exp`, which the filter spent a quarter of its time in.
+#[inline(always)]
+pub fn exp_weight(x: f64) -> f64 {
+    if x < -700.0 {
+        return 0.0;
+    }
+    const LN2_HI: f64 = 0.693_147_180_369_123_8;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let shifted = x * std::f64::consts::LOG2_E + SHIFT;
+    let n = shifted - SHIFT;
+    // The low bits of `shifted` are n in two's complement.
+    let n_int = shifted.to_bits().wrapping_sub(SHIFT.to_bits()) as i64;
+    let r = (x - n * LN2_HI) - n * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0
+                    + r * (1.0 / 24.0
+                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    p * f64::from_bits(((n_int + 1023) as u64) << 52)
+}
+
+/// Working space: not part of the state, so every two compare equal.
+#[derive(Debug, Clone, Default)]
+struct Scratch(Vec<f64>);
+
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// The cloud: particles (y, z, v_y, v_z) \[µm, µm/µs\] in the transverse plane, their
 /// log-weights, and the filter's own random stream (process noise, resampling).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -217,6 +312,9 @@ pub struct Cloud {
     pub since_noise: u32,
     /// The filter's random stream.
     pub rng: Xoshiro256PlusPlus,
+    /// Working space of [`Cloud::step`] (not state).
+    #[serde(skip)]
+    scratch: Scratch,
 }
 
 impl Cloud {
@@ -236,6 +334,7 @@ impl Cloud {
             log_w: vec![0.0; n],
             since_noise: 0,
             rng: Xoshiro256PlusPlus::seed_from_u64(0),
+            scratch: Scratch::default(),
         };
         for _ in 0..n {
             let g = |rng: &mut Xoshiro256PlusPlus| rng.sample::<f64, _>(StandardNormal);
@@ -304,33 +403,46 @@ impl Cloud {
         // detector, and a value below is taken as w = 0.
         let c = (8.0 * k * (2.0 * k * t + 1.0).max(0.0)).sqrt();
         let two_k = 2.0 * k;
-        let mut best = f64::NEG_INFINITY;
         let n = self.len();
-        let (ys, zs, vys, vzs, acc, lws) = (
-            &mut self.y[..n],
-            &mut self.z[..n],
-            &mut self.vy[..n],
-            &mut self.vz[..n],
-            &mut self.accel[..n],
-            &mut self.log_w[..n],
-        );
-        for i in 0..n {
-            // Kick (a(ρ)/ρ at the position reached by the last sample), then drift.
-            let a = acc[i];
-            let vy = vys[i] + h * a * ys[i];
-            let vz = vzs[i] + h * a * zs[i];
-            let y = ys[i] + h * vy;
-            let z = zs[i] + h * vz;
-            let (cell, f) = g.at(y * y + z * z);
-            let st = cell[2] + f * cell[3];
-            let x = c * st;
-            let lw = lws[i] - two_k * st * st + x + ln_i0_minus_x_fast(ln_i0, x);
-            best = if lw > best { lw } else { best };
-            (ys[i], zs[i], vys[i], vzs[i]) = (y, z, vy, vz);
-            acc[i] = cell[0] + f * cell[1];
-            lws[i] = lw;
+        let st = &mut self.scratch.0;
+        st.resize(n, 0.0);
+        // Three passes, each a short chain the processor can overlap across particles
+        // (one pass with all of it measured 1.4× slower).
+        {
+            // 1. Kick (a(ρ)/ρ at the position the last sample reached), drift, and look up
+            //    √T and the next kick's a(ρ)/ρ at the new position.
+            let (ys, zs, vys, vzs, acc) = (
+                &mut self.y[..n],
+                &mut self.z[..n],
+                &mut self.vy[..n],
+                &mut self.vz[..n],
+                &mut self.accel[..n],
+            );
+            let st = &mut st[..n];
+            for i in 0..n {
+                let a = acc[i];
+                let vy = vys[i] + h * a * ys[i];
+                let vz = vzs[i] + h * a * zs[i];
+                let y = ys[i] + h * vy;
+                let z = zs[i] + h * vz;
+                let (cell, f) = g.at(y * y + z * z);
+                st[i] = cell[2] + f * cell[3];
+                acc[i] = cell[0] + f * cell[1];
+                (ys[i], zs[i], vys[i], vzs[i]) = (y, z, vy, vz);
+            }
         }
-        let e = self.normalise_and_estimate(best);
+        // 2. The likelihood of t.
+        let mut best = f64::NEG_INFINITY;
+        for (lw, &st) in self.log_w[..n].iter_mut().zip(&st[..n]) {
+            let x = c * st;
+            *lw += -two_k * st * st + x + ln_i0_minus_x_fast(ln_i0, x);
+            best = if *lw > best { *lw } else { best };
+        }
+        // 3. Normalise (the largest log-weight 0) and take the estimate.
+        for lw in &mut self.log_w[..n] {
+            *lw -= best;
+        }
+        let e = self.estimate();
         self.since_noise += 1;
         if self.since_noise == NOISE_EVERY {
             self.since_noise = 0;
@@ -340,11 +452,9 @@ impl Cloud {
         e
     }
 
-    /// Subtracts `best` from every log-weight, and returns the weighted means of ρ, ρ̇, |ℓ|
-    /// and ρ̈ with the spread of ρ̇, SI units.
-    fn normalise_and_estimate(&mut self, best: f64) -> Estimate {
-        let (mut sw, mut s_rho, mut s_rd, mut s_rd2, mut s_l, mut s_rdd) =
-            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    /// The weighted means of ρ, ρ̇, |ℓ| and ρ̈ with the spread of ρ̇, SI units.
+    pub fn estimate(&self) -> Estimate {
+        let mut m = Moments::default();
         let n = self.len();
         let (ys, zs, vys, vzs, acc, lws) = (
             &self.y[..n],
@@ -352,39 +462,22 @@ impl Cloud {
             &self.vy[..n],
             &self.vz[..n],
             &self.accel[..n],
-            &mut self.log_w[..n],
+            &self.log_w[..n],
         );
         for i in 0..n {
-            let lw = lws[i] - best;
-            lws[i] = lw;
-            let w = lw.exp();
-            let (y, z, vy, vz) = (ys[i], zs[i], vys[i], vzs[i]);
-            let s = y * y + z * z;
-            let rho = s.sqrt().max(1e-9);
-            let rd = (y * vy + z * vz) / rho;
-            let l = y * vz - z * vy;
-            // ρ̈ = a(ρ) + ℓ²/ρ³ = (a/ρ)·ρ + ℓ²/ρ³.
-            let rdd = acc[i] * rho + l * l / (rho * s.max(1e-18));
-            sw += w;
-            s_rho += w * rho;
-            s_rd += w * rd;
-            s_rd2 += w * rd * rd;
-            s_l += w * l.abs();
-            s_rdd += w * rdd;
+            let (y, z) = (ys[i], zs[i]);
+            m.add(
+                exp_weight(lws[i]),
+                y,
+                z,
+                vys[i],
+                vzs[i],
+                y * y + z * z,
+                acc[i],
+            );
         }
-        let rho_dot = s_rd / sw;
-        Estimate {
-            rho: s_rho / sw * 1e-6,
-            rho_dot,
-            rho_dot_sd: (s_rd2 / sw - rho_dot * rho_dot).max(0.0).sqrt(),
-            angular_momentum: s_l / sw * 1e-6,
-            rho_ddot: s_rdd / sw * 1e6,
-        }
-    }
-
-    /// The present estimate (the log-weights are normalised after every step).
-    pub fn estimate(&self) -> Estimate {
-        self.clone().normalise_and_estimate(0.0)
+        // The largest weight is exp(0) = 1 in a valid cloud, so the sum is ≥ 1.
+        m.estimate()
     }
 
     /// Systematic resampling when the effective number of particles is below
@@ -394,7 +487,7 @@ impl Cloud {
         let (sum, sum_sq) = self
             .log_w
             .iter()
-            .map(|w| w.exp())
+            .map(|&w| exp_weight(w))
             .fold((0.0, 0.0), |(s, q), w| (s + w, q + w * w));
         if sum * sum >= RESAMPLE_BELOW * n as f64 * sum_sq {
             return;
@@ -404,7 +497,7 @@ impl Cloud {
         let mut acc = 0.0;
         let mut pick = Vec::with_capacity(n);
         for (j, lw) in self.log_w.iter().enumerate() {
-            acc += lw.exp();
+            acc += exp_weight(*lw);
             while next < acc && pick.len() < n {
                 pick.push(j);
                 next += step;
@@ -428,6 +521,41 @@ impl Cloud {
             }
         }
         self.log_w.iter_mut().for_each(|w| *w = 0.0);
+        self.regularise_angular_momentum();
+    }
+
+    /// After a resampling, the kernel shrinkage of Liu & West on |ℓ| (the angular momentum
+    /// changes only by the slow tangential diffusion, so resampling alone would collapse it
+    /// onto a few values): |ℓ|ᵢ → a|ℓ|ᵢ + (1 − a)·mean + h·sd·ε with a = √(1 − h²), which
+    /// keeps the cloud's mean and variance of |ℓ|. The sign of ℓ and ρ, ρ̇ are kept;
+    /// particles within [`REGULARISE_MIN_RHO`] of the axis are left alone.
+    fn regularise_angular_momentum(&mut self) {
+        let n = self.len() as f64;
+        let l: Vec<f64> = (0..self.len())
+            .map(|i| self.y[i] * self.vz[i] - self.z[i] * self.vy[i])
+            .collect();
+        let (sum, sum_sq) = l
+            .iter()
+            .map(|li| li.abs())
+            .fold((0.0, 0.0), |(s, q), m| (s + m, q + m * m));
+        let mean = sum / n;
+        let sd = (sum_sq / n - mean * mean).max(0.0).sqrt();
+        let h = REGULARISE_L;
+        let a = (1.0 - h * h).sqrt();
+        for (i, &li) in l.iter().enumerate() {
+            let (y, z) = (self.y[i], self.z[i]);
+            let rho = (y * y + z * z).sqrt();
+            let eps: f64 = self.rng.sample(StandardNormal);
+            if rho < REGULARISE_MIN_RHO {
+                continue;
+            }
+            let m = li.abs();
+            let target = (a * m + (1.0 - a) * mean + h * sd * eps).abs();
+            // v_t = ℓ/ρ along t̂ = (−z, y)/ρ.
+            let dvt = (target - m) * li.signum() / rho;
+            self.vy[i] -= dvt * z / rho;
+            self.vz[i] += dvt * y / rho;
+        }
     }
 
     /// The process noise of `span_us` \[µs\] (already scaled): a velocity kick of variance
@@ -459,6 +587,20 @@ impl Cloud {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exp_weight_is_exp_to_1e_8() {
+        for j in 0..=40_000 {
+            let x = -700.0 + j as f64 * 0.035;
+            let (got, want) = (exp_weight(x), x.exp());
+            assert!(
+                (got - want).abs() <= 1e-8 * want,
+                "{x}: {got:e} vs {want:e}"
+            );
+        }
+        assert_eq!(exp_weight(0.0), 1.0);
+        assert_eq!(exp_weight(-800.0), 0.0);
+    }
 
     #[test]
     fn ln_i0_matches_scipy_on_both_sides_of_the_series_switch() {
