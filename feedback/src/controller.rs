@@ -18,11 +18,13 @@
 //!    of the trapped motion. While fewer than N samples are held, ρ̇_est is the least-squares
 //!    slope of the samples held (0 with fewer than 2) and `window_ready` is false; the
 //!    strategies act on ρ̇_est only once it is true;
-//! 6. model_based only: from the trigger sample on, the Kalman filter of
-//!    [`crate::estimator`] steps on the raw T under the level in force during the sample
-//!    (started from its prior at the trigger sample, whose T it uses as its first
-//!    observation); its ρ̇ (+ ρ̈·`estimator_lead`) is the strategy's signal, ready once the
-//!    filter's reported standard deviation of ρ̇ is below `lim`;
+//! 6. model_based only: from the trigger sample on, the filter of [`crate::estimator`]
+//!    (the Kalman filter, or the particle filter of [`crate::particle`] with
+//!    `estimator_particles` > 0, its random stream seeded from the trigger sample's index
+//!    and value) steps on the raw T under the level in force during the sample (started
+//!    from its prior at the trigger sample, whose T it uses as its first observation); its
+//!    ρ̇ (+ ρ̈·`estimator_lead`) is the strategy's signal, ready once the filter's reported
+//!    standard deviation of ρ̇ is below `lim`;
 //! 7. the strategy decides the level for the next interval; the output `drive` is that
 //!    level's photon number.
 

@@ -79,7 +79,9 @@
 //! - [`slope`]: the O(1), drift-free least-squares slope;
 //! - [`boxcar`]: the moving average for perfect sensing;
 //! - [`strategy`]: the hysteresis and the six strategies (the wait-cycle reading);
-//! - [`estimator`]: the model-based extended Kalman filter of the `model_based` strategy;
+//! - [`estimator`]: the model-based estimator of the `model_based` strategy: its model,
+//!   and the extended Kalman filter;
+//! - [`particle`]: its particle filter (`estimator_particles` > 0);
 //! - [`controller`]: the per-sample pipeline and its inputs/outputs;
 //! - FMU state: [`Controller::snapshot`], [`Controller::restore`] (a serde value).
 

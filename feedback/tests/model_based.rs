@@ -134,12 +134,6 @@ fn errors(
                 .unwrap();
             if let Some(i) = at.iter().position(|&a| a == k) {
                 let err = e.rho_dot - truth.rho_dot();
-                if std::env::var("DEBUG_NEES").is_ok()
-                    && err * err > 16.0 * e.rho_dot_sd * e.rho_dot_sd
-                {
-                    let l = truth.r[0] * truth.v[1] - truth.r[1] * truth.v[0];
-                    eprintln!("k {k} err {err:+.3} sd {:.3} | truth rho {:.2} rho_dot {:+.3} l {:.3} | filter rho {:.2} rho_dot {:+.3} l {:.3}", e.rho_dot_sd, truth.rho(), truth.rho_dot(), l, e.rho*1e6, e.rho_dot, e.angular_momentum*1e6);
-                }
                 row.push((i, err, e.rho_dot_sd * e.rho_dot_sd));
             }
         }

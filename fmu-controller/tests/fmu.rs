@@ -611,11 +611,19 @@ fn lookup_error_is_negligible() {
 
 #[test]
 fn model_based_runs_the_filter_and_its_fmu_state_restores_it_exactly() {
+    // The Kalman filter, and the particle filter (its random stream is in the state too).
+    for particles in [0, 64] {
+        model_based_round_trip(particles);
+    }
+}
+
+fn model_based_round_trip(particles: u32) {
     let params = Params {
         strategy: Strategy::ModelBased,
         level_high: Level::ExHi,
         level_low: Level::Hi,
         estimator_lead: 10e-6,
+        estimator_particles: particles,
         ..Params::default()
     };
     // A bright oscillating atom after 100 dark samples (the trigger fires on it).
@@ -649,6 +657,7 @@ fn model_based_runs_the_filter_and_its_fmu_state_restores_it_exactly() {
         assert_eq!(f.set_int("level_high", LEVEL.to_fmi(Level::ExHi)), OK);
         assert_eq!(f.set_int("level_low", LEVEL.to_fmi(Level::Hi)), OK);
         assert_eq!(f.set_real("estimator_lead", 10e-6), OK);
+        assert_eq!(f.set_int("estimator_particles", particles as i32), OK);
     };
     let f = Fmu::new();
     configure(&f);
@@ -673,7 +682,7 @@ fn model_based_runs_the_filter_and_its_fmu_state_restores_it_exactly() {
             assert_eq!(
                 got[i + 1].to_bits(),
                 fl[i].to_bits(),
-                "filter output {i} at {k}"
+                "filter output {i} at {k} ({particles} particles)"
             );
         }
     }
