@@ -1,13 +1,10 @@
-// Issue 13, beyond the paper: 3D motion, levels hi/lo, switched by the asymmetric
-// hysteresis on rho_dot from the model-based Kalman filter. The filter models the radial
-// motion at an antinode; the axial motion (not in its model) modulates T and is covered
-// only by the measurement noise.
-// The switching signal is the filter's rho_dot forecast 15 us ahead (rho_dot + rho_ddot *
-// 15 us), on a symmetric band (delta = 0): in 2D, chosen on seeds 1-2000 from leads 10 and
-// 15 us and bands lim = 0.02-0.07 m/s with delta = 0 or 0.03, and checked on seeds
-// 2001-4000 (in-process loop): mean dwell 2.18 ms against 1.95 ms for lead 10 us with the
-// paper's delta = 0.03 m/s.
-model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi and lo"
+// Issue 13, beyond the paper: 3D motion, levels hi/lo, switched by the hysteresis on
+// rho_dot from the model-based particle filter (256 particles; estimator_particles = 0
+// runs the Kalman filter). The filter models the radial motion at an antinode; the axial
+// motion (not in its model) modulates T and is covered only by the measurement noise.
+// The switching signal is the filter's rho_dot forecast 15 us ahead, on a symmetric band
+// (delta = 0), the setting chosen in 2D (see ModelBased2D).
+model ModelBased3D "Issue 13: 3D motion, model-based particle filter between hi and lo"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
   parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
   AtomCavity plant(
@@ -21,7 +18,8 @@ model ModelBased3D "Issue 13: 3D motion, model-based Kalman filter between hi an
     level_low = Level.lo,
     detection_efficiency = 0.3,
     estimator_lead = 15e-6,
-    delta = 0) "Kalman filter and hysteresis switching, 15 us forecast";
+    estimator_particles = 256,
+    delta = 0) "particle filter and hysteresis switching, 15 us forecast";
 equation
   connect(plant.transmission, controller.transmission);
   connect(plant.rho, controller.rho_true);

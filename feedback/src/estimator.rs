@@ -1,6 +1,7 @@
 //! The model-based estimator of the `model_based` strategy (issue 13; the paper's sections
-//! IV.D and VI ask for it): an extended Kalman filter on the radial motion in the model's
-//! own potential, observing the detected transmission itself.
+//! IV.D and VI ask for it): a filter on the radial motion in the model's own potential,
+//! observing the detected transmission itself: an extended Kalman filter, or the particle
+//! filter of [`crate::particle`] on the same model.
 //!
 //! # Model
 //!
@@ -32,21 +33,28 @@
 //! dynamics and the observation. An innovation beyond [`GATE`] σ is clipped (the
 //! heterodyne noise has an exponential tail); one beyond [`REJECT`] σ is an error.
 //!
-//! # Why an EKF, and what it costs
+//! # Two filters on this model
 //!
 //! T(ρ) is not monotonic (it peaks at ρ_peak ≈ 0.36 w0), so the sign of dT/dρ is not
-//! known from T alone; the filter does not invert T, it predicts ρ with the dynamics and
-//! uses T for a small correction each µs (σ_T ≈ 0.06–0.1 photons per sample at η = 0.3
-//! against a peak of ≈ 0.18 at exhi). A trapped 2D atom spends much of its time inside
-//! ρ_peak, where the EKF can take the wrong branch after a passage through the peak or
-//! the axis. Measured on synthetic trajectories (tests/model_based.rs): the ρ̇ error is
-//! unbiased with an rms of ≈ 0.06 m/s, but heavy-tailed (≈ 6 % of the runs beyond 3
-//! reported σ, NEES 2–3× its χ² bound; `estimator_nees_is_within_chi2_bounds` fails and
-//! is ignored). A two-hypothesis version (the EKF and its mirror on the other branch)
-//! was measured and gave nothing in closed loop (README). A particle filter with enough
-//! particles to represent the two branches in 4 states would cost, by estimate, ≳ 10×
-//! this EKF, whose controller step measures 4× the paper's pipeline (1.1 µs against
-//! 0.28 µs on the loaded 2-core machine, ≈ 0.3 µs scaled to the quiet machine's 70 ns).
+//! known from T alone; neither filter inverts T: both predict ρ with the dynamics and use
+//! T for a small correction each µs (σ_T ≈ 0.06–0.1 photons per sample at η = 0.3 against
+//! a peak of ≈ 0.18 at exhi). A trapped 2D atom spends much of its time inside ρ_peak.
+//!
+//! - [`RadialEkf`] (`estimator_particles` = 0): one Gaussian. It can take the wrong branch
+//!   after a passage through the peak or the axis. Measured on synthetic trajectories
+//!   (tests/model_based.rs): the ρ̇ error is unbiased with an rms of ≈ 0.06 m/s, but
+//!   heavy-tailed (≈ 6 % of the runs beyond 3 reported σ, NEES 2–3× its χ² bound;
+//!   `estimator_nees_is_within_chi2_bounds` fails and is ignored). A two-hypothesis
+//!   version (the EKF and its mirror on the other branch) and an unscented update were
+//!   measured and gave nothing (README). Its step is the cheap one (≈ 4× the paper's
+//!   pipeline).
+//! - [`crate::particle::Cloud`] (`estimator_particles` > 0, default 256): a weighted cloud,
+//!   which keeps both branches until the dynamics tell them apart, weighed by the
+//!   detector's exact likelihood. On the same synthetic trajectories its ρ̇ error is
+//!   unbiased, 0.041–0.049 m/s rms, and consistent (NEES within its χ² bounds, tested);
+//!   in 2D closed loop it keeps atoms 1.36× as long as the EKF (README). Its step costs
+//!   ≈ 48 ns per particle on the reference machine, ≈ 70× the paper's pipeline at 256.
+//!
 //! Units inside are µm and µs (every state component O(1)).
 
 use crate::error::Error;

@@ -230,6 +230,9 @@ pub struct Params {
     pub estimator_lead: f64,
     /// Particles of the model-based estimator's particle filter ([`crate::particle`]);
     /// 0 runs the extended Kalman filter ([`crate::estimator::RadialEkf`]) instead.
+    /// Default 256: in 2D closed loop (2000 drops) 64 / 128 / 256 / 512 particles gave a
+    /// mean dwell of 2.50 / 2.84 / 2.98 / 3.02 ms (the EKF 2.19 ms), at a step cost
+    /// proportional to the number.
     pub estimator_particles: u32,
 }
 
@@ -258,7 +261,7 @@ impl Default for Params {
             detection_efficiency: 0.3,
             process_noise: 1.0,
             estimator_lead: 0.0,
-            estimator_particles: 0,
+            estimator_particles: 256,
         }
     }
 }

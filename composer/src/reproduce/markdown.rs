@@ -310,8 +310,8 @@ fn table_one(w: &mut String, r: &Results) {
          lifetime from the trigger; the lifetime is the exponential maximum-likelihood \
          estimate with its 95 % interval (ms). N3, P3 and M3 are beyond the paper: the naive \
          rule (switch at each crossing), perfect sensing (the true ρ̇) and the model-based \
-         estimator (an extended Kalman filter in the model's own potential; the README's \
-         section on it).\n"
+         estimator (a particle filter in the model's own potential, 256 particles; the \
+         README's section on it).\n"
     )
     .unwrap();
     writeln!(

@@ -365,9 +365,9 @@ impl Model for FeedbackController {
             v.real_fn(22, "rho_dot_true_filtered", |m| m.out(|o| o.rho_dot_true_filtered)).output().variability(discrete).unit("m/s")
                 .describe("Box-filtered true rho_dot (the perfect-sensing signal)"),
             v.real_fn(24, "rho_filter", |m| m.out(|o| o.filter.map_or(0.0, |f| f.rho))).output().variability(discrete).unit("m")
-                .describe("model_based: the Kalman filter's rho; 0 before the trigger and for other strategies"),
+                .describe("model_based: the filter's rho (Kalman or particle); 0 before the trigger and for other strategies"),
             v.real_fn(25, "rho_dot_filter", |m| m.out(|o| o.filter.map_or(0.0, |f| f.rho_dot))).output().variability(discrete).unit("m/s")
-                .describe("model_based: the Kalman filter's rho_dot; 0 before the trigger and for other strategies"),
+                .describe("model_based: the filter's rho_dot (Kalman or particle); 0 before the trigger and for other strategies"),
             v.real_fn(26, "rho_dot_filter_sd", |m| m.out(|o| o.filter.map_or(0.0, |f| f.rho_dot_sd))).output().variability(discrete).unit("m/s")
                 .describe("model_based: the standard deviation of rho_dot the filter reports; 0 before the trigger"),
             v.real_fn(27, "angular_momentum_filter", |m| m.out(|o| o.filter.map_or(0.0, |f| f.angular_momentum))).output().variability(discrete)
@@ -414,7 +414,7 @@ impl Model for FeedbackController {
             duration(92, "estimator_lead", field!(params.estimator_lead),
                 "model_based: the strategy acts on rho_dot + rho_ddot * lead from the filter (0: the present estimate)"),
             v.integer(93, "estimator_particles", field!(params.estimator_particles)).parameter().range(0.0, 100_000.0)
-                .describe("model_based: particles of the particle filter; 0 runs the extended Kalman filter"),
+                .describe("model_based: particles of the particle filter (cost per step proportional); 0 runs the extended Kalman filter"),
         ];
         rows.extend(cavity::rows(&v, 50));
         rows
