@@ -2,7 +2,7 @@
 //! with a 40-sample and a 400-sample slope window: the running sums make the cost
 //! independent of the window. And one step of `model_based` (its Kalman filter included),
 //! with the radial model and tables of the default cavity at exhi/hi: the Kalman filter,
-//! and the particle filter with 64 and 256 particles.
+//! and the particle filter with 64, 128 and 256 particles.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -53,7 +53,7 @@ fn bench(c: &mut Criterion) {
         });
     }
     // model_based, with the real model (the filter's cost does not depend on the values).
-    for particles in [0, 64, 256] {
+    for particles in [0, 64, 128, 256] {
         let params = Params {
             strategy: Strategy::ModelBased,
             estimator_particles: particles,
