@@ -193,7 +193,7 @@ pub fn ln_i0_minus_x(x: f64) -> f64 {
         // I₀(x) ≈ e^x / √(2πx) · Σ_j ((2j − 1)!!)² r^j / j!.
         let series = 1.0
             + r * (1.0
-                + r * (4.5 + r * (37.5 + r * (459.375 + r * (7441.875 + r * 150_077.8125)))));
+                + r * (4.5 + r * (37.5 + r * (459.375 + r * (7441.875 + r * 150_077.812_5)))));
         series.ln() - 0.5 * (2.0 * std::f64::consts::PI * x).ln()
     }
 }
@@ -372,7 +372,7 @@ impl Cloud {
             && arrays.iter().all(|v| v.len() == n)
             && arrays.iter().all(|v| v.iter().all(|x| x.is_finite()))
             && self.log_w.iter().all(|&w| w <= 0.0)
-            && self.log_w.iter().any(|&w| w == 0.0)
+            && self.log_w.contains(&0.0)
             && self.since_noise < NOISE_EVERY
     }
 
