@@ -4,7 +4,7 @@
 //! the real radial model of the controller's cavity parameters.
 
 use cavity_qed::Parameters;
-use feedback::estimator::{Estimator, LevelModel, RadialEkf, RadialModel};
+use feedback::estimator::{Estimator, Filter, LevelModel, RadialEkf, RadialModel};
 use feedback::{Error, Inputs, Level, Params, Strategy};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -363,7 +363,64 @@ fn controller_runs_model_based(particles: u32) {
         .unwrap_err();
     assert!(matches!(e, Error::NonFiniteInput { .. }));
     assert_eq!(c, before);
-    // The snapshot round-trips the filter bit for bit.
-    let restored = feedback::Controller::restore(c.snapshot()).unwrap();
+    // The snapshot round-trips the filter bit for bit, and the two go on alike (the
+    // particle cloud's random stream included).
+    let mut restored = feedback::Controller::restore(c.snapshot()).unwrap();
     assert_eq!(restored, c);
+    for k in 0..50 {
+        let i = Inputs {
+            time: 2.0 + k as f64 * 1e-6,
+            transmission: 0.15 + 0.02 * normal(&mut rng),
+            rho_true: 5e-6,
+            rho_dot_true: 0.0,
+        };
+        assert_eq!(c.step(&i).unwrap(), restored.step(&i).unwrap());
+    }
+    // A damaged filter state is refused, naming what is wrong.
+    let damaged = |f: &dyn Fn(&mut Filter)| {
+        let mut s = c.snapshot();
+        f(s.estimator.as_mut().unwrap().filter.as_mut().unwrap());
+        feedback::Controller::restore(s).unwrap_err().to_string()
+    };
+    match particles {
+        0 => {
+            let e = damaged(&|f| {
+                if let Filter::Kalman(k) = f {
+                    k.p[0][1] = f64::NAN;
+                }
+            });
+            assert!(e.contains("not valid"), "{e}");
+        }
+        n => {
+            let e = damaged(&|f| {
+                if let Filter::Particles(c) = f {
+                    c.vy[1] = f64::NAN;
+                }
+            });
+            assert!(e.contains("particle cloud is not valid"), "{e}");
+            let e = damaged(&|f| {
+                if let Filter::Particles(c) = f {
+                    for v in [
+                        &mut c.y,
+                        &mut c.z,
+                        &mut c.vy,
+                        &mut c.vz,
+                        &mut c.accel,
+                        &mut c.log_w,
+                    ] {
+                        v.pop();
+                    }
+                }
+            });
+            assert!(
+                e.contains(&format!("{} particles, estimator_particles = {n}", n - 1)),
+                "{e}"
+            );
+            let e = damaged(&|f| *f = Filter::Kalman(RadialEkf::prior()));
+            assert!(
+                e.contains("Kalman filter state with estimator_particles > 0"),
+                "{e}"
+            );
+        }
+    }
 }
