@@ -53,7 +53,8 @@
 //!   detector's exact likelihood. On the same synthetic trajectories its ρ̇ error is
 //!   unbiased, 0.041–0.049 m/s rms, and consistent (NEES within its χ² bounds, tested);
 //!   in 2D closed loop it keeps atoms 1.36× as long as the EKF (README). Its step costs
-//!   ≈ 48 ns per particle on the reference machine, ≈ 70× the paper's pipeline at 256.
+//!   ≈ 41 ns per particle per sample: 10.7 µs at 256, 65× the paper's pipeline in the
+//!   same bench run.
 //!
 //! Units inside are µm and µs (every state component O(1)).
 

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FeedbackController" guid="{fb6df385-27f9-8713-4b20-a00522c53f02}" description="Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum &amp; Kimble 2005, sections III-IV): RC low-pass, T -&gt; rho lookup, least-squares slope, a slower RC low-pass for the trigger, switching strategies; one sample per dt" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FeedbackController" guid="{d32d4625-6c22-e542-5509-9f750049e4f4}" description="Real-time feedback on a single atom in cavity QED (Lynn, Birnbaum &amp; Kimble 2005, sections III-IV): RC low-pass, T -&gt; rho lookup, least-squares slope, a slower RC low-pass for the trigger, switching strategies; one sample per dt" generationTool="cavity-QED feedback FMUs (model-description 0.1.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FeedbackController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -121,11 +121,11 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 19 -->
-    <ScalarVariable name="rho_filter" valueReference="24" description="model_based: the Kalman filter&apos;s rho; 0 before the trigger and for other strategies" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="rho_filter" valueReference="24" description="model_based: the filter&apos;s rho (Kalman or particle); 0 before the trigger and for other strategies" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="rho_dot_filter" valueReference="25" description="model_based: the Kalman filter&apos;s rho_dot; 0 before the trigger and for other strategies" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="rho_dot_filter" valueReference="25" description="model_based: the filter&apos;s rho_dot (Kalman or particle); 0 before the trigger and for other strategies" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 21 -->
@@ -225,30 +225,34 @@
       <Real unit="s" min="0" start="0"/>
     </ScalarVariable>
     <!-- 45 -->
+    <ScalarVariable name="estimator_particles" valueReference="93" description="model_based: particles of the particle filter (cost per step proportional); 0 runs the extended Kalman filter" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="100000" start="256"/>
+    </ScalarVariable>
+    <!-- 46 -->
     <ScalarVariable name="g0" valueReference="50" description="Peak atom-field coupling g0 (half the single-photon Rabi frequency); paper: 2pi x 110 MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="691150383.7897545"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 47 -->
     <ScalarVariable name="kappa" valueReference="51" description="Cavity field decay rate kappa (energy decays at 2 kappa); paper: 2pi x 14.2 MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="89221231.36195011"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 48 -->
     <ScalarVariable name="gamma" valueReference="52" description="Atomic dipole decay rate gamma (population decays at 2 gamma); paper: 2pi x 2.6 MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0" start="16336281.798666924"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 49 -->
     <ScalarVariable name="detuning_cavity" valueReference="53" description="Cavity detuning from the atom, wc - wa; paper: 2pi x (-47) MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="-295309709.4374405"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 50 -->
     <ScalarVariable name="detuning_probe" valueReference="54" description="Probe detuning from the atom, wp - wa; paper: 2pi x (-125) MHz" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="-785398163.3974483"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 51 -->
     <ScalarVariable name="wavelength" valueReference="55" description="Wavelength lambda of the Cs D2 line (k = 2pi/lambda)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="8.5235e-7"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 52 -->
     <ScalarVariable name="waist" valueReference="56" description="Cavity mode waist w0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="1.4e-5"/>
     </ScalarVariable>
