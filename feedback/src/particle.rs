@@ -27,14 +27,17 @@
 //! Gaussian in its tails (the EKF clips innovations beyond 10 σ for that reason; here
 //! there is nothing to clip).
 //!
-//! # Cost
+//! # Per sample, and every four
 //!
-//! Per particle per sample: one kick-drift step with one table lookup for a(ρ)/ρ and one
-//! for √T, both on a grid uniform in s = ρ² (no square root on the hot path), one lookup
-//! of ln I₀, and an exponential for the estimate. Every [`NOISE_EVERY`] samples the
-//! process noise is added (the velocity variance the model's diffusion accumulates over
-//! those samples, two normal draws per particle), and the cloud is resampled
-//! (systematic) if its effective size fell below half.
+//! Per particle per sample: one kick–drift step, then one lookup on a grid uniform in
+//! s = ρ² (no square root on the hot path) that gives both √T at the new position and the
+//! next kick's a(ρ)/ρ (one cache line per cell), one lookup of ln I₀, and an exponential
+//! for the estimate; ≈ 41 ns in all (10.7 µs for 256 particles, 65× the paper's pipeline
+//! in the same bench run). Every [`NOISE_EVERY`] samples the process noise is added (the
+//! velocity variance the model's diffusion accumulates over those samples, two normal
+//! draws per particle), and the cloud is resampled (systematic) if its effective size
+//! fell below half, after which |ℓ| is regularised (Liu & West's kernel shrinkage): the
+//! angular momentum changes only by slow diffusion, and resampling alone collapsed it.
 
 use crate::estimator::{Estimate, LevelModel, RadialModel};
 use crate::params::Level;
@@ -55,7 +58,7 @@ pub const NOISE_EVERY: u32 = 4;
 pub const PRIOR_SD_V_T: f64 = 0.1;
 
 /// Bandwidth h of the regularisation of |ℓ| after a resampling (a fraction of the
-/// cloud's spread; see [`Cloud::regularise_angular_momentum`]).
+/// cloud's spread; the shrinkage of Liu & West, see the module's documentation).
 pub const REGULARISE_L: f64 = 0.3;
 
 /// Particles closer to the axis than this \[µm\] are not regularised (ℓ/ρ is ill-defined).
