@@ -201,6 +201,23 @@ pub fn ln_i0_minus_x(x: f64) -> f64 {
     }
 }
 
+/// c = √(8k(2kt + 1)) of a detected sample `t` \[photons\] with k = κηΔt, so that
+/// x = c√T in [`ln_likelihood`]. w = |I|² ≥ 0 makes 2kt + 1 ≥ 0 for a real detector; a
+/// value below is taken as w = 0.
+#[inline(always)]
+fn likelihood_scale(t: f64, k: f64) -> f64 {
+    (8.0 * k * (2.0 * k * t + 1.0).max(0.0)).sqrt()
+}
+
+/// ln p(t | T) of one detected sample `t` at true transmission `transmission` \[photons\],
+/// k = κηΔt, up to a term in t alone (the module's documentation): what the filter's
+/// weights use, here with ln I₀ computed rather than from the table.
+pub fn ln_likelihood(t: f64, transmission: f64, k: f64) -> f64 {
+    let st = transmission.max(0.0).sqrt();
+    let x = likelihood_scale(t, k) * st;
+    -2.0 * k * st * st + x + ln_i0_minus_x(x)
+}
+
 /// ln I₀(x) − x from the table (x ≥ 0).
 #[inline(always)]
 fn ln_i0_minus_x_fast(tab: &[[f64; 2]], x: f64) -> f64 {
@@ -402,9 +419,8 @@ impl Cloud {
         }
         let ln_i0 = ln_i0_table();
         let h = dt_us;
-        // x = c √T with c = √(8k(2kt + 1)); w = |I|² ≥ 0 makes 2kt + 1 ≥ 0 for a real
-        // detector, and a value below is taken as w = 0.
-        let c = (8.0 * k * (2.0 * k * t + 1.0).max(0.0)).sqrt();
+        // ln p(t | T) = −2kT + x + (ln I₀(x) − x), x = c√T (see `ln_likelihood`).
+        let c = likelihood_scale(t, k);
         let two_k = 2.0 * k;
         let n = self.len();
         let st = &mut self.scratch.0;
@@ -590,6 +606,29 @@ impl Cloud {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_likelihood_is_scipys_noncentral_chi2() {
+        // scipy.stats.ncx2.logpdf(w, 2, 4kT₁) − ncx2.logpdf(w, 2, 4kT₂) with
+        // w = 2(2kt + 1), k = 26.77: the detector's |I|² in units of its noise.
+        let k = 26.77;
+        for (t, t1, t2, want) in [
+            (0.1, 0.1, 0.05, 0.561_379_389_520_832_6),
+            (0.0, 0.02, 0.18, 5.040_354_329_499_65),
+            (0.3, 0.15, 0.08, 2.407_132_902_607_634),
+            (-0.01, 0.09, 0.01, -2.938_783_450_731_749_6),
+        ] {
+            let got = ln_likelihood(t, t1, k) - ln_likelihood(t, t2, k);
+            assert!((got - want).abs() < 1e-9, "t = {t}: {got} vs {want}");
+            // The hot loop's form, ln I₀ from the table.
+            let c = likelihood_scale(t, k);
+            let fast = |tt: f64| {
+                let x = c * tt.sqrt();
+                -2.0 * k * tt + x + ln_i0_minus_x_fast(ln_i0_table(), x)
+            };
+            assert!((fast(t1) - fast(t2) - want).abs() < 1e-4, "t = {t}");
+        }
+    }
 
     #[test]
     fn exp_weight_is_exp_to_1e_8() {
