@@ -8,9 +8,10 @@
 //!
 //! From the trigger to the loss, per sample: the paper's ρ̇_est (least-squares slope, once
 //! its window is full), the box-filtered true ρ̇ (perfect sensing's signal) and, with the
-//! model_based strategy, the Kalman filter's ρ̇ and its reported standard deviation. It
-//! prints the bias and rms of each against the true ρ̇, the filter's mean e²/σ² (1 for a
-//! consistent filter), and the mean dwell as a cross-check of the FMI ensemble.
+//! model_based strategy, its filter's ρ̇ and reported standard deviation (the particle
+//! filter, or the Kalman filter with PARTICLES = 0). It prints the bias and rms of each
+//! against the true ρ̇, the filter's mean e²/σ² (1 for a consistent filter), and the mean
+//! dwell as a cross-check of the FMI ensemble.
 
 use cavity_qed::{MotionMode, Plant, PlantParameters, SampleOutcome};
 use clap::ValueEnum;
@@ -175,7 +176,7 @@ fn main() {
     if acc[2].n > 0 {
         println!(
             "{}; mean e^2/sd^2 {:.2}",
-            acc[2].line("Kalman filter rho_dot"),
+            acc[2].line("model-based filter rho_dot"),
             acc[2].nees / acc[2].n as f64
         );
         for (a, span) in by_time.iter().zip(["0-50", "50-200", "200-1000", ">1000"]) {
