@@ -347,7 +347,7 @@ impl Params {
             return Err(Error::InvalidParameter {
                 name: "estimator_particles",
                 value: self.estimator_particles as f64,
-                allowed: "0 (the Kalman filter) to 100000 particles",
+                allowed: "0 (the Kalman filter) to MAX_PARTICLES = 100000 particles",
             });
         }
         for (name, level) in [

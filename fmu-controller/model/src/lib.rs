@@ -413,7 +413,7 @@ impl Model for FeedbackController {
                 .describe("model_based: scale of the filter's process noise (1: the model's own momentum diffusion)"),
             duration(92, "estimator_lead", field!(params.estimator_lead),
                 "model_based: the strategy acts on rho_dot + rho_ddot * lead from the filter (0: the present estimate)"),
-            v.integer(93, "estimator_particles", field!(params.estimator_particles)).parameter().range(0.0, 100_000.0)
+            v.integer(93, "estimator_particles", field!(params.estimator_particles)).parameter().range(0.0, feedback::params::MAX_PARTICLES as f64)
                 .describe("model_based: particles of the particle filter (cost per step proportional); 0 runs the extended Kalman filter"),
         ];
         rows.extend(cavity::rows(&v, 50));
