@@ -631,41 +631,48 @@ impl Estimator {
             });
         }
         let m = self.model.get(level).ok_or(Error::MissingTable { level })?;
-        let dt_us = self.dt * 1e6;
-        let grid = self.grids.as_ref().and_then(|g| g.get(level));
-        match self.filter.take().unwrap_or_else(|| self.prior(seed)) {
-            Filter::Kalman(from) => {
-                let result = self.kalman_step(&from, m, level, t);
-                self.filter = Some(Filter::Kalman(from));
-                let (next, e) = result?;
-                self.filter = Some(Filter::Kalman(next));
-                Ok(e)
-            }
-            Filter::Particles(mut cloud) => {
-                // No single expected T to compare with: refuse what no level's
-                // transmission could give, REJECT σ beyond the grid's brightest T.
-                let g = grid.expect("Estimator::new builds a grid for every level of the model");
-                let t_max = g.transmission_max();
-                let (lo, hi) = (
-                    -REJECT * self.measurement_variance(0.0).sqrt(),
-                    t_max + REJECT * self.measurement_variance(t_max).sqrt(),
-                );
-                if !(lo..=hi).contains(&t) {
-                    self.filter = Some(Filter::Particles(cloud));
-                    return Err(Error::Estimator {
-                        reason: format!(
-                            "T = {t:e} photons is outside [{lo:.3e}, {hi:.3e}], {REJECT:e} \
-                             standard deviations beyond any transmission under {level}: not a \
-                             detected transmission"
-                        ),
-                    });
-                }
-                let k = self.model.kappa * self.eta * self.dt;
-                let e = cloud.step(g, level, dt_us, k, self.process_noise, t);
-                self.filter = Some(Filter::Particles(cloud));
-                Ok(e)
-            }
+        // Stepped in place, each branch checking before it changes anything; a refused
+        // first sample leaves the filter unstarted.
+        let started = self.filter.is_some();
+        let mut filter = self.filter.take().unwrap_or_else(|| self.prior(seed));
+        let result = match &mut filter {
+            Filter::Kalman(ekf) => self.kalman_step(ekf, m, level, t).map(|(next, e)| {
+                *ekf = next;
+                e
+            }),
+            Filter::Particles(cloud) => self.particle_step(cloud, level, t),
+        };
+        if result.is_ok() || started {
+            self.filter = Some(filter);
         }
+        result
+    }
+
+    /// The particle cloud stepped by one sample `t` \[photons\] under `level`, unless `t`
+    /// is one no level's transmission could give: 10⁴ σ ([`REJECT`]) beyond the grid's
+    /// brightest T (there is no single expected T to compare with).
+    fn particle_step(&self, cloud: &mut Cloud, level: Level, t: f64) -> Result<Estimate, Error> {
+        let g = self
+            .grids
+            .as_ref()
+            .and_then(|g| g.get(level))
+            .expect("Estimator::new builds a grid for every level of the model");
+        let t_max = g.transmission_max();
+        let (lo, hi) = (
+            -REJECT * self.measurement_variance(0.0).sqrt(),
+            t_max + REJECT * self.measurement_variance(t_max).sqrt(),
+        );
+        if !(lo..=hi).contains(&t) {
+            return Err(Error::Estimator {
+                reason: format!(
+                    "T = {t:e} photons is outside [{lo:.3e}, {hi:.3e}], {REJECT:e} standard \
+                     deviations beyond any transmission under {level}: not a detected \
+                     transmission"
+                ),
+            });
+        }
+        let k = self.model.kappa * self.eta * self.dt;
+        Ok(cloud.step(g, level, self.dt * 1e6, k, self.process_noise, t))
     }
 
     /// The EKF `from` stepped by one sample `t` \[photons\] taken under `level` (model `m`),

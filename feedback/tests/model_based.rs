@@ -257,6 +257,14 @@ fn particle_filter_tracks_through_drive_switches_consistently() {
 fn bad_input_is_an_error_never_a_nan_state() {
     for kind in [EKF, PARTICLES] {
         let mut est = Estimator::new(model().clone(), 1e-6, 0.3, kind.1, kind.0).unwrap();
+        // A refused first sample leaves the filter unstarted.
+        for t in [f64::NAN, 1e12] {
+            assert!(est.step(Level::ExHi, t, 7).is_err());
+            assert!(
+                est.filter.is_none(),
+                "{kind:?}: a refused {t} started the filter"
+            );
+        }
         est.start(7);
         for _ in 0..50 {
             est.step(Level::ExHi, 0.1, 0).unwrap();
