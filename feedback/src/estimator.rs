@@ -107,7 +107,7 @@ pub struct LevelModel {
 
 /// Value and slope of a piecewise-linear table at `u` = ρ/step (clamped to the grid).
 #[inline]
-fn interp(y: &[f64], u: f64) -> (f64, f64) {
+pub(crate) fn interp(y: &[f64], u: f64) -> (f64, f64) {
     let last = y.len() - 2;
     let u = u.max(0.0);
     let i = (u as usize).min(last);
@@ -322,7 +322,7 @@ impl RadialEkf {
 
     /// The radial acceleration a(ρ), a(ρ)/ρ and a′(ρ) (a/ρ → a′(0) on the axis).
     #[inline]
-    fn accel(m: &LevelModel, rho: f64) -> (f64, f64, f64) {
+    pub(crate) fn accel(m: &LevelModel, rho: f64) -> (f64, f64, f64) {
         let u = rho / m.step;
         let (a, da) = interp(&m.accel, u);
         let da = da / m.step;

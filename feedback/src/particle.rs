@@ -39,7 +39,7 @@
 //! fell below half, after which |ℓ| is regularised (Liu & West's kernel shrinkage): the
 //! angular momentum changes only by slow diffusion, and resampling alone collapsed it.
 
-use crate::estimator::{Estimate, LevelModel, RadialModel};
+use crate::estimator::{interp, Estimate, LevelModel, RadialEkf, RadialModel};
 use crate::params::Level;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -91,28 +91,20 @@ pub struct LevelGrid {
     cells: Box<[Cell; GRID]>,
 }
 
-/// Linear interpolation of a ρ-grid table at ρ (clamped).
-fn on_rho(y: &[f64], step: f64, rho: f64) -> f64 {
-    let u = (rho / step).max(0.0);
-    let i = (u as usize).min(y.len() - 2);
-    let f = (u - i as f64).min(1.0);
-    y[i] + f * (y[i + 1] - y[i])
-}
-
 impl LevelGrid {
     /// The tables of `m` resampled on a grid uniform in ρ².
     pub fn new(m: &LevelModel) -> Self {
         let s_max = m.rho_max() * m.rho_max();
         let ds = s_max / (GRID - 1) as f64;
-        let a0 = (m.accel[1] - m.accel[0]) / m.step;
+        // The EKF's interpolation of the same tables, a(ρ)/ρ with its rule on the axis.
         let value = |j: usize| {
             let rho = (j.min(GRID - 1) as f64 * ds).sqrt();
-            let a = on_rho(&m.accel, m.step, rho);
+            let on_rho = |y: &[f64]| interp(y, rho / m.step).0;
             [
-                if rho > m.step { a / rho } else { a0 },
-                on_rho(&m.transmission, m.step, rho).max(0.0).sqrt(),
-                on_rho(&m.radial_diffusion, m.step, rho),
-                on_rho(&m.tangential_diffusion, m.step, rho),
+                RadialEkf::accel(m, rho).1,
+                on_rho(&m.transmission).max(0.0).sqrt(),
+                on_rho(&m.radial_diffusion),
+                on_rho(&m.tangential_diffusion),
             ]
         };
         let cells: Vec<Cell> = (0..GRID)
