@@ -631,6 +631,11 @@ impl Estimator {
             });
         }
         let m = self.model.get(level).ok_or(Error::MissingTable { level })?;
+        if self.particles > 0 && self.grids.is_none() {
+            // Derived from the model, not saved with it: an estimator deserialised on its
+            // own (Controller::restore rebuilds them) builds them here, once.
+            self.grids = Some(Grids::new(&self.model));
+        }
         // Stepped in place, each branch checking before it changes anything; a refused
         // first sample leaves the filter unstarted.
         let started = self.filter.is_some();
@@ -656,7 +661,7 @@ impl Estimator {
             .grids
             .as_ref()
             .and_then(|g| g.get(level))
-            .expect("Estimator::new builds a grid for every level of the model");
+            .expect("the grids cover every level of the model, built by new or by step");
         let t_max = g.transmission_max();
         let (lo, hi) = (
             -REJECT * self.measurement_variance(0.0).sqrt(),

@@ -432,3 +432,23 @@ fn controller_runs_model_based(particles: u32) {
         }
     }
 }
+
+#[test]
+fn an_estimator_deserialised_on_its_own_steps_like_the_original() {
+    // The particle grids are derived state, not serialised: a copy rebuilds them.
+    let mut est = Estimator::new(model().clone(), 1e-6, 0.3, 1.0, 64).unwrap();
+    est.start(3);
+    for k in 0..20 {
+        est.step(Level::ExHi, 0.1 + 0.001 * k as f64, 0).unwrap();
+    }
+    let bytes = postcard::to_allocvec(&est).unwrap();
+    let mut copy: Estimator = postcard::from_bytes(&bytes).unwrap();
+    for k in 0..20 {
+        let t = 0.12 - 0.002 * k as f64;
+        assert_eq!(
+            copy.step(Level::Hi, t, 0).unwrap(),
+            est.step(Level::Hi, t, 0).unwrap()
+        );
+    }
+    assert_eq!(copy, est);
+}
