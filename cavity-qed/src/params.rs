@@ -3,6 +3,17 @@
 //! Every rate is an angular frequency in rad/s (the paper quotes them as `/2π` in MHz).
 //! The drive is not part of this value: it is the control input, passed to every
 //! evaluation, and is validated on its own by [`validate_drive`].
+//!
+//! ## What a drive level counts
+//! The physics core counts every drive as n = (ε/κ)², the photons the drive would hold in
+//! the empty cavity *on resonance*. The paper gives its levels as "photons in the empty
+//! cavity" (0.05 / 0.15 / 0.3 / 0.6), and Fig. 2's caption adds "on resonance"; but the
+//! probe is detuned from the cavity by Δcp, so the same drive holds
+//! n_probe = n · κ²/(κ² + Δcp²) photons in the empty cavity at the probe frequency
+//! (0.0321 n at the paper's parameters). [`DriveReference`] says which of the two a level
+//! a user gives counts; [`Parameters::resonant_drive`] converts it, once, where a level
+//! enters (the plant's drive, the controller's levels, the CLI), and everything that
+//! depends on the drive follows from the converted value.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -21,6 +32,38 @@ pub const TWO_PI_MHZ: f64 = 2.0 * PI * 1e6;
 pub const MAX_FOCK_STATES: usize = 24;
 /// The smallest Fock truncation accepted (vacuum, one and two photons).
 pub const MIN_FOCK_STATES: usize = 3;
+
+/// What a drive level given by a user counts (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[cfg_attr(feature = "clap", value(rename_all = "snake_case"))]
+pub enum DriveReference {
+    /// Photons in the empty cavity driven on resonance, n = (ε/κ)².
+    #[default]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "photons in the empty cavity on resonance, n = (eps/kappa)^2")
+    )]
+    Resonance,
+    /// Photons in the empty cavity driven at the probe frequency,
+    /// n_probe = (ε/κ)² κ²/(κ² + Δcp²).
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "photons in the empty cavity at the probe frequency, (eps/kappa)^2 kappa^2/(kappa^2 + dcp^2)")
+    )]
+    Probe,
+}
+
+impl DriveReference {
+    /// The reference's name as the FMUs and the CLI spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            DriveReference::Resonance => "resonance",
+            DriveReference::Probe => "probe",
+        }
+    }
+}
 
 /// The physical parameters of the atom-cavity system.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,6 +87,10 @@ pub struct Parameters {
     /// Number of Fock states N (photon numbers 0..N−1), or `None` to choose N by a
     /// convergence check for each drive level (see [`crate::FockChoice`]).
     pub fock_states: Option<usize>,
+    /// What the drive levels given to this system count ([`DriveReference`]). It
+    /// changes no physics, only how a level is read: tables and maps are keyed by the
+    /// converted drive ([`Parameters::resonant_drive`]).
+    pub drive_reference: DriveReference,
 }
 
 impl Default for Parameters {
@@ -60,6 +107,7 @@ impl Default for Parameters {
             waist: 14e-6,
             mass: 132.905 * AMU,
             fock_states: None,
+            drive_reference: DriveReference::Resonance,
         }
     }
 }
@@ -158,6 +206,57 @@ impl Parameters {
     pub fn epsilon(&self, drive: f64) -> f64 {
         self.kappa * drive.sqrt()
     }
+
+    /// Photons in the empty cavity at the probe frequency per photon on resonance:
+    /// |⟨a⟩|² = ε²/(κ² + Δcp²) against (ε/κ)², so κ²/(κ² + Δcp²) (0.0321 at the paper's
+    /// parameters).
+    pub fn probe_fraction(&self) -> f64 {
+        let (k, d) = (self.kappa, self.delta_cp());
+        k * k / (k * k + d * d)
+    }
+
+    /// The drive n = (ε/κ)² \[photons in the empty cavity on resonance\] of a level
+    /// `level` counted under [`Parameters::drive_reference`].
+    pub fn resonant_drive(&self, level: f64) -> f64 {
+        match self.drive_reference {
+            DriveReference::Resonance => level,
+            DriveReference::Probe => level / self.probe_fraction(),
+        }
+    }
+
+    /// The level, counted under [`Parameters::drive_reference`], of a drive n = (ε/κ)²
+    /// (the inverse of [`Parameters::resonant_drive`]).
+    pub fn level_of(&self, resonant: f64) -> f64 {
+        match self.drive_reference {
+            DriveReference::Resonance => resonant,
+            DriveReference::Probe => resonant * self.probe_fraction(),
+        }
+    }
+
+    /// Checks a level counted under [`Parameters::drive_reference`] and returns its
+    /// drive on resonance: the error names the level as given, and the range in the
+    /// reference's own count.
+    pub fn checked_resonant_drive(&self, level: f64) -> Result<f64, ParameterError> {
+        let n = self.resonant_drive(level);
+        if level.is_finite() && (0.0..=MAX_DRIVE).contains(&n) {
+            return Ok(n);
+        }
+        let allowed = match self.drive_reference {
+            DriveReference::Resonance => format!("0 <= drive <= {MAX_DRIVE} photons"),
+            DriveReference::Probe => format!(
+                "0 <= drive <= {:.6} photons at the probe frequency ({} photons on resonance, \
+                 the converged range; drive_reference = probe counts n = (eps/kappa)^2 x {:.6})",
+                self.level_of(MAX_DRIVE),
+                MAX_DRIVE,
+                self.probe_fraction()
+            ),
+        };
+        Err(ParameterError {
+            name: "drive",
+            value: level,
+            allowed,
+        })
+    }
 }
 
 /// Checks a drive level n (photons in the empty cavity on resonance).
@@ -170,10 +269,10 @@ pub fn validate_drive(drive: f64) -> Result<(), ParameterError> {
     )
 }
 
-/// The largest drive accepted \[photons in the empty cavity on resonance\]: beyond a few
-/// photons the truncated Fock space needed makes the steady state slow, and the paper's
-/// regime is below one photon.
-pub const MAX_DRIVE: f64 = 5.0;
+/// The largest drive accepted \[photons in the empty cavity on resonance\]: the paper's
+/// exhi read at the probe frequency is 18.7 ([`DriveReference::Probe`]); beyond this the
+/// truncated Fock space the steady state needs makes table builds slow.
+pub const MAX_DRIVE: f64 = 20.0;
 
 #[cfg(test)]
 mod tests {

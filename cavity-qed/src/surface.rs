@@ -22,8 +22,9 @@
 //!   for ⟨X⟩, ⟨σ†σ⟩, ⟨a⟩, ≤ 1.8e-8 for D̃ and |⟨a⟩|², 9.4e-7 for β̃ (at n ≈ 4.8), each
 //!   relative to its largest magnitude over g at that drive. Interpolating in n itself
 //!   instead of u was 270–2300× worse at the top of the range.
-//! - **The paper's levels as nodes.** The grid node nearest each of [`PINNED_LEVELS`]
-//!   (0.05, 0.15, 0.3, 0.6) is moved onto it. At a node the table of that drive is used
+//! - **The paper's levels as nodes.** The grid node nearest each of [`pinned_levels`]
+//!   (0.05, 0.15, 0.3, 0.6, and the same read at the probe frequency: 1.56, 4.67, 9.35,
+//!   18.7) is moved onto it. At a node the table of that drive is used
 //!   unchanged, so these drives give bit for bit the results of the former one-table-per-
 //!   drive plant. Moving the nodes changed the measured errors by less than 1 %.
 //!   The lowest node is [`LOWEST_NODE`], not 0 (q/n has no table at n = 0); below it the
@@ -52,41 +53,69 @@
 
 use crate::cache::shared_table;
 use crate::fock::FockChoice;
-use crate::params::{validate_drive, ParameterError, Parameters, MAX_DRIVE};
+use crate::params::{validate_drive, DriveReference, ParameterError, Parameters, MAX_DRIVE};
 use crate::table::{CoefficientTable, Coefficients, Interval, LANES, NQ};
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// The scale c of the grid variable u = ln(1 + n/c) \[photons\].
 pub const GRID_SCALE: f64 = 0.3;
-/// Grid intervals on \[0, [`MAX_DRIVE`]\] in u.
-pub const GRID_INTERVALS: usize = 32;
+/// Grid intervals on \[0, [`MAX_DRIVE`]\] in u: the spacing in u of the former 32
+/// intervals to n = 5 (0.090), kept to n = 20.
+pub const GRID_INTERVALS: usize = 47;
 /// Drive nodes of a surface (and so the most tables it holds).
 pub const NODES: usize = GRID_INTERVALS + 1;
 /// Nodes of the interpolating polynomial (its degree plus one).
 pub const STENCIL: usize = 8;
 /// The lowest node, in place of n = 0 \[photons\].
 pub const LOWEST_NODE: f64 = 1e-4;
-/// Drives that are nodes, so that they keep their exact tables: the paper's exlo, lo,
-/// hi and exhi (the controller's defaults and every example system's levels).
-pub const PINNED_LEVELS: [f64; 4] = [0.05, 0.15, 0.3, 0.6];
+/// The paper's exlo, lo, hi and exhi as it states them (the controller's defaults and
+/// every example system's levels) \[photons in the empty cavity\].
+pub const PAPER_LEVELS: [f64; 4] = [0.05, 0.15, 0.3, 0.6];
 
 /// Lanes that scale as √n (Re⟨a⟩, Im⟨a⟩); every other quantity scales as n.
 const ODD_LANES: [usize; 2] = [4, 5];
 
-/// The drive nodes: uniform in u = ln(1 + n/[`GRID_SCALE`]) from [`LOWEST_NODE`] to
-/// [`MAX_DRIVE`], the nearest node moved onto each of [`PINNED_LEVELS`]. Increasing.
-pub fn drive_nodes() -> Vec<f64> {
+/// The drives n = (ε/κ)² that are nodes, so that they keep their exact tables: the
+/// paper's levels under both readings of what they count
+/// ([`crate::params::DriveReference`]), on resonance as given and at the probe
+/// frequency converted with `p`'s κ and Δcp (1.56 / 4.67 / 9.35 / 18.7 at the paper's
+/// parameters). A level the converted value puts beyond [`MAX_DRIVE`] is left out.
+pub fn pinned_levels(p: &Parameters) -> Vec<f64> {
+    let probe = Parameters {
+        drive_reference: DriveReference::Probe,
+        ..*p
+    };
+    PAPER_LEVELS
+        .iter()
+        .copied()
+        .chain(PAPER_LEVELS.iter().map(|&n| probe.resonant_drive(n)))
+        .filter(|&n| n <= MAX_DRIVE)
+        .collect()
+}
+
+/// The drive nodes of `p`'s surface: uniform in u = ln(1 + n/[`GRID_SCALE`]) from
+/// [`LOWEST_NODE`] to [`MAX_DRIVE`], the nearest node moved onto each of
+/// [`pinned_levels`] (two levels that would move the same node keep the first, in the
+/// order of [`pinned_levels`]; at the paper's parameters they are 2 to 11 nodes apart).
+/// Increasing.
+pub fn drive_nodes(p: &Parameters) -> Vec<f64> {
     let du = (MAX_DRIVE / GRID_SCALE).ln_1p() / GRID_INTERVALS as f64;
     let mut nodes: Vec<f64> = (0..NODES)
         .map(|j| GRID_SCALE * (j as f64 * du).exp_m1())
         .collect();
     nodes[0] = LOWEST_NODE;
     nodes[GRID_INTERVALS] = MAX_DRIVE;
-    for level in PINNED_LEVELS {
-        let j = ((level / GRID_SCALE).ln_1p() / du).round() as usize;
-        nodes[j] = level;
+    let mut moved = [false; NODES];
+    for level in pinned_levels(p) {
+        let j = (((level / GRID_SCALE).ln_1p() / du).round() as usize).clamp(1, GRID_INTERVALS - 1);
+        if !moved[j] {
+            nodes[j] = level;
+            moved[j] = true;
+        }
     }
+    // A pinned level next to another node cannot cross it (levels are at least half a
+    // spacing from the neighbours' nominal places), but keep the order a fact.
     debug_assert!(nodes.windows(2).all(|w| w[0] < w[1]));
     nodes
 }
@@ -179,7 +208,7 @@ impl CoefficientSurface {
                 allowed: "8..=100000".into(),
             });
         }
-        let nodes = drive_nodes();
+        let nodes = drive_nodes(p);
         let u: Vec<f64> = nodes.iter().map(|&n| grid_u(n)).collect();
         let inv_den = (0..=NODES - STENCIL)
             .map(|j0| {
@@ -683,9 +712,12 @@ mod tests {
 
     #[test]
     fn the_grid_holds_the_paper_levels_and_increases() {
-        let nodes = drive_nodes();
+        let p = Parameters::default();
+        let nodes = drive_nodes(&p);
         assert_eq!(nodes.len(), NODES);
-        for level in PINNED_LEVELS {
+        let pinned = pinned_levels(&p);
+        assert_eq!(pinned.len(), 8, "both readings' four levels fit below MAX_DRIVE");
+        for level in pinned {
             assert!(nodes.contains(&level), "{level}");
         }
         assert!(nodes.windows(2).all(|w| w[0] < w[1]));

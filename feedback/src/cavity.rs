@@ -19,7 +19,8 @@ pub const TABLE_RHO_MAX_WAISTS: f64 = 3.0;
 /// error of the inverse is < 0.1 nm outside the peak's immediate neighbourhood.
 pub const TABLE_SAMPLES: usize = 2001;
 
-/// The T(ρ) samples (ρ \[m\], T \[photons\]) for `drive` \[photons\]: [`TABLE_SAMPLES`] on
+/// The T(ρ) samples (ρ \[m\], T \[photons\]) for `drive` \[photons in the empty cavity on
+/// resonance\]: [`TABLE_SAMPLES`] on
 /// [0, [`TABLE_RHO_MAX_WAISTS`] w0]. Tables come from the process-wide cache of
 /// `cavity_qed::shared_table`, so many controllers do not rebuild them.
 pub fn transmission_samples(cavity: &Parameters, drive: f64) -> Result<Vec<(f64, f64)>, Error> {
@@ -37,13 +38,30 @@ pub fn transmission_samples(cavity: &Parameters, drive: f64) -> Result<Vec<(f64,
     )
 }
 
+/// The drive on resonance of `level`, whose value in `params` counts under the cavity's
+/// drive reference; a level beyond the converged range is an error naming it.
+fn resonant(cavity: &Parameters, params: &Params, level: crate::Level) -> Result<f64, Error> {
+    cavity
+        .checked_resonant_drive(params.drive(level))
+        .map_err(|e| Error::InvalidTable {
+            level: Some(level),
+            reason: format!(
+                "n_{level} = {} (drive_reference = {}) is out of range: allowed {}",
+                e.value,
+                cavity.drive_reference.name(),
+                e.allowed
+            ),
+        })
+}
+
 /// The lookup tables of every level `params` can put in force. Each level's map is a pure
 /// function of the cavity parameters and its drive, so it is built once per process and
 /// shared ([`shared_map`]): a new controller with the same parameters costs no table.
 pub fn level_tables(params: &Params, cavity: &Parameters) -> Result<LevelTables, Error> {
     let mut tables = LevelTables::new();
     for level in params.reachable_levels() {
-        let map = shared_map(cavity, params.drive(level)).map_err(|e| with_level(e, level))?;
+        let drive = resonant(cavity, params, level)?;
+        let map = shared_map(cavity, drive).map_err(|e| with_level(e, level))?;
         tables.insert_shared(level, map);
     }
     Ok(tables)
@@ -88,7 +106,7 @@ pub fn level_model(cavity: &Parameters, drive: f64) -> Result<LevelModel, Error>
 pub fn radial_model(params: &Params, cavity: &Parameters) -> Result<RadialModel, Error> {
     let mut model = RadialModel::new(cavity.kappa);
     for level in params.reachable_levels() {
-        let lm = level_model(cavity, params.drive(level)).map_err(|e| match e {
+        let lm = level_model(cavity, resonant(cavity, params, level)?).map_err(|e| match e {
             Error::InvalidTable { reason, .. } => Error::InvalidTable {
                 level: Some(level),
                 reason,
@@ -130,6 +148,9 @@ fn key(p: &Parameters, drive: f64) -> Key {
         waist,
         mass,
         fock_states,
+        // Maps are keyed by the drive on resonance (callers convert a level with
+        // `Parameters::resonant_drive` first), so the reference does not select one.
+        drive_reference: _,
     } = *p;
     [
         g0.to_bits(),
@@ -149,7 +170,7 @@ fn key(p: &Parameters, drive: f64) -> Key {
 /// for it instead of building the same map twice.
 type Slot = Arc<OnceLock<Result<Arc<TransmissionMap>, Error>>>;
 
-/// The map of T(ρ) for `drive` \[photons\] with the cavity `cavity` ([`TABLE_SAMPLES`] on
+/// The map of T(ρ) for `drive` \[photons in the empty cavity on resonance\] with the cavity `cavity` ([`TABLE_SAMPLES`] on
 /// [0, [`TABLE_RHO_MAX_WAISTS`] w0], inverted on its outer branch), built once per
 /// process and shared; an error (no level named) is kept as well.
 pub fn shared_map(cavity: &Parameters, drive: f64) -> Result<Arc<TransmissionMap>, Error> {

@@ -46,7 +46,7 @@ pub use state::{PlantState, StateError};
 use crate::cache::shared_surface;
 use crate::detection::heterodyne_sample;
 use crate::geometry::{local_from, Local, Mode};
-use crate::params::{validate_drive, ParameterError, HBAR};
+use crate::params::{ParameterError, HBAR};
 use crate::surface::{CoefficientSurface, DriveTable};
 use integrator::ModePhase;
 use num_complex::Complex64 as C64;
@@ -86,6 +86,9 @@ pub struct Plant {
     surface: Arc<CoefficientSurface>,
     /// The coefficients at the drive in force.
     coefficients: DriveTable,
+    /// The drive in force as given, counted under the cavity's
+    /// [`crate::params::DriveReference`] (the coefficients' drive is its resonant value).
+    level: f64,
     r: [f64; 3],
     v: [f64; 3],
     local: Local,
@@ -100,9 +103,9 @@ impl Plant {
     /// needs), and draws the drop.
     pub fn new(p: PlantParameters, drive: f64) -> Result<Self, ParameterError> {
         p.validate()?;
-        validate_drive(drive)?;
+        let resonant = p.cavity.checked_resonant_drive(drive)?;
         let surface = shared_surface(&p.cavity, p.table_intervals)?;
-        let coefficients = surface.at_drive(drive)?;
+        let coefficients = surface.at_drive(resonant)?;
         let k = p.cavity.wavenumber();
         let mut rng = generator::seeded(p.seed);
         let (mut r, mut v) = match &p.drop {
@@ -122,6 +125,7 @@ impl Plant {
             recoil_rate: HBAR * HBAR * k * k * p.cavity.gamma,
             surface,
             coefficients,
+            level: drive,
             r,
             v,
             local: Local::default(),
@@ -145,16 +149,25 @@ impl Plant {
         &self.coefficients
     }
 
-    /// Makes `drive` the drive in force: any drive in \[0, 5\], interpolated on the shared
-    /// coefficient surface (see [`crate::surface`]); the plant's memory does not grow
-    /// with the number of distinct drives.
+    /// Makes `drive` the drive in force: any level whose resonant value is in
+    /// \[0, [`crate::params::MAX_DRIVE`]\] (counted under the cavity's drive reference),
+    /// interpolated on the shared coefficient surface (see [`crate::surface`]); the
+    /// plant's memory does not grow with the number of distinct drives.
     pub fn set_drive(&mut self, drive: f64) -> Result<(), ParameterError> {
-        if self.coefficients.drive().to_bits() == drive.to_bits() {
+        if self.level.to_bits() == drive.to_bits() {
             return Ok(());
         }
-        self.coefficients.retarget(&self.surface, drive)?;
+        let resonant = self.p.cavity.checked_resonant_drive(drive)?;
+        self.coefficients.retarget(&self.surface, resonant)?;
+        self.level = drive;
         self.local = self.mechanics(self.r);
         Ok(())
+    }
+
+    /// The drive in force as given, counted under the cavity's drive reference
+    /// (`coefficients().drive()` is the same drive on resonance) \[photons\].
+    pub fn drive(&self) -> f64 {
+        self.level
     }
 
     #[inline]

@@ -20,7 +20,8 @@ pub struct PlantState {
     pub velocity: [f64; 3],
     /// The last sample's transmissions.
     pub last: Sample,
-    /// The drive in force \[photons in the empty cavity on resonance\].
+    /// The drive in force as given \[photons, counted under the cavity's drive
+    /// reference\].
     pub drive: f64,
     /// Whether the atom has been lost.
     pub escaped: bool,
@@ -75,7 +76,7 @@ impl Plant {
             position: self.r,
             velocity: self.v,
             last: self.last,
-            drive: self.coefficients.drive(),
+            drive: self.level,
             escaped: self.escaped,
             rng: self.rng.clone(),
         }

@@ -337,7 +337,7 @@ impl Model for FeedbackController {
                 .describe("True radial velocity rho_dot (perfect-sensing strategy)"),
             // Outputs.
             v.real_fn(10, "drive", |m| m.out(|o| o.drive)).output().variability(discrete)
-                .describe("Drive in force for the next interval [photons in the empty cavity on resonance]; n_exlo until the trigger"),
+                .describe("Drive in force for the next interval [photons, counted as drive_reference says]; n_exlo until the trigger"),
             v.real_fn(11, "transmission_filtered", |m| m.out(|o| o.transmission_filtered)).output().variability(discrete)
                 .describe("RC low-pass filtered transmission T_f [photons]; 0 before the first step"),
             v.real_fn(12, "rho_est", |m| m.out(|o| o.rho_est)).output().variability(discrete).unit("m")
@@ -385,7 +385,7 @@ impl Model for FeedbackController {
                 .describe("Trigger threshold on transmission_trigger [photons] (0.02: 7.4 sigma of its empty-cavity shot noise at detection efficiency 0.4, 5.6 at 0.3)"),
             v.real(48, "trigger_cutoff", field!(params.trigger_cutoff)).parameter().unit("Hz").min(0.0)
                 .describe("Cut-off of the trigger's own RC low-pass on the transmission (10 kHz, tau = 16 us: a few times faster than an atom's transit of the mode centre, shot noise 0.18 of its per-sample value)"),
-            photons(35, "n_exlo", field!(params.n_exlo), "Drive of exlo [photons in the empty cavity on resonance] (paper: 0.05)"),
+            photons(35, "n_exlo", field!(params.n_exlo), "Drive of exlo [photons in the empty cavity, on resonance or at the probe frequency as drive_reference says] (paper: 0.05)"),
             photons(36, "n_lo", field!(params.n_lo), "Drive of lo [photons] (paper: 0.15)"),
             photons(37, "n_hi", field!(params.n_hi), "Drive of hi [photons] (paper: 0.3)"),
             photons(38, "n_exhi", field!(params.n_exhi), "Drive of exhi [photons] (paper 2D: 0.6)"),

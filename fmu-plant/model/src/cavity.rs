@@ -1,10 +1,36 @@
-//! The seven cavity-QED parameters both FMUs declare, with the same names, units, ranges
-//! and start values: the plant uses them for its physics, the controller for its own copy
-//! of the T → ρ lookup tables. Declared here once for any model that holds a
-//! [`cavity_qed::Parameters`].
+//! The cavity-QED parameters both FMUs declare, with the same names, units, ranges and
+//! start values: the plant uses them for its physics, the controller for its own copy of
+//! the T → ρ lookup tables. Declared here once for any model that holds a
+//! [`cavity_qed::Parameters`]: the seven physical ones and `drive_reference`, what the
+//! model's drive levels count (so plant and controller read a level the same way when
+//! both are given the same value).
 
+use cavity_qed::params::DriveReference;
 use cavity_qed::Parameters;
-use fmi2_export::variables::{Bind, Rows, Variable};
+use fmi2_export::variables::{Bind, FmiEnum, Rows, Variable};
+
+/// The `DriveReference` enumeration of the modelDescription.
+pub const DRIVE_REFERENCE: FmiEnum<DriveReference> = FmiEnum {
+    name: "DriveReference",
+    description: "What a drive level counts: photons in the empty cavity on resonance, or at the probe frequency",
+    items: &[
+        (
+            DriveReference::Resonance,
+            "resonance",
+            1,
+            "Photons in the empty cavity driven on resonance, n = (epsilon/kappa)^2",
+        ),
+        (
+            DriveReference::Probe,
+            "probe",
+            2,
+            "Photons in the empty cavity driven at the probe frequency, n (kappa^2/(kappa^2 + dcp^2)) with dcp = wc - wp (0.0321 n at the paper's parameters)",
+        ),
+    ],
+};
+
+/// The value reference of `drive_reference`, the same in both FMUs.
+pub const DRIVE_REFERENCE_VR: u32 = 59;
 
 /// A model that holds the cavity parameters.
 pub trait HasCavity {
@@ -22,8 +48,9 @@ macro_rules! cavity_field {
     };
 }
 
-/// The seven rows, with value references `first`, `first + 1`, … in this order: g0,
-/// kappa, gamma, detuning_cavity, detuning_probe, wavelength, waist.
+/// The seven physical rows, with value references `first`, `first + 1`, … in this order:
+/// g0, kappa, gamma, detuning_cavity, detuning_probe, wavelength, waist; then
+/// `drive_reference` at [`DRIVE_REFERENCE_VR`].
 #[rustfmt::skip]
 pub fn rows<M: HasCavity>(v: &Rows<M>, first: u32) -> Vec<Variable<M>> {
     vec![
@@ -41,5 +68,10 @@ pub fn rows<M: HasCavity>(v: &Rows<M>, first: u32) -> Vec<Variable<M>> {
             .describe("Wavelength lambda of the Cs D2 line (k = 2pi/lambda)"),
         v.real(first + 6, "waist", cavity_field!(waist)).parameter().unit("m").min(0.0)
             .describe("Cavity mode waist w0"),
+        v.enumeration(DRIVE_REFERENCE_VR, "drive_reference", &DRIVE_REFERENCE, Bind {
+            get: |m: &M| Ok(DRIVE_REFERENCE.to_fmi(m.cavity().drive_reference)),
+            set: |m: &mut M, x| m.cavity_mut().drive_reference = DRIVE_REFERENCE.from_fmi(x),
+        }).parameter()
+            .describe("What every drive level of this model counts: resonance, photons in the empty cavity on resonance (n = (epsilon/kappa)^2); probe, photons in the empty cavity at the probe frequency (n_probe = 0.0321 n at the paper's parameters). Give plant and controller the same value"),
     ]
 }

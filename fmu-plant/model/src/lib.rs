@@ -86,7 +86,7 @@ impl Settings {
 #[derive(Debug)]
 pub struct AtomCavity {
     settings: Settings,
-    /// The drive input [photons in the empty cavity on resonance].
+    /// The drive input [photons, counted as `drive_reference` says].
     drive: f64,
     plant: Option<Plant>,
     fock_states: i32,
@@ -190,7 +190,7 @@ impl Model for AtomCavity {
             v.boolean(29, "dissipation", field!(settings.plant.dissipation)).parameter()
                 .describe("Friction and momentum diffusion on (false: conservative motion in the mean force and gravity)"),
             v.real(30, "drive", field!(drive)).input().range(0.0, cavity_qed::params::MAX_DRIVE)
-                .describe("Drive: photons in the empty cavity on resonance, n = (epsilon/kappa)^2; any value in [0, 5] (coefficients interpolated between tabulated drives, exact at 0.05, 0.15, 0.3, 0.6); held over each communication step: a drive that changes within a step is the host's to split into shorter steps"),
+                .describe("Drive: photons in the empty cavity, on resonance (n = (epsilon/kappa)^2) or at the probe frequency as drive_reference says; any value whose resonant n is in [0, 20] (at the probe frequency [0, 0.642] at the paper's parameters); coefficients interpolated between tabulated drives, exact at the paper's 0.05, 0.15, 0.3, 0.6 under either reading; held over each communication step: a drive that changes within a step is the host's to split into shorter steps"),
             v.real_fn(40, "transmission", |m| Ok(m.plant()?.sample().transmission)).output()
                 .describe("Detected transmission over the last step, photons (heterodyne, with shot noise when shot_noise)"),
             v.real_fn(41, "transmission_ideal", |m| Ok(m.plant()?.sample().transmission_ideal)).output()
@@ -258,8 +258,9 @@ impl Model for AtomCavity {
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
         let (drive, fock) = (self.drive, self.fock_states);
+        let (reference, resonant) = (params.cavity.drive_reference.name(), plant.coefficients().drive());
         log.event_with(|| format!(
-            "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {drive} photons ({fock} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
+            "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {drive} photons (drive_reference {reference}: {resonant} on resonance; {fock} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
             params.motion,
             params.max_substep,
             params.seed,

@@ -3,7 +3,8 @@
 
 use cavity_qed::cli::{finite, finite_list, shown, Failure, List};
 use cavity_qed::params::MAX_DRIVE;
-use cavity_qed::{validate_drive, ParameterError, Parameters, AMU_KG, TWO_PI_MHZ};
+use cavity_qed::params::DriveReference;
+use cavity_qed::{ParameterError, Parameters, AMU_KG, TWO_PI_MHZ};
 use clap::{Args, Parser, Subcommand};
 
 /// Steady states of the atom-cavity system of Lynn, Birnbaum & Kimble (2005) and what
@@ -135,6 +136,11 @@ pub struct CavityArgs {
     /// converges]
     #[arg(long, value_name = "N")]
     pub fock: Option<usize>,
+    /// What every --drive counts: photons in the empty cavity on resonance, or at the
+    /// probe frequency (n_probe = n kappa^2/(kappa^2 + dcp^2), 0.0321 n at the paper's
+    /// parameters)
+    #[arg(long, value_enum, value_name = "REFERENCE", default_value_t = DriveReference::Resonance)]
+    pub drive_reference: DriveReference,
 }
 
 /// A cavity flag: the parameter's name in the library, the flag, the value as given, its
@@ -192,6 +198,7 @@ impl CavityArgs {
             }
         }
         p.fock_states = self.fock;
+        p.drive_reference = self.drive_reference;
         p.validate().map_err(|e| self.error(e))?;
         Ok(p)
     }
@@ -215,10 +222,17 @@ impl CavityArgs {
     }
 }
 
-/// Drive levels, each checked.
-pub fn drives(list: &Option<List>) -> Result<Vec<f64>, Failure> {
+/// A drive level as given and its drive on resonance, n = (ε/κ)² \[photons\].
+#[derive(Clone, Copy, Debug)]
+pub struct Drive {
+    pub level: f64,
+    pub resonant: f64,
+}
+
+/// Drive levels, each checked and converted under `p`'s drive reference.
+pub fn drives(list: &Option<List>, p: &Parameters) -> Result<Vec<Drive>, Failure> {
     let drives = list.as_ref().map_or(vec![0.3], |l| l.0.clone());
-    drives.into_iter().map(|d| drive(d, false)).collect()
+    drives.into_iter().map(|d| drive(d, false, p)).collect()
 }
 
 impl CoefficientsArgs {
@@ -254,15 +268,21 @@ impl CoefficientsArgs {
     }
 }
 
-/// A single drive level, checked; `positive`: zero is rejected too (nothing to detect).
-pub fn drive(d: f64, positive: bool) -> Result<f64, Failure> {
-    validate_drive(d).map_err(|e| Failure::invalid("--drive", shown(d), e.allowed))?;
+/// A single drive level, checked and converted under `p`'s drive reference; `positive`:
+/// zero is rejected too (nothing to detect).
+pub fn drive(d: f64, positive: bool, p: &Parameters) -> Result<Drive, Failure> {
+    let resonant = p
+        .checked_resonant_drive(d)
+        .map_err(|e| Failure::invalid("--drive", shown(d), e.allowed))?;
     if positive && d == 0.0 {
         return Err(Failure::invalid(
             "--drive",
             d,
-            format!("0 < drive <= {MAX_DRIVE} photons (at 0 there is no signal to detect)"),
+            format!(
+                "0 < drive <= {} photons (at 0 there is no signal to detect)",
+                p.level_of(MAX_DRIVE)
+            ),
         ));
     }
-    Ok(d)
+    Ok(Drive { level: d, resonant })
 }

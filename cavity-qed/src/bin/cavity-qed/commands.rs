@@ -26,11 +26,11 @@ pub fn run(command: Command) -> Result<(), Failure> {
 fn tables(
     a: &args::CavityArgs,
     p: &Parameters,
-    drives: &[f64],
+    drives: &[args::Drive],
 ) -> Result<Vec<CoefficientTable>, Failure> {
     drives
         .iter()
-        .map(|&d| CoefficientTable::new(p, d).map_err(|e| a.error(e)))
+        .map(|d| CoefficientTable::new(p, d.resonant).map_err(|e| a.error(e)))
         .collect()
 }
 
@@ -40,7 +40,7 @@ const CSV_HEADER: &str =
 /// `cavity-qed coefficients`: the rows are streamed as they are solved.
 fn coefficients(a: &CoefficientsArgs) -> Result<(), Failure> {
     let p = a.cavity.parameters()?;
-    let drives = args::drives(&a.drive)?;
+    let drives = args::drives(&a.drive, &p)?;
     let g = a.g_values()?;
     if drives.len() > 1 && a.plot.is_none() {
         return Err(Failure::flag(
@@ -55,8 +55,10 @@ fn coefficients(a: &CoefficientsArgs) -> Result<(), Failure> {
     if let [table] = tables.as_slice() {
         let fock = table.fock();
         eprintln!(
-            "cavity-qed: drive {} photons, {} Fock states ({}; change to N+1: {:.1e})",
-            drives[0],
+            "cavity-qed: drive {} photons ({}; {} on resonance), {} Fock states ({}; change to N+1: {:.1e})",
+            drives[0].level,
+            p.drive_reference.name(),
+            drives[0].resonant,
             fock.fock_states,
             if fock.automatic {
                 "chosen by convergence"
@@ -71,7 +73,7 @@ fn coefficients(a: &CoefficientsArgs) -> Result<(), Failure> {
         for &f in &g {
             let g = f * p.g0;
             let s = solver
-                .solve(&Rates::new(&p, g, drives[0]))
+                .solve(&Rates::new(&p, g, drives[0].resonant))
                 .expect("nonsingular steady-state system");
             writeln!(
                 out,
@@ -135,13 +137,16 @@ fn antinode_plot(p: &Parameters, tables: &[CoefficientTable]) -> String {
 /// `cavity-qed trap`: [`Trap::at_antinode`] per drive level.
 fn trap(a: &TrapArgs) -> Result<(), Failure> {
     let p = a.cavity.parameters()?;
-    let drives = args::drives(&a.drive)?;
-    let mut out =
-        String::from("drive,fock_states,depth_uK,axial_MHz,radial_kHz,rho_peak_m,rho_peak_w0,transmission_peak\n");
-    for table in tables(&a.cavity, &p, &drives)? {
+    let drives = args::drives(&a.drive, &p)?;
+    let mut out = String::from(
+        "drive,drive_reference,resonant_drive,fock_states,depth_uK,axial_MHz,radial_kHz,rho_peak_m,rho_peak_w0,transmission_peak\n",
+    );
+    for (d, table) in drives.iter().zip(tables(&a.cavity, &p, &drives)?) {
         let t = Trap::at_antinode(&p, &table);
         out.push_str(&format!(
-            "{},{},{:.1},{:.3},{:.2},{:e},{:.4},{:.6}\n",
+            "{},{},{},{},{:.1},{:.3},{:.2},{:e},{:.4},{:.6}\n",
+            d.level,
+            p.drive_reference.name(),
             t.drive,
             t.fock_states,
             t.depth / K_B * 1e6,
@@ -159,7 +164,7 @@ fn trap(a: &TrapArgs) -> Result<(), Failure> {
 /// the mode, and the sensitivity the plant's default η gives there.
 fn detection(a: &DetectionArgs) -> Result<(), Failure> {
     let p = a.cavity.parameters()?;
-    let drive = args::drive(a.drive, true)?;
+    let args::Drive { level, resonant: drive } = args::drive(a.drive, true, &p)?;
     if a.sensitivity_nm <= 0.0 {
         return Err(Failure::invalid(
             "--sensitivity-nm",
@@ -173,7 +178,7 @@ fn detection(a: &DetectionArgs) -> Result<(), Failure> {
     if !cal.best_sensitivity.is_finite() {
         return Err(Failure::flag(
             "--drive",
-            format!("{drive} gives no position signal to detect"),
+            format!("{level} gives no position signal to detect"),
         ));
     }
     if cal.efficiency > 1.0 {
@@ -181,7 +186,7 @@ fn detection(a: &DetectionArgs) -> Result<(), Failure> {
             "--sensitivity-nm",
             shown(a.sensitivity_nm),
             format!(
-                "at least {:.4} nm/sqrt(Hz), the sensitivity of a perfect detector (efficiency 1) at drive {drive}",
+                "at least {:.4} nm/sqrt(Hz), the sensitivity of a perfect detector (efficiency 1) at drive {level}",
                 cal.best_sensitivity * 1e9
             ),
         ));
@@ -190,7 +195,7 @@ fn detection(a: &DetectionArgs) -> Result<(), Failure> {
     let at_default = position_sensitivity(cal.transmission, cal.slope, p.kappa, eta, 1e-6);
     print(&format!(
         "drive,sensitivity_m_per_rthz,rho_m,transmission,slope_per_m,detection_efficiency,default_efficiency,sensitivity_at_default_m_per_rthz\n\
-         {drive},{target:e},{:e},{:.6},{:e},{:.6},{eta},{at_default:e}\n",
+         {level},{target:e},{:e},{:.6},{:e},{:.6},{eta},{at_default:e}\n",
         cal.rho, cal.transmission, cal.slope, cal.efficiency
     ))
 }
@@ -199,7 +204,7 @@ fn detection(a: &DetectionArgs) -> Result<(), Failure> {
 /// the QuTiP comparison script (which times QuTiP in the same run).
 fn timing(a: &TimingArgs) -> Result<(), Failure> {
     let p = a.cavity.parameters()?;
-    let drive = args::drive(a.drive, false)?;
+    let drive = args::drive(a.drive, false, &p)?.resonant;
     if !(0.0..=1.0).contains(&a.g) {
         return Err(Failure::invalid("--g", shown(a.g), "0 <= g <= 1 (g/g0)"));
     }
