@@ -32,5 +32,6 @@ equation
   connect(plant.rho, controller.rho_true);
   connect(plant.rho_dot, controller.rho_dot_true);
   connect(controller.drive, plant.drive);
+  connect(plant.drive_reference_code, controller.plant_drive_reference);
   annotation(experiment(StartTime = 0, StopTime = 30e-3, Interval = 1e-6));
 end ModelBased2D;

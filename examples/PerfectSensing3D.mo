@@ -21,5 +21,6 @@ equation
   connect(plant.rho, controller.rho_true);
   connect(plant.rho_dot, controller.rho_dot_true);
   connect(controller.drive, plant.drive);
+  connect(plant.drive_reference_code, controller.plant_drive_reference);
   annotation(experiment(StartTime = 0, StopTime = 5e-3, Interval = 1e-6));
 end PerfectSensing3D;

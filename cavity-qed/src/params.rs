@@ -50,7 +50,9 @@ pub enum DriveReference {
     /// n_probe = (ε/κ)² κ²/(κ² + Δcp²).
     #[cfg_attr(
         feature = "clap",
-        value(help = "photons in the empty cavity at the probe frequency, (eps/kappa)^2 kappa^2/(kappa^2 + dcp^2)")
+        value(
+            help = "photons in the empty cavity at the probe frequency, (eps/kappa)^2 kappa^2/(kappa^2 + dcp^2)"
+        )
     )]
     Probe,
 }

@@ -716,7 +716,11 @@ mod tests {
         let nodes = drive_nodes(&p);
         assert_eq!(nodes.len(), NODES);
         let pinned = pinned_levels(&p);
-        assert_eq!(pinned.len(), 8, "both readings' four levels fit below MAX_DRIVE");
+        assert_eq!(
+            pinned.len(),
+            8,
+            "both readings' four levels fit below MAX_DRIVE"
+        );
         for level in pinned {
             assert!(nodes.contains(&level), "{level}");
         }

@@ -114,18 +114,57 @@ fn trap_reports_deeper_stiffer_wells_for_stronger_drives() {
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(
         lines[0],
-        "drive,fock_states,depth_uK,axial_MHz,radial_kHz,rho_peak_m,rho_peak_w0,transmission_peak"
+        "drive,drive_reference,resonant_drive,fock_states,depth_uK,axial_MHz,radial_kHz,rho_peak_m,rho_peak_w0,transmission_peak"
     );
-    let row = |i: usize| -> Vec<f64> { lines[i].split(',').map(|c| c.parse().unwrap()).collect() };
+    let row = |i: usize| -> Vec<f64> {
+        lines[i]
+            .split(',')
+            .enumerate()
+            .map(|(k, c)| if k == 1 { 0.0 } else { c.parse().unwrap() })
+            .collect()
+    };
     let (weak, strong) = (row(1), row(2));
-    for col in [2, 3, 4] {
+    // On resonance the resonant drive is the drive as given.
+    assert_eq!((weak[0], weak[2]), (0.05, 0.05));
+    assert!(lines[1].contains(",resonance,"));
+    for col in [4, 5, 6] {
         assert!(
             strong[col] > weak[col] && weak[col] > 0.0,
             "column {col}: {weak:?} vs {strong:?}"
         );
     }
     // The transmission peaks off axis, inside the waist.
-    assert!(weak[6] > 0.2 && weak[6] < 0.5, "rho_peak/w0 = {}", weak[6]);
+    assert!(weak[8] > 0.2 && weak[8] < 0.5, "rho_peak/w0 = {}", weak[8]);
+}
+
+#[test]
+fn trap_reads_the_levels_at_the_probe_frequency_when_asked() {
+    let (code, out, err) = run(&["trap", "--drive", "0.3", "--drive-reference", "probe"]);
+    assert_eq!(code, 0, "{err}");
+    let row: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(&row[..2], ["0.3", "probe"]);
+    // n_probe = n kappa^2/(kappa^2 + dcp^2) with (kappa, dcp)/2pi = (14.2, 78) MHz.
+    let resonant: f64 = row[2].parse().unwrap();
+    let expected = 0.3 * (14.2f64.powi(2) + 78f64.powi(2)) / 14.2f64.powi(2);
+    assert!(
+        (resonant / expected - 1.0).abs() < 1e-12,
+        "{resonant} vs {expected}"
+    );
+    // The same drive given on resonance is the same trap.
+    let (_, same, _) = run(&["trap", "--drive", row[2]]);
+    let same: Vec<&str> = same.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(&row[3..], &same[3..]);
+    // Beyond the converged range: the error gives the range in the probe's own count.
+    let (code, _, err) = run(&["trap", "--drive", "0.7", "--drive-reference", "probe"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--drive: 0.7 is invalid")
+            && err.contains("0.641589 photons at the probe frequency"),
+        "{err}"
+    );
+    let (code, _, err) = run(&["trap", "--drive-reference", "detuned"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("[possible values: resonance, probe]"), "{err}");
 }
 
 #[test]

@@ -4,7 +4,8 @@
 
 use cavity_qed::cache::{cached_tables, CAPACITY};
 use cavity_qed::liouvillian::Rates;
-use cavity_qed::surface::{drive_nodes, NODES, PINNED_LEVELS};
+use cavity_qed::params::MAX_DRIVE;
+use cavity_qed::surface::{drive_nodes, pinned_levels, NODES};
 use cavity_qed::{
     choose_fock, shared_surface, shared_table, MotionMode, Parameters, Plant, PlantParameters,
     Solver, DEFAULT_INTERVALS,
@@ -17,11 +18,22 @@ fn coefficients_at_random_drives_and_couplings_match_direct_solves() {
     let p = Parameters::default();
     let surface = shared_surface(&p, DEFAULT_INTERVALS).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    let nodes = drive_nodes();
-    // Random drives, denser at low drive (n = 5 v², v uniform), and the hard places: just
-    // beside a node, just above the lowest node, and tiny drives.
-    let mut drives: Vec<f64> = (0..40).map(|_| 5.0 * rng.gen::<f64>().powi(2)).collect();
-    drives.extend([1e-5, 2e-4, 0.3 + 1e-9, 0.05 - 1e-9, 4.999, nodes[7] * 1.001]);
+    let nodes = drive_nodes(&p);
+    // Random drives over the whole range, denser at low drive (n = 20 v², v uniform), and
+    // the hard places: just beside a node, just above the lowest node, tiny drives, the
+    // top of the range and beside the probe reading's hi.
+    let mut drives: Vec<f64> = (0..40)
+        .map(|_| MAX_DRIVE * rng.gen::<f64>().powi(2))
+        .collect();
+    drives.extend([
+        1e-5,
+        2e-4,
+        0.3 + 1e-9,
+        0.05 - 1e-9,
+        MAX_DRIVE - 1e-3,
+        nodes[7] * 1.001,
+        9.35,
+    ]);
     // Worst errors: ⟨X⟩, |⟨a⟩|², ⟨σ†σ⟩, ⟨a⟩, ⟨a†a⟩, U (of the largest magnitude over g at
     // that drive), D̃ pointwise, β̃ (of the largest).
     let mut worst = [0f64; 8];
@@ -124,7 +136,7 @@ fn coefficients_at_random_drives_and_couplings_match_direct_solves() {
 fn the_paper_levels_are_nodes_with_their_own_tables() {
     let p = Parameters::default();
     let surface = shared_surface(&p, DEFAULT_INTERVALS).unwrap();
-    for level in PINNED_LEVELS {
+    for level in pinned_levels(&p) {
         let t = surface.at_drive(level).unwrap();
         assert!(t.is_node(), "{level}");
         let direct = shared_table(&p, level, DEFAULT_INTERVALS).unwrap();

@@ -2,82 +2,125 @@
 //! distribution, every set's statistics and the significance tests between sets.
 
 use super::orbit::{Cycle, RadialPotential};
-use super::plan::{DataSet, Group, Paper, Role, PAPER_RHO_PERIOD};
+use super::plan::{Calibration, DataSet, Group, Paper, Reading, Role, PAPER_RHO_PERIOD};
 use super::Reproduction;
 use crate::drops::DropRow;
 use crate::stats::{
     bootstrap_mean_difference, estimate, lifetime, mann_whitney, quantile, Interval, MannWhitney,
 };
 use cavity_qed::detection::{calibrate_efficiency, position_sensitivity};
-use cavity_qed::{CoefficientTable, Parameters, Trap, K_B};
+use cavity_qed::{Trap, K_B};
 use serde::Serialize;
 
 /// The hysteresis of the turning-point detector on ρ(t) \[m\]: well above the wiggles
 /// momentum diffusion puts on ρ within a µs, well below the amplitudes of trapped orbits.
 pub const CYCLE_BAND: f64 = 100e-9;
 
-/// The detection efficiency of the plant's default (see the README's free parameters).
-pub const DEFAULT_EFFICIENCY: f64 = 0.3;
-
 /// The sample length of the controller \[s\].
 pub const SAMPLE: f64 = 1e-6;
 
-/// The four drive levels of the paper \[photons in the empty cavity\].
+/// The four drive levels of the paper \[photons in the empty cavity, as it gives them\].
 pub const LEVELS: [(&str, f64); 4] = [("exlo", 0.05), ("lo", 0.15), ("hi", 0.3), ("exhi", 0.6)];
+
+/// The heating of a radial oscillation through the axis (`cavity_qed::trap::Heating`),
+/// in µK × k_B per full oscillation.
+#[derive(Clone, Debug, Serialize)]
+pub struct HeatingNumbers {
+    /// The oscillation's turning point \[m\].
+    pub amplitude_m: f64,
+    /// Its full period \[s\] (its ρ period is half of it).
+    pub period_s: f64,
+    pub dipole_uk: f64,
+    pub recoil_uk: f64,
+    pub friction_uk: f64,
+    pub total_uk: f64,
+    /// The total as a fraction of the well depth.
+    pub fraction_of_depth: f64,
+}
 
 /// The trap at one drive level.
 #[derive(Clone, Debug, Serialize)]
 pub struct Level {
     pub name: &'static str,
+    /// The level as the paper gives it, and the drive on resonance it is read as.
     pub drive: f64,
+    pub resonant_drive: f64,
     pub depth_uk: f64,
     pub axial_mhz: f64,
     pub radial_khz: f64,
     pub rho_peak_over_w0: f64,
+    pub transmission_peak: f64,
+    /// The empty cavity's transmission at this drive \[photons\].
+    pub transmission_empty: f64,
+    pub heating: HeatingNumbers,
 }
 
-/// The model's characteristic numbers.
+/// The model's characteristic numbers under one reading.
 #[derive(Clone, Debug, Serialize)]
 pub struct ModelNumbers {
     pub levels: Vec<Level>,
-    /// Position sensitivity on the side of the mode at hi, at the default efficiency and
+    /// Position sensitivity on the side of the mode at hi, at the reading's efficiency and
     /// at η = 1 \[m/√Hz\], where (ρ) and the efficiency the paper's 20 nm/√Hz needs.
     pub sensitivity: f64,
     pub sensitivity_ideal: f64,
     pub sensitivity_rho: f64,
     pub efficiency_for_paper: f64,
+    /// The trigger threshold as a fraction of exlo's rise from the empty cavity to T(ρ)'s
+    /// peak.
+    pub threshold_fraction: f64,
 }
 
 impl ModelNumbers {
-    pub fn compute() -> Result<ModelNumbers, String> {
-        let p = Parameters::default();
+    /// The numbers under `reading`; the heating is taken at the median amplitude of the
+    /// ρ cycles measured in `periods` (0.3 w0 when none was).
+    pub fn compute(reading: Reading, periods: &Periods) -> Result<ModelNumbers, String> {
+        let p = reading.cavity();
+        let calibration = reading.calibration();
+        let amplitude = periods.median_amplitude().unwrap_or(0.3 * p.waist);
         let mut levels = Vec::new();
         for (name, drive) in LEVELS {
-            let table = CoefficientTable::new(&p, drive).map_err(|e| e.to_string())?;
+            let table = reading.table(drive)?;
             let t = Trap::at_antinode(&p, &table);
+            let h = Trap::heating(&p, &table, amplitude);
+            let uk = |e: f64| e / K_B * 1e6;
             levels.push(Level {
                 name,
                 drive,
-                depth_uk: t.depth / K_B * 1e6,
+                resonant_drive: table.drive(),
+                depth_uk: uk(t.depth),
                 axial_mhz: t.axial_frequency.unwrap_or(f64::NAN) / 1e6,
                 radial_khz: t.radial_frequency.unwrap_or(f64::NAN) / 1e3,
                 rho_peak_over_w0: t.rho_peak / p.waist,
+                transmission_peak: t.transmission_peak,
+                transmission_empty: table.drive() * p.probe_fraction(),
+                heating: HeatingNumbers {
+                    amplitude_m: h.amplitude,
+                    period_s: h.period,
+                    dipole_uk: uk(h.dipole),
+                    recoil_uk: uk(h.recoil),
+                    friction_uk: uk(h.friction),
+                    total_uk: uk(h.total()),
+                    fraction_of_depth: h.total() / t.depth,
+                },
             });
         }
-        let hi = CoefficientTable::new(&p, 0.3).map_err(|e| e.to_string())?;
+        let hi = reading.table(0.3)?;
         let c = calibrate_efficiency(&hi, &p, SAMPLE, 20e-9);
+        let exlo = &levels[0];
         Ok(ModelNumbers {
-            levels,
             sensitivity: position_sensitivity(
                 c.transmission,
                 c.slope,
                 p.kappa,
-                DEFAULT_EFFICIENCY,
+                calibration.detection_efficiency,
                 SAMPLE,
             ),
             sensitivity_ideal: c.best_sensitivity,
             sensitivity_rho: c.rho,
             efficiency_for_paper: c.efficiency,
+            threshold_fraction: (calibration.trigger_threshold - exlo.transmission_empty)
+                / (exlo.transmission_peak - exlo.transmission_empty),
+            levels,
         })
     }
 
@@ -94,7 +137,9 @@ impl ModelNumbers {
 pub struct PeriodSet {
     pub id: &'static str,
     pub level: &'static str,
+    /// The level as the paper gives it, and its drive on resonance under the reading.
     pub drive: f64,
+    pub resonant_drive: f64,
     pub drops: u64,
     pub seed: u64,
     #[serde(skip)]
@@ -131,18 +176,19 @@ fn constant_level(set: &DataSet) -> (&'static str, f64) {
 
 impl Periods {
     /// Adds the cycles of `set`'s first `drops` drops.
-    pub fn add(&mut self, set: &DataSet, drops: u64, cycles: Vec<Cycle>) {
+    pub fn add(&mut self, reading: Reading, set: &DataSet, drops: u64, cycles: Vec<Cycle>) {
         let (level, drive) = constant_level(set);
-        let p = Parameters::default();
-        let predicted: Vec<f64> = match CoefficientTable::new(&p, drive) {
-            Ok(table) => {
-                let u = RadialPotential::new(&p, &table);
+        let p = reading.cavity();
+        let table = reading.table(drive).ok();
+        let predicted: Vec<f64> = match &table {
+            Some(table) => {
+                let u = RadialPotential::new(&p, table);
                 cycles
                     .iter()
                     .map(|c| u.period(c.rho_min, c.rho_max).unwrap_or(f64::NAN))
                     .collect()
             }
-            Err(_) => vec![f64::NAN; cycles.len()],
+            None => vec![f64::NAN; cycles.len()],
         };
         let periods: Vec<f64> = cycles.iter().map(|c| c.period).collect();
         let amplitudes: Vec<f64> = cycles.iter().map(Cycle::amplitude).collect();
@@ -156,6 +202,7 @@ impl Periods {
             id: set.id,
             level,
             drive,
+            resonant_drive: table.map_or(f64::NAN, |t| t.drive()),
             drops,
             seed: set.seed,
             n: cycles.len(),
@@ -166,6 +213,16 @@ impl Periods {
             cycles,
             predicted,
         });
+    }
+
+    /// The median amplitude of all cycles \[m\], if any was measured.
+    pub fn median_amplitude(&self) -> Option<f64> {
+        let all: Vec<f64> = self
+            .sets
+            .iter()
+            .flat_map(|s| s.cycles.iter().map(Cycle::amplitude))
+            .collect();
+        (!all.is_empty()).then(|| quantile(&all, 0.5))
     }
 
     /// The median period of all cycles \[s\].
@@ -277,6 +334,12 @@ pub struct LifetimeRatio {
 /// Everything `results.json` holds.
 #[derive(Debug, Serialize)]
 pub struct Results {
+    pub reading: Reading,
+    /// What a level counts under the reading, in words.
+    pub counts: &'static str,
+    pub calibration: Calibration,
+    /// The overrides every set of the reading carries.
+    pub reading_overrides: Vec<String>,
     pub command: String,
     pub revision: String,
     pub version: &'static str,
@@ -351,7 +414,7 @@ fn set_stats(r: &super::SetResult) -> SetStats {
         id: s.id,
         label: s.label.clone(),
         system: s.system,
-        overrides: s.overrides.clone(),
+        overrides: s.own_overrides().to_vec(),
         group: s.group,
         role: s.role,
         paper: s.paper,
@@ -473,6 +536,10 @@ impl Results {
             });
         }
         Results {
+            reading: r.reading,
+            counts: r.reading.counts(),
+            calibration: r.reading.calibration(),
+            reading_overrides: r.reading.overrides(),
             command: r.options.command.clone(),
             revision: r.options.revision.clone(),
             version: env!("CARGO_PKG_VERSION"),

@@ -6,7 +6,7 @@ use super::analysis::values;
 use super::orbit::RadialPotential;
 use super::plan::PAPER_RHO_PERIOD;
 use super::Reproduction;
-use cavity_qed::{CoefficientTable, Parameters};
+use cavity_qed::CoefficientTable;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -192,7 +192,7 @@ fn period_amplitude(path: &Path, r: &Reproduction) -> Drawn {
         .y_desc("period, maximum to maximum (µs)")
         .draw()
         .map_err(err)?;
-    let p = Parameters::default();
+    let p = r.reading.cavity();
     for (k, s) in r.periods.sets.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
         chart
@@ -206,7 +206,7 @@ fn period_amplitude(path: &Path, r: &Reproduction) -> Drawn {
             .map_err(err)?
             .label(format!("{} at {} (n = {} cycles)", s.id, s.level, s.n))
             .legend(move |(x, y)| Circle::new((x + 8, y), 3, colour.filled()));
-        let table = CoefficientTable::new(&p, s.drive).map_err(err)?;
+        let table = CoefficientTable::new(&p, s.resonant_drive).map_err(err)?;
         let u = RadialPotential::new(&p, &table);
         let curve: Vec<(f64, f64)> = (1..=120)
             .filter_map(|i| {

@@ -2,7 +2,10 @@
 //! the FMI master, reduced to the paper's tables and figures side by side with its
 //! numbers, and written as one Markdown report with its SVG figures.
 //!
-//! The steps, in order:
+//! Everything runs once per [`plan::Reading`] of the paper's drive levels (on resonance,
+//! at the probe frequency), each into its own folder; the overview compares them.
+//!
+//! The steps of one reading, in order:
 //! 1. the model's characteristic numbers (well depths, trap frequencies, the detector's
 //!    sensitivity) from the cavity physics;
 //! 2. the ρ cycles of the trapped atoms of the 2D constant-drive sets (period against
@@ -11,9 +14,10 @@
 //!    section IV.E, and the timescale study (the controller timings scaled by s);
 //! 4. the statistics ([`analysis`]) and the report ([`markdown`], [`figures`]).
 //!
-//! The ensembles' folders (drops.csv, summary.json, per-set figures) go to the data
-//! folder; the report, its figures and `results.json` (every number in the report) to the
-//! output folder.
+//! The ensembles' folders (drops.csv, summary.json, per-set figures) go to
+//! `DATA/<reading>/<set>`; each reading's report, its figures and `results.json` (every
+//! number in it) to `OUT/<reading>/`, and the overview of both (`README.md`, with
+//! `results.json` holding both readings) to `OUT`.
 
 pub mod analysis;
 pub mod figures;
@@ -27,7 +31,7 @@ use crate::report::Summary;
 use crate::run::{build, FmuCache};
 use crate::system::{self, SearchPath, System};
 use model_description::Causality;
-use plan::{DataSet, Plan};
+use plan::{DataSet, Plan, Reading};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -49,6 +53,8 @@ pub struct Options {
     pub fraction: f64,
     /// Complete the data sets already in `data` instead of starting afresh.
     pub resume: bool,
+    /// The readings of the drive levels to run, in order.
+    pub readings: Vec<Reading>,
     /// The command line, the source revision: printed in the report.
     pub command: String,
     pub revision: String,
@@ -64,15 +70,16 @@ pub struct SetResult {
     pub wall: f64,
 }
 
-/// Everything the report is made of.
+/// Everything one reading's report is made of.
 #[derive(Debug)]
 pub struct Reproduction {
     pub options: Options,
+    pub reading: Reading,
     pub plan: Plan,
     pub model: analysis::ModelNumbers,
     pub periods: analysis::Periods,
     pub sets: Vec<SetResult>,
-    /// Wall time of the whole reproduction \[s\].
+    /// Wall time of this reading \[s\].
     pub wall: f64,
 }
 
@@ -90,10 +97,10 @@ fn load(options: &Options, set: &DataSet) -> Result<(System, String), String> {
     Ok((s, text))
 }
 
-/// Runs one data set's ensemble into the data folder.
-fn run_set(options: &Options, set: &DataSet) -> Result<SetResult, String> {
+/// Runs one data set's ensemble into the data folder of `reading`.
+fn run_set(options: &Options, reading: Reading, set: &DataSet) -> Result<SetResult, String> {
     let (system, text) = load(options, set)?;
-    let out = options.data.join(set.id);
+    let out = options.data.join(reading.name()).join(set.id);
     if !options.resume && out.exists() {
         std::fs::remove_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     }
@@ -201,14 +208,28 @@ fn cycles_of(options: &Options, set: &DataSet, drops: u64) -> Result<Vec<orbit::
     Ok(all)
 }
 
-/// Runs the reproduction; `progress` hears a line as each step starts.
-pub fn run(options: Options, progress: &dyn Fn(&str)) -> Result<Reproduction, String> {
+/// Runs the reproduction under every reading of `options`; `progress` hears a line as
+/// each step starts.
+pub fn run(options: Options, progress: &dyn Fn(&str)) -> Result<Vec<Reproduction>, String> {
+    options
+        .readings
+        .clone()
+        .into_iter()
+        .map(|reading| run_reading(options.clone(), reading, progress))
+        .collect()
+}
+
+/// Runs every step under one reading.
+fn run_reading(
+    options: Options,
+    reading: Reading,
+    progress: &dyn Fn(&str),
+) -> Result<Reproduction, String> {
     let start = Instant::now();
-    std::fs::create_dir_all(&options.data)
-        .map_err(|e| format!("{}: {e}", options.data.display()))?;
-    progress("the model's characteristic numbers");
-    let model = analysis::ModelNumbers::compute()?;
-    let base = Plan::paper(options.fraction, 1.0);
+    let data = options.data.join(reading.name());
+    std::fs::create_dir_all(&data).map_err(|e| format!("{}: {e}", data.display()))?;
+    let progress = |line: &str| progress(&format!("{}: {line}", reading.name()));
+    let base = Plan::paper(reading, options.fraction, 1.0);
     let mut periods = analysis::Periods::default();
     for set in base.period_sets() {
         let drops = plan::period_drops(options.fraction);
@@ -217,10 +238,12 @@ pub fn run(options: Options, progress: &dyn Fn(&str)) -> Result<Reproduction, St
             set.id, drops, set.seed
         ));
         let cycles = cycles_of(&options, set, drops)?;
-        periods.add(set, drops, cycles);
+        periods.add(reading, set, drops, cycles);
     }
+    progress("the model's characteristic numbers");
+    let model = analysis::ModelNumbers::compute(reading, &periods)?;
     let scale = periods.timescale_factor();
-    let plan = Plan::paper(options.fraction, scale);
+    let plan = Plan::paper(reading, options.fraction, scale);
     let mut sets = Vec::new();
     for set in &plan.sets {
         progress(&format!(
@@ -228,16 +251,16 @@ pub fn run(options: Options, progress: &dyn Fn(&str)) -> Result<Reproduction, St
             set.id,
             set.drops,
             set.system,
-            if set.overrides.is_empty() {
-                String::new()
-            } else {
-                format!(" ({})", set.overrides.join(" "))
+            match set.own_overrides() {
+                [] => String::new(),
+                own => format!(" ({})", own.join(" ")),
             }
         ));
-        sets.push(run_set(&options, set)?);
+        sets.push(run_set(&options, reading, set)?);
     }
     Ok(Reproduction {
         options,
+        reading,
         plan,
         model,
         periods,
@@ -246,17 +269,32 @@ pub fn run(options: Options, progress: &dyn Fn(&str)) -> Result<Reproduction, St
     })
 }
 
-/// Writes the report, its figures and results.json into `r.options.out`.
-pub fn write(r: &Reproduction) -> Result<PathBuf, String> {
-    let out = &r.options.out;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let results = analysis::Results::of(r);
-    figures::write_all(out, r)?;
-    let json = serde_json::to_string_pretty(&results).map_err(|e| e.to_string())? + "\n";
-    write_file(&out.join("results.json"), &json)?;
-    let text = markdown::report(&results);
+/// Writes each reading's report, its figures and results.json into
+/// `OUT/<reading>/`, and the overview of all of them into `OUT`; returns the overview's
+/// path.
+pub fn write(readings: &[Reproduction]) -> Result<PathBuf, String> {
+    let first = readings.first().ok_or("no reading was run")?;
+    let out = &first.options.out;
+    let mut all = Vec::new();
+    for r in readings {
+        let dir = out.join(r.reading.name());
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let results = analysis::Results::of(r);
+        figures::write_all(&dir, r)?;
+        let json = serde_json::to_string_pretty(&results).map_err(|e| e.to_string())? + "\n";
+        write_file(&dir.join("results.json"), &json)?;
+        write_file(&dir.join("README.md"), &markdown::report(&results))?;
+        all.push(results);
+    }
+    #[derive(serde::Serialize)]
+    struct Overview<'a> {
+        readings: &'a [analysis::Results],
+    }
+    let json =
+        serde_json::to_string_pretty(&Overview { readings: &all }).map_err(|e| e.to_string())?;
+    write_file(&out.join("results.json"), &(json + "\n"))?;
     let path = out.join("README.md");
-    write_file(&path, &text)?;
+    write_file(&path, &markdown::overview(&all))?;
     Ok(path)
 }
 

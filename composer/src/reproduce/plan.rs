@@ -4,6 +4,135 @@
 //! Every set has its own range of seeds, so no two sets share an atom drop and the sets
 //! are independent samples, as the significance tests assume (the paper's sets were
 //! independent too: C1 and O1 have different numbers of triggers).
+//!
+//! The whole plan runs once per [`Reading`] of the paper's drive levels, on the same
+//! seeds: a set and its twin under the other reading see the same drops.
+
+use cavity_qed::params::DriveReference;
+use cavity_qed::{CoefficientTable, Parameters};
+
+/// What the paper's drive levels (0.05 / 0.15 / 0.3 / 0.6 "photons in the empty cavity")
+/// count; the reproduction runs every set under each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reading {
+    /// Photons in the empty cavity driven on resonance (Fig. 2's caption).
+    Resonance,
+    /// Photons in the empty cavity driven at the probe frequency, Δcp = 2π × 78 MHz away
+    /// (n on resonance = 31.2 × the level at the paper's parameters).
+    Probe,
+}
+
+/// The free parameters a reading is calibrated with (README: "The free parameters"),
+/// set explicitly on every one of its sets.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Calibration {
+    /// The controller's trigger threshold \[photons\]: the same fraction (0.57) of the
+    /// exlo rise from the empty cavity to T(ρ)'s peak under either reading.
+    pub trigger_threshold: f64,
+    /// The drop aperture \[m\]: about 27 % of the 3D drops trigger, as in Table I.
+    pub drop_aperture: f64,
+    /// MOT height \[m\] and temperature \[K\]: the energy budget (the arrival kinetic
+    /// energy below the hi well depth), the same drops under both readings.
+    pub mot_height: f64,
+    pub temperature: f64,
+    /// The detection efficiency η: where the exlo trigger is reliable (the paper's
+    /// 20 nm/√Hz is not, under either reading).
+    pub detection_efficiency: f64,
+}
+
+impl Reading {
+    /// Both readings, in the report's order.
+    pub const ALL: [Reading; 2] = [Reading::Resonance, Reading::Probe];
+
+    /// The reading whose levels count as `reference` says.
+    pub fn of(reference: DriveReference) -> Reading {
+        match reference {
+            DriveReference::Resonance => Reading::Resonance,
+            DriveReference::Probe => Reading::Probe,
+        }
+    }
+
+    /// The reading's name: its folder, and the FMUs' `drive_reference` item.
+    pub fn name(self) -> &'static str {
+        self.reference().name()
+    }
+
+    /// What a level counts, in words.
+    pub fn counts(self) -> &'static str {
+        match self {
+            Reading::Resonance => "photons in the empty cavity on resonance",
+            Reading::Probe => "photons in the empty cavity at the probe frequency",
+        }
+    }
+
+    pub fn reference(self) -> DriveReference {
+        match self {
+            Reading::Resonance => DriveReference::Resonance,
+            Reading::Probe => DriveReference::Probe,
+        }
+    }
+
+    /// The default cavity with this reading's drive reference.
+    pub fn cavity(self) -> Parameters {
+        Parameters {
+            drive_reference: self.reference(),
+            ..Parameters::default()
+        }
+    }
+
+    /// The coefficient table of a level as the paper gives it, read this way.
+    pub fn table(self, level: f64) -> Result<CoefficientTable, String> {
+        let p = self.cavity();
+        let n = p.checked_resonant_drive(level).map_err(|e| e.to_string())?;
+        CoefficientTable::new(&p, n).map_err(|e| e.to_string())
+    }
+
+    /// The calibration of the free parameters under this reading (each measured; the
+    /// README's "The free parameters" gives the commands).
+    pub fn calibration(self) -> Calibration {
+        let drops = Calibration {
+            trigger_threshold: 0.02,
+            drop_aperture: 20e-6,
+            mot_height: 1.2e-3,
+            temperature: 10e-6,
+            detection_efficiency: 0.3,
+        };
+        match self {
+            Reading::Resonance => drops,
+            Reading::Probe => Calibration {
+                trigger_threshold: 0.2,
+                drop_aperture: PROBE_APERTURE,
+                ..drops
+            },
+        }
+    }
+
+    /// The overrides every set of this reading starts with: the reference on both FMUs
+    /// and the calibration, so that a set does not depend on the examples' defaults.
+    pub fn overrides(self) -> Vec<String> {
+        let c = self.calibration();
+        let r = crate::system::real;
+        let item = format!("DriveReference.{}", self.name());
+        vec![
+            format!("plant.drive_reference={item}"),
+            format!("controller.drive_reference={item}"),
+            format!("controller.trigger_threshold={}", r(c.trigger_threshold)),
+            format!("plant.drop_aperture={}", r(c.drop_aperture)),
+            format!("plant.drop_mot_height={}", r(c.mot_height)),
+            format!("plant.drop_temperature={}", r(c.temperature)),
+            format!("plant.detection_efficiency={}", r(c.detection_efficiency)),
+            format!(
+                "controller.detection_efficiency={}",
+                r(c.detection_efficiency)
+            ),
+        ]
+    }
+}
+
+/// The drop aperture of the probe reading \[m\] (calibrated for Table I's 27 % of
+/// triggers; see [`Reading::calibration`]).
+pub const PROBE_APERTURE: f64 = 75e-6;
 
 /// What the paper reports for a set.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -60,9 +189,10 @@ pub struct DataSet {
     pub paper: Paper,
 }
 
-/// All the data sets, with the timescale factor they were planned for.
+/// All the data sets of one reading, with the timescale factor they were planned for.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Plan {
+    pub reading: Reading,
     pub fraction: f64,
     pub scale: f64,
     pub sets: Vec<DataSet>,
@@ -114,10 +244,21 @@ pub fn timescale_overrides(s: f64, open_loop_period: Option<f64>) -> Vec<String>
     v
 }
 
+impl DataSet {
+    /// The set's overrides beyond its reading's ([`Reading::overrides`]).
+    pub fn own_overrides(&self) -> &[String] {
+        let n = self.overrides.len().min(READING_OVERRIDES);
+        &self.overrides[n..]
+    }
+}
+
+/// How many overrides [`Reading::overrides`] gives.
+const READING_OVERRIDES: usize = 8;
+
 impl Plan {
-    /// The reproduction's sets at `fraction` of the paper's sizes, the timescale study
-    /// planned for the factor `scale`.
-    pub fn paper(fraction: f64, scale: f64) -> Plan {
+    /// The reproduction's sets under `reading` at `fraction` of the paper's sizes, the
+    /// timescale study planned for the factor `scale`.
+    pub fn paper(reading: Reading, fraction: f64, scale: f64) -> Plan {
         let n = |k| scaled(k, fraction);
         let table = |drops, trapped, dwell| Paper::TableI {
             drops,
@@ -131,7 +272,7 @@ impl Plan {
                     id,
                     label: label.to_string(),
                     system,
-                    overrides,
+                    overrides: reading.overrides().into_iter().chain(overrides).collect(),
                     drops,
                     seed,
                     group,
@@ -349,6 +490,7 @@ impl Plan {
             sets.push(scaled_set(&b, id, group, period));
         }
         Plan {
+            reading,
             fraction,
             scale,
             sets,
@@ -373,7 +515,7 @@ mod tests {
 
     #[test]
     fn sets_have_disjoint_seeds_except_the_paired_study() {
-        let plan = Plan::paper(1.0, 2.34);
+        let plan = Plan::paper(Reading::Resonance, 1.0, 2.34);
         let unscaled: Vec<&DataSet> = plan
             .sets
             .iter()
@@ -404,8 +546,31 @@ mod tests {
         assert!(o1s
             .overrides
             .contains(&"controller.lim=0.02136752136752137".to_string()));
-        let quick = Plan::paper(0.01, 1.0);
+        let quick = Plan::paper(Reading::Resonance, 0.01, 1.0);
         assert_eq!(quick.get("C1").unwrap().drops, 20);
         assert_eq!(quick.get("C2").unwrap().drops, 50);
+    }
+
+    #[test]
+    fn every_set_of_a_reading_carries_its_reference_and_calibration() {
+        for reading in Reading::ALL {
+            let plan = Plan::paper(reading, 1.0, 1.0);
+            let item = format!("DriveReference.{}", reading.name());
+            for s in &plan.sets {
+                assert_eq!(reading.overrides().len(), READING_OVERRIDES);
+                assert_eq!(s.overrides[..8], reading.overrides()[..], "{}", s.id);
+                assert!(s.overrides[0] == format!("plant.drive_reference={item}"));
+                assert!(s.overrides[1] == format!("controller.drive_reference={item}"));
+            }
+        }
+        // The paired sets: the same seeds under both readings.
+        let (a, b) = (
+            Plan::paper(Reading::Resonance, 1.0, 2.0),
+            Plan::paper(Reading::Probe, 1.0, 1.0),
+        );
+        for (x, y) in a.sets.iter().zip(&b.sets) {
+            assert_eq!((x.id, x.seed, x.drops), (y.id, y.seed, y.drops));
+        }
+        assert_eq!(Reading::Probe.calibration().trigger_threshold, 0.2);
     }
 }

@@ -161,6 +161,8 @@ pub struct FeedbackController {
     transmission: f64,
     rho_true: f64,
     rho_dot_true: f64,
+    /// The plant's `drive_reference_code` (0: not connected, nothing to check).
+    plant_drive_reference: i32,
     run: Option<Run>,
 }
 
@@ -271,6 +273,31 @@ impl FeedbackController {
         }
     }
 
+    /// The plant and this controller must read drive levels the same way: the plant's
+    /// `drive_reference_code`, when connected to `plant_drive_reference`, must be this
+    /// controller's `drive_reference`.
+    fn check_plant_reference(&self) -> Result<(), ModelError> {
+        let own = cavity::DRIVE_REFERENCE.to_fmi(self.cavity.drive_reference);
+        match self.plant_drive_reference {
+            0 => Ok(()),
+            code if code == own => Ok(()),
+            code => {
+                let name = |c: i32| {
+                    cavity::DRIVE_REFERENCE
+                        .items
+                        .iter()
+                        .find(|i| i.2 == c)
+                        .map_or("unknown", |i| i.1)
+                };
+                Err(ModelError::new(format!(
+                    "the plant counts its drive as drive_reference = {} (plant_drive_reference                      = {code}) but this controller as drive_reference = {} ({own}): its levels                      and lookup tables would be read at the wrong drive; give both FMUs the same                      drive_reference",
+                    name(code),
+                    self.cavity.drive_reference.name()
+                )))
+            }
+        }
+    }
+
     /// The outputs of the last sample, for the rows' getters.
     fn out<T>(&self, f: impl FnOnce(&Outputs) -> T) -> Result<T, ModelError> {
         Ok(f(&self.outputs()))
@@ -292,6 +319,7 @@ struct SavedRef<'a> {
     params: &'a Params,
     cavity: &'a Parameters,
     inputs: [f64; 3],
+    plant_drive_reference: i32,
     run: Option<(feedback::Snapshot, &'a Outputs, f64)>,
 }
 
@@ -301,6 +329,7 @@ struct Saved {
     params: Params,
     cavity: Parameters,
     inputs: [f64; 3],
+    plant_drive_reference: i32,
     run: Option<(feedback::Snapshot, Outputs, f64)>,
 }
 
@@ -335,6 +364,8 @@ impl Model for FeedbackController {
                 .describe("True distance rho from the cavity axis (diagnostics only)"),
             v.real(3, "rho_dot_true", field!(rho_dot_true)).input().unit("m/s")
                 .describe("True radial velocity rho_dot (perfect-sensing strategy)"),
+            v.integer(4, "plant_drive_reference", field!(plant_drive_reference)).input().variability(discrete).range(0.0, 2.0)
+                .describe("The plant's drive_reference_code (connect it so that a plant and a controller that count drive levels differently are an error at the first step; 0: not checked)"),
             // Outputs.
             v.real_fn(10, "drive", |m| m.out(|o| o.drive)).output().variability(discrete)
                 .describe("Drive in force for the next interval [photons, counted as drive_reference says]; n_exlo until the trigger"),
@@ -427,6 +458,7 @@ impl Model for FeedbackController {
             transmission: 0.0,
             rho_true: 0.0,
             rho_dot_true: 0.0,
+            plant_drive_reference: 0,
             run: None,
         }
     }
@@ -484,6 +516,7 @@ impl Model for FeedbackController {
                  with m*dt to take m samples of the held inputs"
             ))
         })?;
+        self.check_plant_reference()?;
         let run = self
             .run
             .as_mut()
@@ -529,6 +562,7 @@ impl Model for FeedbackController {
             params: &self.params,
             cavity: &self.cavity,
             inputs: [self.transmission, self.rho_true, self.rho_dot_true],
+            plant_drive_reference: self.plant_drive_reference,
             run,
         };
         state::encode(&saved, out);
@@ -539,6 +573,7 @@ impl Model for FeedbackController {
         self.params = saved.params;
         self.cavity = saved.cavity;
         [self.transmission, self.rho_true, self.rho_dot_true] = saved.inputs;
+        self.plant_drive_reference = saved.plant_drive_reference;
         self.run = match saved.run {
             None => None,
             Some((snapshot, last, start)) => {

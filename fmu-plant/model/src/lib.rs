@@ -12,7 +12,7 @@
 pub mod cavity;
 
 use cavity_qed::{DropDistribution, MotionMode, Plant, PlantParameters, PlantState, SampleOutcome};
-use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variable};
+use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variability, Variable};
 use fmi2_export::StepOutcome;
 use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use serde::{Deserialize, Serialize};
@@ -229,6 +229,8 @@ impl Model for AtomCavity {
                 .describe("Total energy m|v|^2/2 + U(g) + m g_grav y (kinetic, dipole for the drive in force, gravity)"),
             v.boolean_fn(57, "escaped", |m| Ok(m.plant()?.escaped())).output()
                 .describe("The atom has left the mode or hit a mirror (the run ends)"),
+            v.integer_fn(61, "drive_reference_code", |m| Ok(cavity::DRIVE_REFERENCE.to_fmi(m.settings.plant.cavity.drive_reference))).output().variability(Variability::Discrete)
+                .describe("drive_reference as its Integer value (1 resonance, 2 probe), for the controller's plant_drive_reference: a controller that counts drive levels differently then refuses to step"),
             v.integer_fn(60, "fock_states", |m| m.plant().map(|_| m.fock_states)).calculated_parameter()
                 .describe("Fock truncation N chosen by convergence for the start drive (between tabulated drives: the largest of the interpolation nodes)"),
         ]);
@@ -258,7 +260,10 @@ impl Model for AtomCavity {
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
         let (drive, fock) = (self.drive, self.fock_states);
-        let (reference, resonant) = (params.cavity.drive_reference.name(), plant.coefficients().drive());
+        let (reference, resonant) = (
+            params.cavity.drive_reference.name(),
+            plant.coefficients().drive(),
+        );
         log.event_with(|| format!(
             "initialised: motion {:?}, substeps of at most {:e} s, seed {}, drive {drive} photons (drive_reference {reference}: {resonant} on resonance; {fock} Fock states), start r = ({x:.4e}, {y:.4e}, {z:.4e}) m, v = ({vx:.4e}, {vy:.4e}, {vz:.4e}) m/s{}",
             params.motion,

@@ -2,8 +2,8 @@
 //! and their validation into library values, with errors in the flags' own units.
 
 use cavity_qed::cli::{finite, finite_list, shown, Failure, List};
-use cavity_qed::params::MAX_DRIVE;
 use cavity_qed::params::DriveReference;
+use cavity_qed::params::MAX_DRIVE;
 use cavity_qed::{ParameterError, Parameters, AMU_KG, TWO_PI_MHZ};
 use clap::{Args, Parser, Subcommand};
 

@@ -164,7 +164,10 @@ fn trap(a: &TrapArgs) -> Result<(), Failure> {
 /// the mode, and the sensitivity the plant's default η gives there.
 fn detection(a: &DetectionArgs) -> Result<(), Failure> {
     let p = a.cavity.parameters()?;
-    let args::Drive { level, resonant: drive } = args::drive(a.drive, true, &p)?;
+    let args::Drive {
+        level,
+        resonant: drive,
+    } = args::drive(a.drive, true, &p)?;
     if a.sensitivity_nm <= 0.0 {
         return Err(Failure::invalid(
             "--sensitivity-nm",

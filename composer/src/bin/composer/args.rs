@@ -1,6 +1,7 @@
 //! The command line: clap parsing; the subcommands check their values before any work.
 
 use cavity_qed::cli::finite;
+use cavity_qed::params::DriveReference;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -215,6 +216,10 @@ pub struct ReproduceArgs {
     /// Complete the data sets already in --data instead of running them afresh
     #[arg(long)]
     pub resume: bool,
+    /// The readings of the paper's drive levels to run, comma-separated: photons in the
+    /// empty cavity on resonance, or at the probe frequency
+    #[arg(long, value_enum, value_name = "READING", value_delimiter = ',', default_values_t = [DriveReference::Resonance, DriveReference::Probe])]
+    pub reading: Vec<DriveReference>,
     /// The source revision to print in the report [default: unknown]
     #[arg(long, value_name = "REV", default_value = "unknown")]
     pub revision: String,

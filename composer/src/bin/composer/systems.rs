@@ -422,6 +422,13 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         jobs,
         fraction: a.fraction,
         resume: a.resume,
+        readings: a.reading.iter().fold(Vec::new(), |mut v, &d| {
+            let reading = composer::reproduce::plan::Reading::of(d);
+            if !v.contains(&reading) {
+                v.push(reading);
+            }
+            v
+        }),
         command: format!("composer {}", command.join(" ")),
         revision: a.revision.clone(),
     };
@@ -432,10 +439,11 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
     .map_err(Failure::Other)?;
     let path = composer::reproduce::write(&r).map_err(Failure::Other)?;
     print(&format!(
-        "wrote {} ({} data sets, {:.1} min)\n",
+        "wrote {} ({} readings, {} data sets, {:.1} min)\n",
         path.display(),
-        r.sets.len(),
-        r.wall / 60.0
+        r.len(),
+        r.iter().map(|x| x.sets.len()).sum::<usize>(),
+        r.iter().map(|x| x.wall).sum::<f64>() / 60.0
     ))
 }
 

@@ -1,0 +1,316 @@
+"""Cross-tool check of the drive reference `probe` against QuTiP.
+
+`--drive-reference probe` reads a level n as photons in the empty cavity driven at the
+probe frequency, so the drive on resonance is n_res = n (kappa^2 + dcp^2)/kappa^2
+(dcp = wc - wp). The CLI is run at the paper's four levels read that way (n_res = 1.56,
+4.68, 9.35, 18.7) and compared with numbers QuTiP computes here, when the test runs, from
+n_res converted here (nothing is taken from the Rust side):
+
+- `trap`: resonant_drive against the conversion (1e-12 relative); the depth -U(g0),
+  U(g0) = hbar int_0^g0 <X> dg by composite Gauss-Legendre quadrature (6 panels of 8
+  nodes: 1e-12 relative to 12 panels at n_res = 1.56 and 18.7) of qutip.steadystate;
+  omega_axial^2 = -U'(g0) g0 k^2/m and omega_radial^2 = -2 U'(g0) g0/(m w0^2) with
+  U'(g0) = hbar <X>(g0); the peak of T(rho) = |<a>|^2 at an antinode, g = g0
+  exp(-rho^2/w0^2), over [0, 3 w0]: the largest of 61 steady states 0.05 w0 apart,
+  refined by scipy's bounded minimize_scalar between its neighbours (T is unimodal, so
+  the peak lies there). Each printed column must agree to half a unit of its last
+  printed digit plus a relative slack of 1e-8 (for the two sides' own errors and ties
+  in the rounding). The CLI samples T every 1e-4 w0, rho_peak_w0's printed unit, so
+  rho_peak_m is held to that same half unit;
+- `coefficients --drive-reference probe`: <a>, |<a>|^2, <a+a>, <s+s>, <X> at four held
+  points g/g0 per level against qutip.steadystate (1e-6 relative, as
+  test_qutip_coefficients.py), U(g0) against the quadrature above (1e-6), and at the
+  highest level D~ and beta~ at g = 0.9 g0 and g0 from qutip.correlation_2op_1t
+  integrated with Simpson's rule (1e-5; see test_qutip_coefficients.py for the
+  identities);
+- the same level given on resonance (`--drive 9.351775441380683`) prints the same trap
+  row as `--drive 0.3 --drive-reference probe`;
+- a bad reference and a level beyond the converged range (20 photons on resonance,
+  0.641589 at the probe) are usage errors: status 2, nothing on standard output, one
+  line naming the flag and what is allowed.
+
+Fock space: N = 20 states (photons 0..19) for every level. The most photons anywhere
+are at the highest level with the atom at g0: <a+a> = 1.93 (1.75 at 0.9 g0). Measured
+against N = 30 there, every steady-state quantity changes by 7.7e-12 relative at N = 20
+(3e-8 at N = 16, 5e-10 at N = 18), four orders below the tightest tolerance here; lower
+levels and smaller g converge faster. test_fock_space_is_converged repeats the check
+against N = 24 at that point.
+"""
+
+import os
+import subprocess
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+import qutip as qt
+from scipy.integrate import simpson
+from scipy.optimize import minimize_scalar
+
+ROOT = Path(os.environ.get("PROJECT_ROOT", Path(__file__).resolve().parents[2]))
+CLI = ROOT / "target" / "release" / "cavity-qed"
+
+HBAR = 1.054571817e-34
+K_B = 1.380649e-23
+MASS = 132.905 * 1.66053906660e-27
+K = 2 * np.pi / 852.35e-9
+WAIST = 14e-6
+TWO_PI_MHZ = 2 * np.pi * 1e6
+G0, KAPPA, GAMMA = 110 * TWO_PI_MHZ, 14.2 * TWO_PI_MHZ, 2.6 * TWO_PI_MHZ
+DELTA_CP = (-47 - -125) * TWO_PI_MHZ  # wc - wp
+DELTA_AP = 125 * TWO_PI_MHZ  # wa - wp
+N_FOCK = 20
+
+# Drive on resonance per photon at the probe frequency: (kappa^2 + dcp^2)/kappa^2.
+PER_PROBE_PHOTON = (KAPPA**2 + DELTA_CP**2) / KAPPA**2
+LEVELS = [0.05, 0.15, 0.3, 0.6]  # the paper's exlo, lo, hi, exhi read at the probe
+HELD = [0.3, 0.7, 0.9, 1.0]  # g/g0 across the mode and near the lower dressed state
+CORRELATION_POINTS = {0.6: [0.9, 1.0]}  # D~ and beta~ only here: each costs seconds
+MAX_RESONANT_DRIVE = 20.0  # the converged range, photons on resonance
+
+TRAP_HEADER = (
+    "drive,drive_reference,resonant_drive,fock_states,depth_uK,axial_MHz,radial_kHz,"
+    "rho_peak_m,rho_peak_w0,transmission_peak"
+)
+COEFFICIENTS_HEADER = (
+    "g_over_g0,re_a,im_a,abs_a_sq,photons,excited,x_mean,diffusion_s,friction_s2,potential_J"
+)
+# The unit of each trap column's last printed digit.
+PRINTED_UNIT = {
+    "depth_uK": 0.1,
+    "axial_MHz": 1e-3,
+    "radial_kHz": 1e-2,
+    "rho_peak_w0": 1e-4,
+    "transmission_peak": 1e-6,
+}
+REL_SLACK = 1e-8
+
+
+def resonant(level):
+    return level * PER_PROBE_PHOTON
+
+
+@lru_cache(maxsize=None)
+def system(n_fock):
+    a = qt.tensor(qt.destroy(n_fock), qt.qeye(2))
+    sm = qt.tensor(qt.qeye(n_fock), qt.destroy(2))
+    x = a.dag() * sm + sm.dag() * a
+    return a, sm, x, [np.sqrt(2 * KAPPA) * a, np.sqrt(2 * GAMMA) * sm]
+
+
+def hamiltonian(g, n_res, n_fock=N_FOCK):
+    a, sm, x, _ = system(n_fock)
+    eps = KAPPA * np.sqrt(n_res)
+    return DELTA_CP * a.dag() * a + DELTA_AP * sm.dag() * sm + g * x + eps * (a + a.dag())
+
+
+@lru_cache(maxsize=None)
+def steady(g, n_res, n_fock=N_FOCK):
+    """<a>, <a+a>, <s+s>, <X> of qutip.steadystate (cached: the searches share points)."""
+    a, sm, x, c_ops = system(n_fock)
+    rho = qt.steadystate(hamiltonian(g, n_res, n_fock), c_ops)
+    return (
+        complex(qt.expect(a, rho)),
+        qt.expect(a.dag() * a, rho).real,
+        qt.expect(sm.dag() * sm, rho).real,
+        qt.expect(x, rho).real,
+    )
+
+
+def transmission(rho, n_res):
+    return abs(steady(G0 * np.exp(-((rho / WAIST) ** 2)), n_res)[0]) ** 2
+
+
+@lru_cache(maxsize=None)
+def potential_at_g0(n_res):
+    nodes, weights = np.polynomial.legendre.leggauss(8)
+    panels = 6
+    h = G0 / panels
+    total = 0.0
+    for k in range(panels):
+        mid = (k + 0.5) * h
+        for x, w in zip(nodes, weights):
+            total += 0.5 * h * w * steady(mid + 0.5 * h * x, n_res)[3]
+    return HBAR * total
+
+
+@lru_cache(maxsize=None)
+def qutip_trap(n_res):
+    slope = HBAR * steady(G0, n_res)[3]  # U'(g0)
+    grid = np.linspace(0.0, 3 * WAIST, 61)
+    values = [transmission(r, n_res) for r in grid]
+    i = int(np.argmax(values))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+    best = minimize_scalar(
+        lambda r: -transmission(r, n_res),
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": 1e-6 * WAIST},
+    )
+    rho_peak, t_peak = (best.x, -best.fun) if -best.fun >= values[i] else (grid[i], values[i])
+    return {
+        "depth_uK": -potential_at_g0(n_res) / K_B * 1e6,
+        "axial_MHz": np.sqrt(-slope * G0 * K**2 / MASS) / (2 * np.pi) / 1e6,
+        "radial_kHz": np.sqrt(-2 * slope * G0 / (MASS * WAIST**2)) / (2 * np.pi) / 1e3,
+        "rho_peak_m": rho_peak,
+        "rho_peak_w0": rho_peak / WAIST,
+        "transmission_peak": t_peak,
+    }
+
+
+def run_cli(*args):
+    assert CLI.exists(), (
+        f"{CLI} is missing: build it with "
+        "`cargo build --release -p cavity-qed --features clap --bin cavity-qed`"
+    )
+    return subprocess.run([str(CLI), *args], capture_output=True, text=True)
+
+
+def trap_rows(drives, *extra):
+    out = run_cli("trap", "--drive", ",".join(map(str, drives)), *extra)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.strip().splitlines()
+    assert lines[0] == TRAP_HEADER
+    return [dict(zip(lines[0].split(","), l.split(","))) for l in lines[1:]]
+
+
+def coefficient_rows(level, gs):
+    out = run_cli(
+        "coefficients", "--drive", str(level), "--drive-reference", "probe",
+        "--g", ",".join(map(str, gs)),
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.strip().splitlines()
+    assert lines[0] == COEFFICIENTS_HEADER
+    return [dict(zip(lines[0].split(","), map(float, l.split(",")))) for l in lines[1:]]
+
+
+def close(ours, ref, rel, scale):
+    """|ours - ref| within rel of |ref|, or of the column's scale where ref is ~0."""
+    return abs(ours - ref) <= rel * max(abs(ref), 1e-6 * scale)
+
+
+@pytest.fixture(scope="module")
+def probe_trap():
+    rows = trap_rows(LEVELS, "--drive-reference", "probe")
+    assert [float(r["drive"]) for r in rows] == LEVELS
+    return dict(zip(LEVELS, rows))
+
+
+def test_fock_space_is_converged():
+    n_res, g = resonant(max(LEVELS)), G0  # the most photons anywhere (1.93)
+    ours, more = steady(g, n_res), steady(g, n_res, N_FOCK + 4)
+    assert ours[1] > 1.9
+    for q, r in zip(ours, more):
+        assert abs(q - r) <= 1e-9 * abs(r), f"N = {N_FOCK}: {q} against N = {N_FOCK + 4}: {r}"
+
+
+def test_trap_resonant_drive_is_the_probe_level_converted(probe_trap):
+    for level, row in probe_trap.items():
+        assert row["drive_reference"] == "probe"
+        n_res = float(row["resonant_drive"])
+        assert abs(n_res - resonant(level)) <= 1e-12 * resonant(level), (
+            f"level {level}: resonant_drive {n_res!r}, expected {resonant(level)!r}"
+        )
+
+
+@pytest.mark.parametrize("level", LEVELS)
+def test_trap_agrees_with_qutip(probe_trap, level):
+    row = probe_trap[level]
+    ref = qutip_trap(resonant(level))
+    for col, unit in PRINTED_UNIT.items():
+        ours = float(row[col])
+        tol = 0.5 * unit + REL_SLACK * abs(ref[col])
+        assert abs(ours - ref[col]) <= tol, (
+            f"level {level} (probe), {col}: CLI {row[col]}, QuTiP {ref[col]:.10g}"
+        )
+    # rho_peak_m is printed in full, but the CLI's peak is a sample 1e-4 w0 apart.
+    tol = 0.5 * PRINTED_UNIT["rho_peak_w0"] * WAIST + REL_SLACK * ref["rho_peak_m"]
+    assert abs(float(row["rho_peak_m"]) - ref["rho_peak_m"]) <= tol, (
+        f"level {level} (probe), rho_peak_m: CLI {row['rho_peak_m']}, "
+        f"QuTiP {ref['rho_peak_m']:.10g}"
+    )
+
+
+@pytest.mark.parametrize("level", LEVELS)
+def test_coefficients_agree_with_qutip(level):
+    n_res = resonant(level)
+    rows = coefficient_rows(level, HELD)
+    refs = []
+    for f in HELD:
+        am, photons, excited, xm = steady(f * G0, n_res)
+        refs.append({
+            "re_a": am.real, "im_a": am.imag, "abs_a_sq": abs(am) ** 2,
+            "photons": photons, "excited": excited, "x_mean": xm,
+        })
+    for col in refs[0]:
+        scale = max(abs(r[col]) for r in refs)
+        for f, row, ref in zip(HELD, rows, refs):
+            assert close(row[col], ref[col], 1e-6, scale), (
+                f"level {level} (probe), g/g0 {f}, {col}: "
+                f"ours {row[col]:.12e}, QuTiP {ref[col]:.12e}"
+            )
+    u_ref = potential_at_g0(n_res)
+    u_ours = rows[HELD.index(1.0)]["potential_J"]
+    assert abs(u_ours - u_ref) <= 1e-6 * abs(u_ref), f"U(g0): ours {u_ours:e}, QuTiP {u_ref:e}"
+
+
+@pytest.mark.parametrize(
+    "level,f", [(level, f) for level, fs in CORRELATION_POINTS.items() for f in fs]
+)
+def test_diffusion_and_friction_agree_with_qutip_correlations(level, f):
+    n_res, g = resonant(level), f * G0
+    _, _, _, c_ops = system(N_FOCK)
+    h = hamiltonian(g, n_res)
+    rho = qt.steadystate(h, c_ops)
+    _, _, x, _ = system(N_FOCK)
+    xm = qt.expect(x, rho).real
+    tau = np.linspace(0.0, 1.5e-6, 30001)
+    corr = qt.correlation_2op_1t(
+        h, rho, tau, c_ops, x, x, options={"atol": 1e-13, "rtol": 1e-11, "nsteps": 10**7}
+    )
+    assert abs(corr[-1] - xm**2) < 1e-9 * abs(xm**2) + 1e-12, "correlation has not decayed"
+    ref = {
+        "diffusion_s": simpson((corr - xm**2).real, x=tau),
+        "friction_s2": -2.0 * simpson(tau * corr.imag, x=tau),
+    }
+    row = coefficient_rows(level, [f])[0]
+    for col, value in ref.items():
+        assert abs(row[col] - value) <= 1e-5 * abs(value), (
+            f"level {level} (probe), g/g0 {f}, {col}: ours {row[col]:.12e}, QuTiP {value:.12e}"
+        )
+
+
+def test_the_same_drive_on_resonance_gives_the_same_trap(probe_trap):
+    probe = probe_trap[0.3]
+    on_resonance = trap_rows([9.351775441380683])[0]
+    assert on_resonance["drive_reference"] == "resonance"
+    assert abs(float(on_resonance["resonant_drive"]) / float(probe["resonant_drive"]) - 1) <= 1e-12
+    columns = TRAP_HEADER.split(",")
+    tail = columns[columns.index("fock_states"):]
+    assert [on_resonance[c] for c in tail] == [probe[c] for c in tail]
+
+
+def usage_error(*args):
+    out = run_cli(*args)
+    assert out.returncode == 2, f"status {out.returncode}: {out.stderr}"
+    assert out.stdout == ""
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    return lines[0]
+
+
+@pytest.mark.parametrize("command", ["trap", "coefficients"])
+def test_a_bad_reference_is_a_usage_error(command):
+    err = usage_error(command, "--drive", "0.3", "--drive-reference", "detuned")
+    assert "--drive-reference" in err and "detuned" in err, err
+    assert "resonance" in err and "probe" in err, err
+
+
+@pytest.mark.parametrize("command", ["trap", "coefficients"])
+def test_a_level_beyond_the_converged_range_is_a_usage_error(command):
+    err = usage_error(command, "--drive", "0.7", "--drive-reference", "probe")
+    top = MAX_RESONANT_DRIVE / PER_PROBE_PHOTON  # 0.641589 at the probe
+    assert "--drive" in err and "0.7" in err, err
+    assert f"{top:.6f}" in err and f"{MAX_RESONANT_DRIVE:g} photons on resonance" in err, err
