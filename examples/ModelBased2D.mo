@@ -10,15 +10,23 @@
 // from leads 10 and 15 us and bands lim = 0.02-0.07 m/s with delta = 0 or 0.03, checked on
 // seeds 2001-4000 (in-process loop); for the particle filter leads 0 / 10 / 15 / 20 us
 // and delta = 0.03 at 15 us gave 2.55 / 2.87 / 2.98 / 2.94 and 2.63 ms on seeds 1-2000.
+// The drive levels count photons in the empty cavity at the probe frequency
+// (drive_reference = probe on both FMUs), with that reading's trigger threshold and drop
+// aperture: the reading under which the reproduction finds the paper's results
+// (docs/reproduction/README.md; the README's "What a drive level counts").
 model ModelBased2D "Issue 13: 2D motion, model-based particle filter between exhi and hi"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
-  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity at the probe frequency)";
   AtomCavity plant(
+    drive_reference = DriveReference.probe,
+    drop_aperture = 75e-6,
     motion = Motion.two_d,
     max_substep = 1e-6 / 30,
     seed = seed,
     drive = n_exlo) "the atom in the cavity; drive starts at exlo";
   FeedbackController controller(
+    drive_reference = DriveReference.probe,
+    trigger_threshold = 0.2,
     strategy = Strategy.model_based,
     n_exlo = n_exlo,
     level_high = Level.exhi,

@@ -4,14 +4,22 @@
 // motion (not in its model) modulates T and is covered only by the measurement noise.
 // The switching signal is the filter's rho_dot forecast 15 us ahead, on a symmetric band
 // (delta = 0), the setting chosen in 2D (see ModelBased2D).
+// The drive levels count photons in the empty cavity at the probe frequency
+// (drive_reference = probe on both FMUs), with that reading's trigger threshold and drop
+// aperture: the reading under which the reproduction finds the paper's results
+// (docs/reproduction/README.md; the README's "What a drive level counts").
 model ModelBased3D "Issue 13: 3D motion, model-based particle filter between hi and lo"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
-  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity at the probe frequency)";
   AtomCavity plant(
+    drive_reference = DriveReference.probe,
+    drop_aperture = 75e-6,
     motion = Motion.three_d,
     seed = seed,
     drive = n_exlo) "the atom in the cavity; drive starts at exlo";
   FeedbackController controller(
+    drive_reference = DriveReference.probe,
+    trigger_threshold = 0.2,
     strategy = Strategy.model_based,
     n_exlo = n_exlo,
     level_high = Level.hi,

@@ -1,14 +1,22 @@
 // The naive closed loop (Lynn, Birnbaum & Kimble 2005, section IV.B and Fig. 7):
 // lo -> hi when the estimated rho_dot rises through +lim, hi -> lo when it falls through
 // -(lim + delta), with (lim, delta) = (0.05, 0.03) um/us.
+// The drive levels count photons in the empty cavity at the probe frequency
+// (drive_reference = probe on both FMUs), with that reading's trigger threshold and drop
+// aperture: the reading under which the reproduction finds the paper's results
+// (docs/reproduction/README.md; the README's "What a drive level counts").
 model Naive3D "Fig. 7: 3D motion, naive hysteresis on the estimated rho_dot"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
-  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity at the probe frequency)";
   AtomCavity plant(
+    drive_reference = DriveReference.probe,
+    drop_aperture = 75e-6,
     motion = Motion.three_d,
     seed = seed,
     drive = n_exlo) "the atom in the cavity; drive starts at exlo";
   FeedbackController controller(
+    drive_reference = DriveReference.probe,
+    trigger_threshold = 0.2,
     strategy = Strategy.naive,
     n_exlo = n_exlo,
     level_high = Level.hi,

@@ -1,13 +1,21 @@
 // Data sets O3/O4 of Lynn, Birnbaum & Kimble (2005), Table I: 3D motion, open loop.
 // After the trigger the drive switches between hi and lo every 35 us.
+// The drive levels count photons in the empty cavity at the probe frequency
+// (drive_reference = probe on both FMUs), with that reading's trigger threshold and drop
+// aperture: the reading under which the reproduction finds the paper's results
+// (docs/reproduction/README.md; the README's "What a drive level counts").
 model OpenLoop35us3D "O3/O4: 3D motion, open loop, switching every 35 us"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
-  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity at the probe frequency)";
   AtomCavity plant(
+    drive_reference = DriveReference.probe,
+    drop_aperture = 75e-6,
     motion = Motion.three_d,
     seed = seed,
     drive = n_exlo) "the atom in the cavity; drive starts at exlo";
   FeedbackController controller(
+    drive_reference = DriveReference.probe,
+    trigger_threshold = 0.2,
     strategy = Strategy.open_loop,
     n_exlo = n_exlo,
     level_high = Level.hi,

@@ -1,15 +1,23 @@
 // Section IV.E of Lynn, Birnbaum & Kimble (2005): motion in the transverse plane only
 // (x held at an antinode), levels exhi/hi, closed loop (wait a cycle). M' compares the
 // windows 15-215 us and 1015-1215 us after the trigger.
+// The drive levels count photons in the empty cavity at the probe frequency
+// (drive_reference = probe on both FMUs), with that reading's trigger threshold and drop
+// aperture: the reading under which the reproduction finds the paper's results
+// (docs/reproduction/README.md; the README's "What a drive level counts").
 model WaitCycle2D "IV.E: 2D motion, closed loop (wait a cycle) between exhi and hi"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
-  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity at the probe frequency)";
   AtomCavity plant(
+    drive_reference = DriveReference.probe,
+    drop_aperture = 75e-6,
     motion = Motion.two_d,
     max_substep = 1e-6 / 30,
     seed = seed,
     drive = n_exlo) "the atom in the cavity; drive starts at exlo";
   FeedbackController controller(
+    drive_reference = DriveReference.probe,
+    trigger_threshold = 0.2,
     strategy = Strategy.wait_cycle,
     n_exlo = n_exlo,
     level_high = Level.exhi,

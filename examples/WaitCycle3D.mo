@@ -2,14 +2,22 @@
 // Wait a cycle (section IV.C): one forced hi -> lo switch 45 us after the trigger, then
 // each switch (previous cycle - 20 us) after a hysteresis crossing of the estimated
 // rho_dot.
+// The drive levels count photons in the empty cavity at the probe frequency
+// (drive_reference = probe on both FMUs), with that reading's trigger threshold and drop
+// aperture: the reading under which the reproduction finds the paper's results
+// (docs/reproduction/README.md; the README's "What a drive level counts").
 model WaitCycle3D "C1/C2: 3D motion, closed loop (wait a cycle)"
   parameter Integer seed = 1 "the plant's random stream: one atom drop per seed";
-  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity)";
+  parameter Real n_exlo = 0.05 "drive before the trigger (photons in the empty cavity at the probe frequency)";
   AtomCavity plant(
+    drive_reference = DriveReference.probe,
+    drop_aperture = 75e-6,
     motion = Motion.three_d,
     seed = seed,
     drive = n_exlo) "the atom in the cavity; drive starts at exlo";
   FeedbackController controller(
+    drive_reference = DriveReference.probe,
+    trigger_threshold = 0.2,
     strategy = Strategy.wait_cycle,
     n_exlo = n_exlo,
     level_high = Level.hi,

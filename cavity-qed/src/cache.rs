@@ -43,7 +43,7 @@ fn key(p: &Parameters, drive: f64, intervals: usize) -> Key {
 }
 
 /// One slot per key: the first caller builds, concurrent callers for the same key wait
-/// for it instead of building the same table twice.
+/// for it instead of building the same table twice (see [`fill`] for the exception).
 type Slot = Arc<OnceLock<Result<Arc<CoefficientTable>, ParameterError>>>;
 
 fn cache() -> &'static Mutex<HashMap<Key, Slot>> {
@@ -66,8 +66,31 @@ pub fn shared_table(
         }
         map.entry(key(p, drive, intervals)).or_default().clone()
     };
-    slot.get_or_init(|| CoefficientTable::with_intervals(p, drive, intervals).map(Arc::new))
-        .clone()
+    fill(&slot, || {
+        CoefficientTable::with_intervals(p, drive, intervals).map(Arc::new)
+    })
+    .clone()
+}
+
+/// `slot`'s value, built by `build` when the slot is empty.
+///
+/// Off rayon's pool `build` runs before the slot is taken, and the first value stored is
+/// kept. A table built off the pool is solved in parallel on it, and a worker that
+/// waited on the slot meanwhile could hold, suspended on its own stack, tasks that build
+/// waits for (a worker steals other work while it waits for its own joins): both would
+/// wait forever. That happened with two threads meeting the same drive nodes. On a
+/// worker builds are serial (see `table::nodes`), so waiting for one there is safe, and
+/// concurrent callers on the pool still build a table once. Builds are deterministic, so
+/// which of two racing values is kept does not matter.
+pub fn fill<T>(slot: &OnceLock<T>, build: impl FnOnce() -> T) -> &T {
+    if let Some(v) = slot.get() {
+        return v;
+    }
+    if rayon::current_thread_index().is_none() {
+        let v = build();
+        return slot.get_or_init(|| v);
+    }
+    slot.get_or_init(build)
 }
 
 type SurfaceKey = [u64; 9];

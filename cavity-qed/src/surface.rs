@@ -51,7 +51,7 @@
 //! contiguous, 1.5 kB), |⟨a⟩|² (every sample's ideal transmission) likewise, the others
 //! (U, ⟨a†a⟩) from the tables when asked for.
 
-use crate::cache::shared_table;
+use crate::cache::{fill, shared_table};
 use crate::fock::FockChoice;
 use crate::params::{validate_drive, DriveReference, ParameterError, Parameters, MAX_DRIVE};
 use crate::table::{CoefficientTable, Coefficients, Interval, LANES, NQ};
@@ -273,15 +273,16 @@ impl CoefficientSurface {
     }
 
     fn node_table(&self, j: usize) -> Result<&Arc<CoefficientTable>, ParameterError> {
-        self.tables[j]
-            .get_or_init(|| {
-                let table = shared_table(&self.p, self.nodes[j], self.intervals)?;
-                let mut latest = self.interleaved.lock().unwrap_or_else(|e| e.into_inner());
-                *latest = Arc::new(latest.with(j, &table));
-                Ok(table)
-            })
-            .as_ref()
-            .map_err(Clone::clone)
+        // Two racing builds (off the pool, see `fill`) both interleave node j: the same
+        // values, written twice.
+        fill(&self.tables[j], || {
+            let table = shared_table(&self.p, self.nodes[j], self.intervals)?;
+            let mut latest = self.interleaved.lock().unwrap_or_else(|e| e.into_inner());
+            *latest = Arc::new(latest.with(j, &table));
+            Ok(table)
+        })
+        .as_ref()
+        .map_err(Clone::clone)
     }
 
     /// A node table known to be built.

@@ -213,3 +213,37 @@ fn a_plant_with_a_drive_changing_every_step_is_deterministic_and_restorable() {
     let (c, _) = run(Some((100, saved.unwrap())));
     assert_eq!(&a[100..], &c[..]);
 }
+
+#[test]
+fn threads_meeting_the_same_nodes_never_wait_on_each_other_forever() {
+    // Off the pool, a table is solved in parallel on it; a worker that waited for that
+    // table's slot while holding the build's tasks on its stack hung two tests of this
+    // file for good. Here, for several fresh cavities (fresh tables), one thread builds
+    // a stencil of nodes in parallel while another asks for the same nodes one by one,
+    // directly and through the surface, at once; all must finish.
+    let (done, finished) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for k in 0..6 {
+            let p = Parameters {
+                waist: 14e-6 * (1.0 + 1e-3 * (k + 1) as f64),
+                ..Parameters::default()
+            };
+            let surface = shared_surface(&p, 40).unwrap();
+            let nodes = drive_nodes(&p);
+            let between = 0.5 * (nodes[9] + nodes[10]);
+            std::thread::scope(|s| {
+                s.spawn(|| surface.at_drive(between).unwrap());
+                s.spawn(|| {
+                    for &n in &nodes[6..14] {
+                        shared_table(&p, n, 40).unwrap();
+                        surface.at_drive(n).unwrap();
+                    }
+                });
+            });
+        }
+        done.send(()).unwrap();
+    });
+    finished
+        .recv_timeout(std::time::Duration::from_secs(300))
+        .expect("two threads building the same drive nodes waited on each other forever");
+}

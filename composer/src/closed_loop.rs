@@ -45,7 +45,7 @@ impl LoopConfig {
             .map_err(|e| format!("the plant's coefficient surface: {e}"))?;
         for level in controller.reachable_levels() {
             surface
-                .at_drive(controller.drive(level))
+                .at_drive(plant.cavity.resonant_drive(controller.drive(level)))
                 .map_err(|e| format!("the plant's table for level {level}: {e}"))?;
         }
         Ok(Self {
@@ -126,6 +126,24 @@ impl Setting {
                 s
             }
         }
+    }
+
+    /// This setting with the paper's levels read as `reading` says, and that reading's
+    /// calibration (`reproduce::plan::Reading::calibration`), on plant and controller:
+    /// what the example systems and the reproduction's sets of that reading run.
+    pub fn read(self, reading: crate::reproduce::plan::Reading) -> Self {
+        let c = reading.calibration();
+        let mut s = self;
+        s.plant.cavity.drive_reference = reading.reference();
+        s.plant.detection_efficiency = c.detection_efficiency;
+        if let Some(d) = s.plant.drop.as_mut() {
+            d.aperture = c.drop_aperture;
+            d.mot_height = c.mot_height;
+            d.temperature = c.temperature;
+        }
+        s.controller.trigger_threshold = c.trigger_threshold;
+        s.controller.detection_efficiency = c.detection_efficiency;
+        s
     }
 
     /// The loop configuration: validates and builds the tables ([`LoopConfig::new`]).

@@ -52,7 +52,7 @@ fn check_and_list_describe_a_system() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(
         out.trim(),
-        "WaitCycle3D: ok: 2 components, 4 connections, 5000 steps of 1e-6 s from 0 s to 0.005 s"
+        "WaitCycle3D: ok: 2 components, 5 connections, 5000 steps of 1e-6 s from 0 s to 0.005 s"
     );
     let (code, out, err) = run(&["list", &example("WaitCycle3D"), "--set", "seed=7"]);
     assert_eq!(code, 0, "{err}");
@@ -91,7 +91,7 @@ fn run_writes_the_csv_and_one_summary_line() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        out.contains("`plant` ended the run at t = 3.9646999999999995e-4 s (397 steps); triggered at 178.0 us, dwell 218.5 us, 6 switches after the trigger"),
+        out.contains("`plant` ended the run at t = 2.7341499999999994e-4 s (274 steps); triggered at 206.0 us, dwell 67.4 us, 1 switches after the trigger"),
         "{out}"
     );
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -102,17 +102,17 @@ fn run_writes_the_csv_and_one_summary_line() {
     );
     assert_eq!(lines.next().unwrap().split(',').next(), Some("0"));
     // One row per communication point, the last at the escape.
-    assert_eq!(text.lines().count(), 1 + 397 + 1);
+    assert_eq!(text.lines().count(), 1 + 274 + 1);
     assert!(text
         .lines()
         .last()
         .unwrap()
-        .starts_with("0.00039646999999999995,"));
+        .starts_with("0.00027341499999999994,"));
     assert!(!dir.path().join("drop8.csv.part").exists());
     let svg = dir.path().join("drop8.svg");
     let (code, out, err) = run(&["plot", csv.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("398 rows"), "{out}");
+    assert!(out.contains("275 rows"), "{out}");
     assert!(out.contains("panels: rho, drive"), "{out}");
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }

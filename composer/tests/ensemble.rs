@@ -6,6 +6,7 @@
 //! runs before the Rust tests).
 
 use cavity_qed::cli::Outcome;
+use composer::reproduce::plan::Reading;
 use composer::drops::{read_rows, HEADER};
 use composer::{run_drop, Setting};
 use std::path::Path;
@@ -93,7 +94,8 @@ fn rows_equal_the_in_process_drops() {
     let tmp = tempfile::tempdir().unwrap();
     let o = ensemble(tmp.path(), "2", &[]);
     assert_eq!(o.code, 0, "{}", o.stderr);
-    let cfg = Setting::three_d().build().unwrap();
+    // The example reads the levels at the probe frequency, with that reading's calibration.
+    let cfg = Setting::three_d().read(Reading::Probe).build().unwrap();
     let rows = read_rows(&tmp.path().join("drops.csv")).unwrap();
     let mut triggered = 0;
     for r in &rows {

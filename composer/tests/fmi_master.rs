@@ -6,6 +6,7 @@
 //! runs before the Rust tests).
 
 use composer::master::Scheme;
+use composer::reproduce::plan::Reading;
 use composer::run::{run, FmuCache, RunOptions};
 use composer::system::{self, SearchPath};
 use composer::{run_drop, Setting};
@@ -27,7 +28,8 @@ fn require_fmus() {
     }
 }
 
-/// The in-process setting that the example `file` describes.
+/// The in-process setting that the example `file` describes (the examples read the
+/// paper's levels at the probe frequency, with that reading's calibration).
 fn setting(file: &str) -> Setting {
     let (mut s, strategy) = match file {
         "WaitCycle3D" => (Setting::three_d(), Strategy::WaitCycle),
@@ -48,7 +50,7 @@ fn setting(file: &str) -> Setting {
         "ConstantHi2D" => s.controller.constant_level = Level::Hi,
         _ => {}
     }
-    s
+    s.read(Reading::Probe)
 }
 
 fn compare(file: &str, seeds: std::ops::RangeInclusive<u64>, stop_time: f64) {

@@ -185,7 +185,8 @@ pub fn shared_map(cavity: &Parameters, drive: f64) -> Result<Arc<TransmissionMap
         }
         map.entry(key(cavity, drive)).or_default().clone()
     };
-    slot.get_or_init(|| {
+    // The map's build may solve a table in parallel: see `cavity_qed::cache::fill`.
+    cavity_qed::cache::fill(&slot, || {
         let samples = transmission_samples(cavity, drive)?;
         TransmissionMap::from_samples(&samples).map(Arc::new)
     })

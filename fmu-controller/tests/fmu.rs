@@ -430,7 +430,7 @@ fn bad_parameters_name_themselves() {
     );
     // Out of the declared range: rejected by the layer at the set, naming the variable.
     let f = Fmu::new();
-    assert_eq!(f.set_real("n_hi", 7.0), ERROR);
+    assert_eq!(f.set_real("n_hi", 25.0), ERROR);
     assert!(f.last().contains("n_hi"), "{}", f.last());
     assert_eq!(f.set_real("dt", -1e-6), ERROR);
     assert!(f.last().contains("dt"), "{}", f.last());
@@ -699,4 +699,87 @@ fn model_based_round_trip(particles: u32) {
     assert_eq!(g.set_state(&s), OK);
     assert_eq!(drive(&g, 300, 300), first);
     g.free_state(s);
+}
+
+#[test]
+fn the_probe_reading_builds_its_tables_at_the_converted_drives() {
+    // Levels read at the probe frequency are the same controller as their resonant
+    // equivalents read on resonance, bit for bit.
+    let probe = Parameters {
+        drive_reference: cavity_qed::params::DriveReference::Probe,
+        ..Parameters::default()
+    };
+    let to_res = |n: f64| probe.resonant_drive(n);
+    let d = Params::default();
+    let (a, b) = (Fmu::new(), Fmu::new());
+    a.set_int("drive_reference", 2);
+    for (name, n) in [("n_exlo", d.n_exlo), ("n_lo", d.n_lo), ("n_hi", d.n_hi)] {
+        assert_eq!(b.set_real(name, to_res(n)), OK);
+    }
+    a.init(0.0);
+    b.init(0.0);
+    let mut out = (Vec::new(), Vec::new());
+    for k in 0..400 {
+        let (rho, rho_dot) = atom(k);
+        let t = shared_table(&probe, to_res(d.n_exlo), DEFAULT_INTERVALS)
+            .unwrap()
+            .transmission_at(Mode::new(&probe).coupling_at_rho(rho));
+        for (f, o) in [(&a, &mut out.0), (&b, &mut out.1)] {
+            f.set_real("transmission", t);
+            f.set_real("rho_true", rho);
+            f.set_real("rho_dot_true", rho_dot);
+            assert_eq!(f.step(k as f64 * DT, DT), OK);
+            o.push((
+                f.real("rho_est").to_bits(),
+                f.int("level"),
+                f.boolean("triggered"),
+            ));
+        }
+    }
+    assert_eq!(out.0, out.1);
+    assert!(out.0.iter().any(|o| o.2), "the synthetic atom triggers");
+    // Its drive output stays in the reading's own count: n_exlo until the trigger.
+    let c = Fmu::new();
+    c.set_int("drive_reference", 2);
+    c.init(0.0);
+    assert_eq!(c.real("drive"), d.n_exlo);
+}
+
+#[test]
+fn a_level_beyond_the_converged_range_and_a_plant_on_another_reading_are_refused() {
+    // 0.7 photons at the probe frequency is 21.8 on resonance: beyond the 20 converged.
+    let f = Fmu::new();
+    f.log_all();
+    f.set_int("drive_reference", 2);
+    f.set_int("level_high", LEVEL.to_fmi(Level::ExHi));
+    f.set_int("level_low", LEVEL.to_fmi(Level::Hi));
+    f.set_real("n_exhi", 0.7);
+    assert_eq!(f.try_init(0.0), ERROR);
+    let last = f.last();
+    assert!(
+        last.contains("n_exhi = 0.7 (drive_reference = probe) is out of range")
+            && last.contains("0.641589 photons at the probe frequency"),
+        "{last}"
+    );
+    // A plant that counts its drive on resonance, connected to a probe controller.
+    let g = Fmu::new();
+    g.log_all();
+    g.set_int("drive_reference", 2);
+    g.init(0.0);
+    g.set_int("plant_drive_reference", 1);
+    assert_eq!(g.step(0.0, DT), ERROR);
+    let last = g.last();
+    assert!(
+        last.contains("the plant counts its drive as drive_reference = resonance")
+            && last.contains("this controller as drive_reference = probe")
+            && last.contains("give both FMUs the same drive_reference"),
+        "{last}"
+    );
+    // The same reading, or no plant connected (0), steps.
+    let h = Fmu::new();
+    h.init(0.0);
+    for (k, code) in [0, 1].into_iter().enumerate() {
+        h.set_int("plant_drive_reference", code);
+        assert_eq!(h.step(k as f64 * DT, DT), OK);
+    }
 }

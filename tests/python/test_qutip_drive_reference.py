@@ -7,22 +7,23 @@ probe frequency, so the drive on resonance is n_res = n (kappa^2 + dcp^2)/kappa^
 n_res converted here (nothing is taken from the Rust side):
 
 - `trap`: resonant_drive against the conversion (1e-12 relative); the depth -U(g0),
-  U(g0) = hbar int_0^g0 <X> dg by composite Gauss-Legendre quadrature (6 panels of 8
-  nodes: 1e-12 relative to 12 panels at n_res = 1.56 and 18.7) of qutip.steadystate;
+  U(g0) = hbar int_0^g0 <X> dg by composite Gauss-Legendre quadrature (4 panels of 8
+  nodes: within 6e-10 relative of 12 panels at n_res = 1.56, 2e-11 at 18.7) of
+  qutip.steadystate;
   omega_axial^2 = -U'(g0) g0 k^2/m and omega_radial^2 = -2 U'(g0) g0/(m w0^2) with
   U'(g0) = hbar <X>(g0); the peak of T(rho) = |<a>|^2 at an antinode, g = g0
-  exp(-rho^2/w0^2), over [0, 3 w0]: the largest of 61 steady states 0.05 w0 apart,
-  refined by scipy's bounded minimize_scalar between its neighbours (T is unimodal, so
-  the peak lies there). Each printed column must agree to half a unit of its last
+  exp(-rho^2/w0^2), over [0, 3 w0]: the largest of 31 steady states 0.1 w0 apart,
+  refined by scipy's bounded minimize_scalar between its neighbours (T(rho) has a
+  single maximum at these levels, so it lies there). Each printed column must agree to half a unit of its last
   printed digit plus a relative slack of 1e-8 (for the two sides' own errors and ties
   in the rounding). The CLI samples T every 1e-4 w0, rho_peak_w0's printed unit, so
   rho_peak_m is held to that same half unit;
 - `coefficients --drive-reference probe`: <a>, |<a>|^2, <a+a>, <s+s>, <X> at four held
   points g/g0 per level against qutip.steadystate (1e-6 relative, as
   test_qutip_coefficients.py), U(g0) against the quadrature above (1e-6), and at the
-  highest level D~ and beta~ at g = 0.9 g0 and g0 from qutip.correlation_2op_1t
-  integrated with Simpson's rule (1e-5; see test_qutip_coefficients.py for the
-  identities);
+  highest level D~ and beta~ at g = 0.9 g0 and g0 from qutip.correlation_2op_1t over
+  0.5 us (the slowest decay of L is 8.8e7/s there), integrated with Simpson's rule
+  (1e-5; see test_qutip_coefficients.py for the identities);
 - the same level given on resonance (`--drive 9.351775441380683`) prints the same trap
   row as `--drive 0.3 --drive-reference probe`;
 - a bad reference and a level beyond the converged range (20 photons on resonance,
@@ -125,7 +126,7 @@ def transmission(rho, n_res):
 @lru_cache(maxsize=None)
 def potential_at_g0(n_res):
     nodes, weights = np.polynomial.legendre.leggauss(8)
-    panels = 6
+    panels = 4
     h = G0 / panels
     total = 0.0
     for k in range(panels):
@@ -138,7 +139,7 @@ def potential_at_g0(n_res):
 @lru_cache(maxsize=None)
 def qutip_trap(n_res):
     slope = HBAR * steady(G0, n_res)[3]  # U'(g0)
-    grid = np.linspace(0.0, 3 * WAIST, 61)
+    grid = np.linspace(0.0, 3 * WAIST, 31)
     values = [transmission(r, n_res) for r in grid]
     i = int(np.argmax(values))
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
@@ -146,7 +147,7 @@ def qutip_trap(n_res):
         lambda r: -transmission(r, n_res),
         bounds=(lo, hi),
         method="bounded",
-        options={"xatol": 1e-6 * WAIST},
+        options={"xatol": 1e-5 * WAIST},
     )
     rho_peak, t_peak = (best.x, -best.fun) if -best.fun >= values[i] else (grid[i], values[i])
     return {
@@ -175,7 +176,9 @@ def trap_rows(drives, *extra):
     return [dict(zip(lines[0].split(","), l.split(","))) for l in lines[1:]]
 
 
+@lru_cache(maxsize=None)
 def coefficient_rows(level, gs):
+    """The CSV rows of `coefficients` at a probe level and a tuple of g/g0 (cached)."""
     out = run_cli(
         "coefficients", "--drive", str(level), "--drive-reference", "probe",
         "--g", ",".join(map(str, gs)),
@@ -236,7 +239,7 @@ def test_trap_agrees_with_qutip(probe_trap, level):
 @pytest.mark.parametrize("level", LEVELS)
 def test_coefficients_agree_with_qutip(level):
     n_res = resonant(level)
-    rows = coefficient_rows(level, HELD)
+    rows = coefficient_rows(level, tuple(HELD))
     refs = []
     for f in HELD:
         am, photons, excited, xm = steady(f * G0, n_res)
@@ -261,12 +264,13 @@ def test_coefficients_agree_with_qutip(level):
 )
 def test_diffusion_and_friction_agree_with_qutip_correlations(level, f):
     n_res, g = resonant(level), f * G0
-    _, _, _, c_ops = system(N_FOCK)
+    _, _, x, c_ops = system(N_FOCK)
     h = hamiltonian(g, n_res)
     rho = qt.steadystate(h, c_ops)
-    _, _, x, _ = system(N_FOCK)
     xm = qt.expect(x, rho).real
-    tau = np.linspace(0.0, 1.5e-6, 30001)
+    # The slowest decay rate of L here is 8.8e7/s (e^-44 by 0.5 us): what is left of
+    # C(t) - <X>^2 at the end is the integrator's tolerance, ~1e-15 relative.
+    tau = np.linspace(0.0, 0.5e-6, 10001)
     corr = qt.correlation_2op_1t(
         h, rho, tau, c_ops, x, x, options={"atol": 1e-13, "rtol": 1e-11, "nsteps": 10**7}
     )
@@ -275,7 +279,7 @@ def test_diffusion_and_friction_agree_with_qutip_correlations(level, f):
         "diffusion_s": simpson((corr - xm**2).real, x=tau),
         "friction_s2": -2.0 * simpson(tau * corr.imag, x=tau),
     }
-    row = coefficient_rows(level, [f])[0]
+    row = coefficient_rows(level, tuple(HELD))[HELD.index(f)]
     for col, value in ref.items():
         assert abs(row[col] - value) <= 1e-5 * abs(value), (
             f"level {level} (probe), g/g0 {f}, {col}: ours {row[col]:.12e}, QuTiP {value:.12e}"

@@ -1,10 +1,11 @@
 """`composer reproduce`'s statistics, recomputed independently from its data sets.
 
-A partial reproduction (a small fraction of the paper's drops) runs every data set; then,
-from each set's drops.csv alone, scipy recomputes every Mann-Whitney test of
-results.json, numpy every bootstrap interval (by its own resampling, so within the
-interval's own spread) and every lifetime ratio with its p value, and the per-set
-statistics (triggers, mean M, M', energy change).
+A partial reproduction (a small fraction of the paper's drops) runs every data set under
+both readings of the drive levels (on resonance, at the probe frequency); then, for each
+reading, from each set's drops.csv alone, scipy recomputes every Mann-Whitney test of
+that reading's results.json, numpy every bootstrap interval (by its own resampling, so
+within the interval's own spread) and every lifetime ratio with its p value, and the
+per-set statistics (triggers, mean M, M', energy change).
 """
 
 import csv
@@ -30,12 +31,18 @@ def reproduction(project_root, tmp_path_factory):
         check=True, capture_output=True, text=True,
     )
     with open(tmp / "out" / "results.json") as f:
-        results = json.load(f)
-    rows = {}
-    for s in results["sets"]:
-        with open(tmp / "data" / s["id"] / "drops.csv", newline="") as f:
-            rows[s["id"]] = list(csv.DictReader(f))
-    return tmp, results, rows
+        overview = json.load(f)
+    readings = []
+    for results in overview["readings"]:
+        name = results["reading"]
+        with open(tmp / "out" / name / "results.json") as f:
+            assert json.load(f) == results, name
+        rows = {}
+        for s in results["sets"]:
+            with open(tmp / "data" / name / s["id"] / "drops.csv", newline="") as f:
+                rows[s["id"]] = list(csv.DictReader(f))
+        readings.append((results, rows))
+    return tmp, readings
 
 
 def num(x):
@@ -67,18 +74,54 @@ def pooled(results, rows, ids, quantity):
 
 
 def test_the_report_is_written_and_says_it_is_partial(reproduction):
-    tmp, results, _ = reproduction
-    text = (tmp / "out" / "README.md").read_text()
-    assert "A partial run: 0.02" in text
-    for fig in ("fig9_m.svg", "fig10a_m_prime.svg", "fig10b_survival.svg", "fig3b_period.svg"):
-        assert (tmp / "out" / fig).stat().st_size > 1000, fig
-        assert f"]({fig})" in text
-    assert results["fraction"] == 0.02
-    assert len(results["sets"]) == 22
+    tmp, readings = reproduction
+    overview = (tmp / "out" / "README.md").read_text()
+    assert "A partial run: 0.02" in overview
+    assert [r["reading"] for r, _ in readings] == ["resonance", "probe"]
+    for results, _ in readings:
+        name = results["reading"]
+        assert f"]({name}/README.md)" in overview
+        text = (tmp / "out" / name / "README.md").read_text()
+        assert "A partial run: 0.02" in text
+        for fig in ("fig9_m.svg", "fig10a_m_prime.svg", "fig10b_survival.svg", "fig3b_period.svg"):
+            assert (tmp / "out" / name / fig).stat().st_size > 1000, fig
+            assert f"]({fig})" in text
+        assert results["fraction"] == 0.02
+        assert len(results["sets"]) == 22
+        # Every set runs with the reading's drive reference on both FMUs.
+        for s in results["sets"]:
+            with open(tmp / "data" / name / s["id"] / "summary.json") as f:
+                applied = json.load(f)["overrides"]
+            assert f"plant.drive_reference=DriveReference.{name}" in applied, s["id"]
+            assert f"controller.drive_reference=DriveReference.{name}" in applied, s["id"]
+
+
+def test_the_readings_differ_only_in_what_a_level_counts(reproduction):
+    _, readings = reproduction
+    (res, _), (probe, _) = readings
+    fraction = probe["model"]["levels"][0]["resonant_drive"] / 0.05
+    # n on resonance = n_probe (kappa^2 + dcp^2) / kappa^2 at (kappa, dcp)/2pi = (14.2, 78) MHz.
+    assert fraction == pytest.approx((14.2**2 + 78**2) / 14.2**2, rel=1e-12)
+    for a, b in zip(res["model"]["levels"], probe["model"]["levels"]):
+        assert a["drive"] == b["drive"] and a["resonant_drive"] == a["drive"]
+        assert b["resonant_drive"] == pytest.approx(b["drive"] * fraction, rel=1e-12)
+        assert b["depth_uk"] > a["depth_uk"]
+    # The same seeds under both readings.
+    assert [(s["id"], s["seed"], s["drops"]) for s in res["sets"]] == \
+        [(s["id"], s["seed"], s["drops"]) for s in probe["sets"]]
+
+
+def each_reading(reproduction):
+    _, readings = reproduction
+    return readings
 
 
 def test_set_statistics_from_the_rows(reproduction):
-    _, results, rows = reproduction
+    for results, rows in each_reading(reproduction):
+        check_set_statistics(results, rows)
+
+
+def check_set_statistics(results, rows):
     for s in results["sets"]:
         r = rows[s["id"]]
         assert len(r) == s["drops"]
@@ -92,7 +135,11 @@ def test_set_statistics_from_the_rows(reproduction):
 
 
 def test_mann_whitney_against_scipy(reproduction):
-    _, results, rows = reproduction
+    for results, rows in each_reading(reproduction):
+        check_mann_whitney(results, rows)
+
+
+def check_mann_whitney(results, rows):
     checked = 0
     for c in results["comparisons"]:
         a = pooled(results, rows, c["a"], c["quantity"])
@@ -110,7 +157,11 @@ def test_mann_whitney_against_scipy(reproduction):
 
 
 def test_bootstrap_intervals_against_numpy(reproduction):
-    _, results, rows = reproduction
+    for results, rows in each_reading(reproduction):
+        check_bootstrap(results, rows)
+
+
+def check_bootstrap(results, rows):
     rng = np.random.default_rng(5)
     for c in results["comparisons"]:
         a = np.array(pooled(results, rows, c["a"], c["quantity"]))
@@ -130,7 +181,11 @@ def test_bootstrap_intervals_against_numpy(reproduction):
 
 
 def test_lifetime_ratios(reproduction):
-    _, results, rows = reproduction
+    for results, rows in each_reading(reproduction):
+        check_lifetime_ratios(results, rows)
+
+
+def check_lifetime_ratios(results, rows):
     by_id = {s["id"]: s for s in results["sets"]}
     for l in results["lifetimes"]:
         taus = []

@@ -338,6 +338,9 @@ pub struct Results {
     /// What a level counts under the reading, in words.
     pub counts: &'static str,
     pub calibration: Calibration,
+    /// The drops' kinetic energy on arrival at the axis from the calibration's MOT height,
+    /// m g (H − y_start) / k_B \[µK\].
+    pub arrival_kinetic_uk: f64,
     /// The overrides every set of the reading carries.
     pub reading_overrides: Vec<String>,
     pub command: String,
@@ -539,6 +542,11 @@ impl Results {
             reading: r.reading,
             counts: r.reading.counts(),
             calibration: r.reading.calibration(),
+            arrival_kinetic_uk: {
+                let (p, c) = (r.reading.cavity(), r.reading.calibration());
+                let start = cavity_qed::DropDistribution::default().start_height;
+                p.mass * 9.81 * (c.mot_height - start) / K_B * 1e6
+            },
             reading_overrides: r.reading.overrides(),
             command: r.options.command.clone(),
             revision: r.options.revision.clone(),

@@ -144,8 +144,17 @@ struct Verdict {
     criterion: &'static str,
     /// The verdict in words, bold where it fails.
     verdict: String,
-    /// Whether the conclusion holds (calibrated rows count as holding).
+    /// Whether the conclusion holds.
     holds: bool,
+    /// Whether a free parameter was calibrated for it (so it is no evidence).
+    calibrated: bool,
+}
+
+impl Verdict {
+    /// Whether the row is evidence for the reading: it holds without a calibration.
+    fn evidence(&self) -> bool {
+        self.holds && !self.calibrated
+    }
 }
 
 fn verdict_word(ok: bool) -> &'static str {
@@ -188,6 +197,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
                 .join(", ")
         ),
         holds: all,
+        calibrated: false,
     });
     // 2. Triggers.
     let table_i = ["C1", "C2", "O1", "O2", "O3", "O4"];
@@ -219,6 +229,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
             100.0 * paper_frac
         ),
         holds: ok,
+        calibrated: true,
     });
     // 3. C2 dwell >= 615 us.
     let f_model = c2.dwell_ge_615us as f64 / c2.triggers.max(1) as f64;
@@ -234,6 +245,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
         criterion: "within a factor 1.5",
         verdict: verdict_word(ok).into(),
         holds: ok,
+        calibrated: false,
     });
     // 4. 3D mean trapping time.
     let dwell = mean(&c2.dwell_s);
@@ -244,6 +256,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
         criterion: "within a factor 1.5",
         verdict: verdict_word(ok).into(),
         holds: ok,
+        calibrated: false,
     });
     // 5. 3D lifetimes barely change with feedback.
     if let Some(l) = r.lifetime_ratio("C2", "O2") {
@@ -255,6 +268,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
             criterion: "ratio within 0.8–1.2",
             verdict: verdict_word(ok).into(),
             holds: ok,
+            calibrated: false,
         });
     }
     // 6. 2D M' closed ≈ 2.5 x the others.
@@ -295,6 +309,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
                 .join(", ")
         ),
         holds: all_sig,
+        calibrated: false,
     });
     // 7. 2D lifetimes.
     let tau = |id: &str| r.set(id).lifetime.tau.unwrap_or(f64::NAN);
@@ -323,6 +338,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
             verdict_word(values_ok)
         ),
         holds: order_ok && values_ok,
+        calibrated: false,
     });
     // 8. Energy.
     let e = |id: &str| &r.set(id).energy_fraction;
@@ -340,6 +356,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
         criterion: "closed loop: mean < 0 at p < 0.05; the others not",
         verdict: verdict_word(ok).into(),
         holds: ok,
+        calibrated: false,
     });
     // 9. The rho period.
     let ok = (r.median_rho_period_s / PAPER_RHO_PERIOD)
@@ -354,6 +371,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
         criterion: "within a factor 1.25",
         verdict: verdict_word(ok).into(),
         holds: ok,
+        calibrated: false,
     });
     // 10. Fig. 3b.
     let ratio: Vec<String> = r
@@ -373,6 +391,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
         criterion: "median within 0.9–1.1",
         verdict: verdict_word(follows).into(),
         holds: follows,
+        calibrated: false,
     });
     // 11. Section V.
     if let Some((sig, pv)) = above(r, &["C1"], &["O1"], "m") {
@@ -386,10 +405,69 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
             criterion: "C1 above O1, p < 0.05",
             verdict: format!("{} (p = {})", verdict_word(sig), p(Some(pv))),
             holds: sig,
+            calibrated: false,
         });
     }
-    // 12. Heating per radial period.
+    // 12–15. The paper's characteristic numbers, at hi, as it states them (ordinary
+    // frequencies and periods), each within a factor 1.25 of its range.
     let hi = r.model.level("hi");
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let within = |x: f64, lo: f64, hi: f64| x >= lo / 1.25 && x <= hi * 1.25;
+    for (paper, model, ok) in [
+        (
+            "Section II: radial oscillations at ~10–20 kHz",
+            format!(
+                "hi: {:.2} kHz (ω = {:.2} × 10⁴ /s)",
+                hi.radial_khz,
+                two_pi * hi.radial_khz / 10.0
+            ),
+            within(hi.radial_khz, 10.0, 20.0),
+        ),
+        (
+            "Section II: axial oscillations at ~1–2 MHz",
+            format!(
+                "hi: {:.3} MHz (ω = {:.2} × 10⁶ /s)",
+                hi.axial_mhz,
+                two_pi * hi.axial_mhz
+            ),
+            within(hi.axial_mhz, 1.0, 2.0),
+        ),
+        (
+            "Section IV.A: a typical orbital period τ_r ~ 100 µs",
+            format!("hi: 2π/ω_radial = {:.0} µs", 1e3 / hi.radial_khz),
+            within(1e3 / hi.radial_khz, 100.0, 100.0),
+        ),
+        (
+            "Section VI: a well depth U0 ≈ k_B × 2.5 mK (from ΔE ≈ 0.02 U0 ≈ k_B × 50 µK)",
+            format!("hi: k_B × {:.0} µK", hi.depth_uk),
+            within(hi.depth_uk, 2500.0, 2500.0),
+        ),
+    ] {
+        v.push(Verdict {
+            paper,
+            model,
+            criterion: "within a factor 1.25 of the paper's value or range",
+            verdict: verdict_word(ok).into(),
+            holds: ok,
+            calibrated: false,
+        });
+    }
+    // 16. The weak probe.
+    let exlo = r.model.level("exlo");
+    let arrival = r.arrival_kinetic_uk;
+    let ok = exlo.depth_uk < arrival;
+    v.push(Verdict {
+        paper: "Section III: the weak exlo probe detects the atom's arrival \"with minimal effect on the motion\"",
+        model: format!(
+            "exlo well k_B × {:.0} µK against the arrival kinetic energy k_B × {:.0} µK",
+            exlo.depth_uk, arrival
+        ),
+        criterion: "the exlo well shallower than the arrival kinetic energy",
+        verdict: verdict_word(ok).into(),
+        holds: ok,
+        calibrated: false,
+    });
+    // 17. Heating per radial period.
     let f = hi.heating.fraction_of_depth;
     let ok = (f / 0.02).max(0.02 / f) <= 2.0
         && (hi.heating.total_uk / 50.0).max(50.0 / hi.heating.total_uk) <= 2.0;
@@ -406,6 +484,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
         criterion: "both the fraction and the energy within a factor 2",
         verdict: verdict_word(ok).into(),
         holds: ok,
+        calibrated: false,
     });
     v
 }
@@ -624,12 +703,12 @@ fn model_numbers(w: &mut String, r: &Results) {
         w,
         "\nThe paper's statements against these numbers:\n\n\
          - \"axial oscillations at ~1–2 MHz\": the model's axial frequency at hi is {:.3} MHz; \
-         its angular frequency, {:.2} × 10⁶ /s, is in the paper's range.\n\
+         its angular frequency {:.2} × 10⁶ /s.\n\
          - \"radial oscillations ... ~10–20 kHz\": the radial frequency at hi is {:.2} kHz; \
          ω_radial = {:.2} × 10⁴ /s.\n\
          - \"a typical atomic orbital period of τ_r ~ 100 µs, corresponding to a period of \
          ~50 µs for ρ\": 1/ω_radial at hi is {:.0} µs, the small-orbit period 2π/ω_radial \
-         {:.0} µs. The measured ρ periods are below.\n\
+         {:.0} µs (its ρ period π/ω_radial). The measured ρ periods are below.\n\
          - \"ΔE per radial period ≈ 0.02 U0 ≈ k_B × 50 µK\" implies U0 ≈ k_B × 2.5 mK; the \
          model's hi well is k_B × {:.0} µK deep (0.02 U0 = k_B × {:.1} µK), its exhi well \
          k_B × {:.0} µK. The heating the model gives per radial oscillation is below.\n\
@@ -1091,13 +1170,17 @@ pub fn overview(rs: &[Results]) -> String {
         let _ = i;
         writeln!(w).unwrap();
     }
-    write!(w, "| **conclusions that hold** | |").unwrap();
+    write!(
+        w,
+        "| **conclusions that hold** | the calibrated trigger fraction not counted |"
+    )
+    .unwrap();
     for reading in &all {
         write!(
             w,
             " | **{} of {}** |",
-            reading.iter().filter(|v| v.holds).count(),
-            reading.len()
+            reading.iter().filter(|v| v.evidence()).count(),
+            reading.iter().filter(|v| !v.calibrated).count()
         )
         .unwrap();
     }
@@ -1240,8 +1323,9 @@ pub fn overview(rs: &[Results]) -> String {
     let held: Vec<(usize, &Results)> = all
         .iter()
         .zip(rs)
-        .map(|(v, r)| (v.iter().filter(|x| x.holds).count(), r))
+        .map(|(v, r)| (v.iter().filter(|x| x.evidence()).count(), r))
         .collect();
+    let of = all[0].iter().filter(|v| !v.calibrated).count();
     for (n, r) in &held {
         let hi = r.model.level("hi");
         writeln!(
@@ -1253,7 +1337,7 @@ pub fn overview(rs: &[Results]) -> String {
              {:.0} µs against ≈ 400 µs.",
             r.reading.name(),
             n,
-            all[0].len(),
+            of,
             hi.depth_uk,
             hi.depth_uk / 2500.0,
             hi.radial_khz,
@@ -1263,6 +1347,46 @@ pub fn overview(rs: &[Results]) -> String {
             r.set("H2").lifetime.tau.unwrap_or(f64::NAN) * 1e3,
             r.set("L2").lifetime.tau.unwrap_or(f64::NAN) * 1e3,
             mean(&r.set("C2").dwell_s) * 1e6
+        )
+        .unwrap();
+    }
+    // Why, from the numbers of the two readings.
+    if let [a, b] = rs {
+        let (ha, hb) = (a.model.level("hi"), b.model.level("hi"));
+        let (da, db) = (&ha.heating, &hb.heating);
+        let recoil = |h: &super::analysis::HeatingNumbers| h.recoil_uk / h.total_uk;
+        writeln!(
+            w,
+            "\nWhat separates them, at hi: the {} reading's well is {:.1} × as deep as the \
+             {} reading's (k_B × {:.0} against {:.0} µK), while the heating per radial \
+             oscillation is {:.1} × as large ({:.1} against {:.1} µK, of it {:.0} % and \
+             {:.0} % spontaneous-emission recoil, whose rate grows with the excited \
+             population and saturates) and the oscillation {:.1} × as fast ({:.0} against \
+             {:.0} µs). An atom gains {:.3} of the depth per oscillation instead of {:.3}. \
+             Everything else (the drops, the detector, the controller and its timings, the \
+             trigger rule) is the same under both.",
+            b.reading.name(),
+            hb.depth_uk / ha.depth_uk,
+            a.reading.name(),
+            hb.depth_uk,
+            ha.depth_uk,
+            db.total_uk / da.total_uk,
+            db.total_uk,
+            da.total_uk,
+            100.0 * recoil(db),
+            100.0 * recoil(da),
+            da.period_s / db.period_s,
+            db.period_s * 1e6,
+            da.period_s * 1e6,
+            db.fraction_of_depth,
+            da.fraction_of_depth
+        )
+        .unwrap();
+        writeln!(
+            w,
+            "\nAgainst the probe reading stand the words of Fig. 2's caption (\"0.3 photons \
+             in the empty cavity on resonance\"), which no number here can weigh, and the \
+             rows above that fail under it."
         )
         .unwrap();
     }
@@ -1279,7 +1403,7 @@ pub fn overview(rs: &[Results]) -> String {
              hold under it, against {} under the other{}.\n",
             r.reading.name(),
             n,
-            all[0].len(),
+            of,
             held.iter()
                 .filter(|(_, o)| o.reading != r.reading)
                 .map(|(m, _)| m.to_string())

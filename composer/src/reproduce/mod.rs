@@ -211,6 +211,19 @@ fn cycles_of(options: &Options, set: &DataSet, drops: u64) -> Result<Vec<orbit::
 /// Runs the reproduction under every reading of `options`; `progress` hears a line as
 /// each step starts.
 pub fn run(options: Options, progress: &dyn Fn(&str)) -> Result<Vec<Reproduction>, String> {
+    // The FMUs stay loaded for the whole reproduction, so the coefficient tables their
+    // libraries build once per drive level serve every set: the importer unloads a
+    // library when its last user lets go, and each ensemble would rebuild them (seconds
+    // at the probe reading's drives).
+    let mut keep = FmuCache::default();
+    for reading in &options.readings {
+        for set in &Plan::paper(*reading, options.fraction, 1.0).sets {
+            let (system, _) = load(&options, set)?;
+            for c in &system.components {
+                keep.get(&c.fmu).map_err(|e| e.to_string())?;
+            }
+        }
+    }
     options
         .readings
         .clone()

@@ -290,7 +290,10 @@ impl FeedbackController {
                         .map_or("unknown", |i| i.1)
                 };
                 Err(ModelError::new(format!(
-                    "the plant counts its drive as drive_reference = {} (plant_drive_reference                      = {code}) but this controller as drive_reference = {} ({own}): its levels                      and lookup tables would be read at the wrong drive; give both FMUs the same                      drive_reference",
+                    "the plant counts its drive as drive_reference = {} (plant_drive_reference = \
+                     {code}) but this controller as drive_reference = {} ({own}): its levels and \
+                     lookup tables would be read at the wrong drive; give both FMUs the same \
+                     drive_reference",
                     name(code),
                     self.cavity.drive_reference.name()
                 )))
