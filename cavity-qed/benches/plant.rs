@@ -74,6 +74,17 @@ fn substeps(c: &mut Criterion) {
         trapped(MotionMode::TwoD, SUBSTEPS, true),
         SUBSTEPS as u64,
     );
+    // The same level read at the probe frequency (n = 9.35 on resonance, 16 Fock states):
+    // the substep reads the same six cubics, so it should cost the same.
+    let mut probe = trapped(MotionMode::ThreeD, SUBSTEPS, true);
+    probe.cavity.drive_reference = cavity_qed::params::DriveReference::Probe;
+    bench_steps(
+        c,
+        "substep",
+        "3D trapped, dissipation, hi read at the probe",
+        probe,
+        SUBSTEPS as u64,
+    );
 }
 
 fn communication_step(c: &mut Criterion) {

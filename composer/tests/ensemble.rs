@@ -6,8 +6,8 @@
 //! runs before the Rust tests).
 
 use cavity_qed::cli::Outcome;
-use composer::reproduce::plan::Reading;
 use composer::drops::{read_rows, HEADER};
+use composer::reproduce::plan::Reading;
 use composer::{run_drop, Setting};
 use std::path::Path;
 
