@@ -15,7 +15,7 @@ equation
   connect(plant.transmission, controller.transmission);
   connect(plant.rho, controller.rho_true);
   connect(plant.rho_dot, controller.rho_dot_true);
-  connect(controller.drive, plant.drive);
+  connect(controller.drive, plant.drive); connect(plant.drive_reference_code, controller.plant_drive_reference);
   annotation(experiment(StartTime = 0, StopTime = 1e-3, Interval = 1e-6));
 end T;
 "#;
@@ -435,12 +435,12 @@ fn an_unconnected_input_is_a_warning() {
 fn values_outside_min_max() {
     case(
         "drive = n_exlo",
-        "drive = 7",
+        "drive = 25",
         Kind::OutOfRange,
-        "7",
+        "25",
         0,
-        "`plant.drive` = 7 is outside its range [0, 5]",
-        "AtomCavity declares `drive` in [0, 5]",
+        "`plant.drive` = 25 is outside its range [0, 20]",
+        "AtomCavity declares `drive` in [0, 20]",
     );
     case(
         "drive = n_exlo",

@@ -91,6 +91,10 @@ fn closed_loops_step_the_plant_first_and_feed_every_controller_input() {
             ("plant.rho", "controller.rho_true"),
             ("plant.rho_dot", "controller.rho_dot_true"),
             ("controller.drive", "plant.drive"),
+            (
+                "plant.drive_reference_code",
+                "controller.plant_drive_reference",
+            ),
         ];
         let expect: Vec<(String, String)> = expect
             .iter()
@@ -147,6 +151,22 @@ fn each_data_set_sets_its_protocol() {
         assert_eq!(
             real(&s, "plant", "drive"),
             real(&s, "controller", "n_exlo"),
+            "{name}"
+        );
+        // The paper's data sets read its levels at the probe frequency, with the
+        // calibration the reproduction uses for that reading.
+        let c = composer::reproduce::plan::Reading::Probe.calibration();
+        for who in ["plant", "controller"] {
+            assert_eq!(item(&s, who, "drive_reference"), "probe", "{name} {who}");
+        }
+        assert_eq!(
+            real(&s, "controller", "trigger_threshold"),
+            c.trigger_threshold,
+            "{name}"
+        );
+        assert_eq!(
+            real(&s, "plant", "drop_aperture"),
+            c.drop_aperture,
             "{name}"
         );
     }
