@@ -342,7 +342,7 @@ def test_bad_parameter_fails_initialisation_with_its_name(md, unzipdir, vr):
         assert "slope_window" in inst.last() and "whole number of samples" in inst.last()
     with Instance(md, unzipdir) as inst:
         with pytest.raises(FMICallException):
-            inst.fmu.setReal([vr["n_hi"]], [9.0])
+            inst.fmu.setReal([vr["n_hi"]], [25.0])
         assert '"n_hi"' in inst.last() and "outside its range" in inst.last()
 
 

@@ -22,7 +22,7 @@ def test_exported_ssd_validates_and_carries_the_system(project_root, tmp_path, s
     ssd = read_ssd(str(out), validate=True)
     assert ssd.name == system
     assert [e.name for e in ssd.system.elements] == ["plant", "controller"]
-    assert len(ssd.system.connections) == 4
+    assert len(ssd.system.connections) == 5
     with zipfile.ZipFile(out) as z:
         for t in ["AtomCavity", "FeedbackController"]:
             assert z.read(f"resources/{t}.fmu") == (project_root / "target" / "fmu" / f"{t}.fmu").read_bytes()
