@@ -433,7 +433,7 @@ fn verdicts(r: &Results) -> Vec<Verdict> {
             within(hi.axial_mhz, 1.0, 2.0),
         ),
         (
-            "Section IV.A: a typical orbital period τ_r ~ 100 µs",
+            "Section IV: a typical atomic orbital period τ_r ~ 100 µs",
             format!("hi: 2π/ω_radial = {:.0} µs", 1e3 / hi.radial_khz),
             within(1e3 / hi.radial_khz, 100.0, 100.0),
         ),
