@@ -10,7 +10,7 @@
 //!   fresh model ([`crate::Model::new`]), so a model's defaults and its FMU's start values
 //!   cannot disagree;
 //! * fmi2Get*/fmi2Set*: the export layer calls the row's getter and setter;
-//! * the README's variable tables (`cargo xtask readme`).
+//! * the variable tables of docs/fmus.md (`cargo xtask readme`).
 //!
 //! ```ignore
 //! use fmi2_export::variables::{Rows, Variable};

@@ -35,7 +35,7 @@ fn main() -> Result<()> {
                  fmu                                              build target/fmu/*.fmu\n  \
                  golden [--update]                                rewrite modelDescription/golden/ from the declarations;\n\
                  \x20                                                  --update also the golden runs (composer/tests/golden/)\n  \
-                 readme                                           rewrite the README's variable tables from the declarations\n  \
+                 readme                                           rewrite docs/fmus.md's variable tables from the declarations\n  \
                  reproduce [ARGS]                                 the reproduction report: docs/reproduction/ (ARGS to composer reproduce)\n  \
                  leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
                  \x20                                                  cycle every FMU natively and under valgrind: no leak"

@@ -1,13 +1,13 @@
-//! The README's FMU variable tables, generated from the declarations: `cargo xtask readme`
+//! The FMU variable tables of docs/fmus.md, generated from the declarations: `cargo xtask readme`
 //! rewrites the text between `<!-- variables:NAME -->` and `<!-- /variables:NAME -->`,
-//! and a test fails when the README is stale (values, not only names).
+//! and a test fails when they are stale (values, not only names).
 
 use crate::fmu::FMUS;
 use anyhow::{bail, Context, Result};
 use model_description::{Causality, ModelDescription, ScalarVariable, VarKind};
 use std::path::Path;
 
-/// The models whose tables the README carries (the example FMU is the layer's test model).
+/// The models whose tables docs/fmus.md carries (the example FMU is the layer's test model).
 const DOCUMENTED: &[&str] = &["AtomCavity", "FeedbackController"];
 
 /// The Markdown table of one model's variables (time left out).
@@ -122,7 +122,7 @@ fn shown(x: f64, unit: Option<&str>) -> String {
     .replace(" m/s2", " m/s²")
 }
 
-/// The README with every generated table replaced; errors name a missing marker.
+/// docs/fmus.md with every generated table replaced; errors name a missing marker.
 pub fn regenerate(readme: &str) -> Result<String> {
     let mut out = readme.to_string();
     for spec in FMUS {
@@ -136,7 +136,7 @@ pub fn regenerate(readme: &str) -> Result<String> {
         );
         let (Some(a), Some(b)) = (out.find(&open), out.find(&close)) else {
             bail!(
-                "README.md lacks the markers {open:?} … {close:?} around the {} table",
+                "docs/fmus.md lacks the markers {open:?} … {close:?} around the {} table",
                 md.model_name
             );
         };
@@ -145,17 +145,17 @@ pub fn regenerate(readme: &str) -> Result<String> {
     Ok(out)
 }
 
-/// `cargo xtask readme`: rewrites the README's variable tables.
+/// `cargo xtask readme`: rewrites the variable tables of docs/fmus.md.
 pub fn run(root: &Path) -> Result<()> {
-    let path = root.join("README.md");
+    let path = root.join("docs/fmus.md");
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let new = regenerate(&text)?;
     if new != text {
         std::fs::write(&path, new)?;
-        println!("xtask: readme: rewrote the variable tables of README.md");
+        println!("xtask: readme: rewrote the variable tables of docs/fmus.md");
     } else {
-        println!("xtask: readme: README.md is current");
+        println!("xtask: readme: docs/fmus.md is current");
     }
     Ok(())
 }
@@ -164,12 +164,12 @@ pub fn run(root: &Path) -> Result<()> {
 mod tests {
     #[test]
     fn readme_variable_tables_are_current() {
-        let path = crate::workspace_root().join("README.md");
+        let path = crate::workspace_root().join("docs/fmus.md");
         let text = std::fs::read_to_string(path).unwrap();
         let new = super::regenerate(&text).unwrap();
         assert!(
             new == text,
-            "README.md's variable tables differ from the FMUs' declarations: run `cargo xtask \
+            "docs/fmus.md's variable tables differ from the FMUs' declarations: run `cargo xtask \
              readme` and commit the result"
         );
     }

@@ -121,7 +121,7 @@ pub fn report(r: &Results) -> String {
         w,
         "This file, its figures and `results.json` (every number here) are written by the \
          command above and never edited by hand. The paper is Lynn, Birnbaum & Kimble (2005); \
-         the model and its conventions are described in the project's README. Each data set \
+         the model and its conventions are described in the project's docs/physics.md. Each data set \
          is an example system run as an ensemble through the FMI master (`composer ensemble`), \
          its drops on their own seeds (listed in [Data sets](#data-sets-and-seeds)).\n"
     )
@@ -518,7 +518,7 @@ fn table_one(w: &mut String, r: &Results) {
          estimate with its 95 % interval (ms). N3, P3 and M3 are beyond the paper: the naive \
          rule (switch at each crossing), perfect sensing (the true ρ̇) and the model-based \
          estimator (a particle filter in the model's own potential, 256 particles; the \
-         README's section on it).\n"
+         docs/physics.md's section on it).\n"
     )
     .unwrap();
     writeln!(
@@ -953,7 +953,7 @@ fn free_parameters(w: &mut String, r: &Results) {
     writeln!(
         w,
         "The paper does not state these; each value under this reading, and how it was \
-         chosen (the README's model section has the derivations and the commands):\n\n\
+         chosen (docs/physics.md has the derivations and the commands):\n\n\
          | parameter | value | how it was chosen |\n|---|---|---|\n\
          | MOT height, temperature | {:.1} mm, {:.0} µK | the energy budget: the arrival kinetic energy m·g·(H − y_start) ≈ k_B × {:.0} µK lies below the hi well depth (k_B × {:.0} µK); the same drops under both readings |\n\
          | drop aperture | {:.0} µm | calibrated so that about 27 % of the 3D drops trigger, as in Table I (here {} of C2's drops) |\n\

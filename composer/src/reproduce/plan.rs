@@ -23,7 +23,7 @@ pub enum Reading {
     Probe,
 }
 
-/// The free parameters a reading is calibrated with (README: "The free parameters"),
+/// The free parameters a reading is calibrated with (docs/physics.md, "Calibration status"),
 /// set explicitly on every one of its sets.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Calibration {
@@ -89,7 +89,7 @@ impl Reading {
     }
 
     /// The calibration of the free parameters under this reading (each measured; the
-    /// README's "The free parameters" gives the commands).
+    /// docs/physics.md's "Calibration status" gives the commands).
     pub fn calibration(self) -> Calibration {
         let drops = Calibration {
             trigger_threshold: 0.02,

@@ -72,7 +72,7 @@ pub enum Command {
 /// A system file and where its FMUs are found.
 #[derive(Debug, Args)]
 pub struct SystemArgs {
-    /// The system file (a Modelica model; see the README's "System language")
+    /// The system file (a Modelica model; see docs/composer.md)
     #[arg(value_name = "SYSTEM.mo")]
     pub system: PathBuf,
     /// A folder searched for a component type's FMU (`<Type>.fmu` or an unpacked
