@@ -417,7 +417,7 @@ fn set_stats(r: &super::SetResult) -> SetStats {
         id: s.id,
         label: s.label.clone(),
         system: s.system,
-        overrides: s.own_overrides().to_vec(),
+        overrides: s.overrides.clone(),
         group: s.group,
         role: s.role,
         paper: s.paper,

@@ -936,7 +936,8 @@ fn trigger_noise(r: &Results) -> f64 {
     let eta = r.calibration.detection_efficiency;
     let k = p.kappa * eta * super::analysis::SAMPLE;
     let t = r.model.level("exlo").transmission_empty;
-    let alpha = 1.0 - (-2.0 * std::f64::consts::PI * 10e3 * super::analysis::SAMPLE).exp();
+    let cutoff = feedback::Params::default().trigger_cutoff;
+    let alpha = 1.0 - (-2.0 * std::f64::consts::PI * cutoff * super::analysis::SAMPLE).exp();
     ((t / k + 0.25 / (k * k)) * alpha / (2.0 - alpha)).sqrt()
 }
 

@@ -89,7 +89,7 @@ fn load(options: &Options, set: &DataSet) -> Result<(System, String), String> {
     let catalog = SearchPath::standard(&path, &options.fmu_path);
     let mut s =
         system::load(&path, &catalog).map_err(|d| format!("{}: {}", set.id, d.render(false)))?;
-    for a in &set.overrides {
+    for a in &set.applied() {
         s.set(a)
             .map_err(|d| format!("{}: {}", set.id, d.render(false)))?;
     }
@@ -115,7 +115,7 @@ fn run_set(options: &Options, reading: Reading, set: &DataSet) -> Result<SetResu
         trajectories: 0,
     };
     let start = Instant::now();
-    let (manifest, rows) = run_ensemble(&system, &text, &set.overrides, &spec, &|_, _| {})
+    let (manifest, rows) = run_ensemble(&system, &text, &set.applied(), &spec, &|_, _| {})
         .map_err(|e| format!("{}: {e}", set.id))?;
     let wall = start.elapsed().as_secs_f64();
     let summary = crate::report::write(&out, &manifest, &rows)?;
@@ -264,7 +264,7 @@ fn run_reading(
             set.id,
             set.drops,
             set.system,
-            match set.own_overrides() {
+            match set.overrides.as_slice() {
                 [] => String::new(),
                 own => format!(" ({})", own.join(" ")),
             }

@@ -9,7 +9,7 @@
 //! seeds: a set and its twin under the other reading see the same drops.
 
 use cavity_qed::params::DriveReference;
-use cavity_qed::{CoefficientTable, Parameters};
+use cavity_qed::{CoefficientTable, Parameters, PlantParameters};
 
 /// What the paper's drive levels (0.05 / 0.15 / 0.3 / 0.6 "photons in the empty cavity")
 /// count; the reproduction runs every set under each.
@@ -91,12 +91,15 @@ impl Reading {
     /// The calibration of the free parameters under this reading (each measured; the
     /// docs/physics.md's "Calibration status" gives the commands).
     pub fn calibration(self) -> Calibration {
+        // The resonance reading's calibration is the FMUs' defaults.
+        let (plant, controller) = (PlantParameters::default(), feedback::Params::default());
+        let drop = plant.drop.unwrap_or_default();
         let drops = Calibration {
-            trigger_threshold: 0.02,
-            drop_aperture: 20e-6,
-            mot_height: 1.2e-3,
-            temperature: 10e-6,
-            detection_efficiency: 0.3,
+            trigger_threshold: controller.trigger_threshold,
+            drop_aperture: drop.aperture,
+            mot_height: drop.mot_height,
+            temperature: drop.temperature,
+            detection_efficiency: plant.detection_efficiency,
         };
         match self {
             Reading::Resonance => drops,
@@ -175,12 +178,16 @@ pub enum Role {
     ModelBased,
 }
 
-/// One data set: an example system, its overrides, its drops and first seed.
+/// One data set: an example system under a reading, its own overrides, its drops and
+/// first seed.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DataSet {
     pub id: &'static str,
     pub label: String,
     pub system: &'static str,
+    /// The reading whose calibration the set runs with ([`Reading::overrides`]).
+    pub reading: Reading,
+    /// The set's own overrides, applied after its reading's.
     pub overrides: Vec<String>,
     pub drops: u64,
     pub seed: u64,
@@ -245,15 +252,13 @@ pub fn timescale_overrides(s: f64, open_loop_period: Option<f64>) -> Vec<String>
 }
 
 impl DataSet {
-    /// The set's overrides beyond its reading's ([`Reading::overrides`]).
-    pub fn own_overrides(&self) -> &[String] {
-        let n = self.overrides.len().min(READING_OVERRIDES);
-        &self.overrides[n..]
+    /// Every override the set runs with: its reading's, then its own.
+    pub fn applied(&self) -> Vec<String> {
+        let mut all = self.reading.overrides();
+        all.extend(self.overrides.iter().cloned());
+        all
     }
 }
-
-/// How many overrides [`Reading::overrides`] gives.
-const READING_OVERRIDES: usize = 8;
 
 impl Plan {
     /// The reproduction's sets under `reading` at `fraction` of the paper's sizes, the
@@ -272,7 +277,8 @@ impl Plan {
                     id,
                     label: label.to_string(),
                     system,
-                    overrides: reading.overrides().into_iter().chain(overrides).collect(),
+                    reading,
+                    overrides,
                     drops,
                     seed,
                     group,
@@ -557,10 +563,11 @@ mod tests {
             let plan = Plan::paper(reading, 1.0, 1.0);
             let item = format!("DriveReference.{}", reading.name());
             for s in &plan.sets {
-                assert_eq!(reading.overrides().len(), READING_OVERRIDES);
-                assert_eq!(s.overrides[..8], reading.overrides()[..], "{}", s.id);
-                assert!(s.overrides[0] == format!("plant.drive_reference={item}"));
-                assert!(s.overrides[1] == format!("controller.drive_reference={item}"));
+                let applied = s.applied();
+                assert_eq!(applied[..8], reading.overrides()[..], "{}", s.id);
+                assert_eq!(applied[8..], s.overrides[..], "{}", s.id);
+                assert!(applied[0] == format!("plant.drive_reference={item}"));
+                assert!(applied[1] == format!("controller.drive_reference={item}"));
             }
         }
         // The paired sets: the same seeds under both readings.
