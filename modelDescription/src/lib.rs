@@ -19,6 +19,7 @@
 
 mod guid;
 mod read;
+mod structure;
 mod types;
 mod units;
 mod validate;
@@ -26,6 +27,7 @@ mod write;
 
 pub use guid::fnv1a_128;
 pub use read::{xml_text, ParseError, ParsedModelDescription};
+pub use structure::{DependencyKind, ModelStructure, Unknown};
 pub use types::*;
 pub use units::{known_units, si_unit};
 pub use validate::{outside_range, ValidationError};

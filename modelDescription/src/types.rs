@@ -1,5 +1,6 @@
-//! The modelDescription data model (the subset of FMI 2.0 that Co-Simulation FMUs of
-//! this project use) and builders for writing tables concisely.
+//! The modelDescription data model of FMI 2.0 Co-Simulation (§2.2: every element an
+//! importer needs; `<ModelExchange>` and variable annotations are read past) and
+//! builders for writing tables concisely.
 
 /// `causality` of a ScalarVariable (FMI 2.0 §2.2.7).
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Hash)]
@@ -50,7 +51,9 @@ xml_names!(Variability { Constant => "constant", Fixed => "fixed", Tunable => "t
     Discrete => "discrete", Continuous => "continuous" });
 xml_names!(Initial { Exact => "exact", Approx => "approx", Calculated => "calculated" });
 
-/// The type-specific part of a ScalarVariable.
+/// The type-specific part of a ScalarVariable. A variable read with a `declaredType`
+/// holds the attributes it inherits from that type (FMI 2.0 §2.2.3: the variable's own
+/// attributes override the type's), so every reader sees the attributes in force.
 #[derive(Clone, PartialEq, Debug)]
 pub enum VarKind {
     Real {
@@ -59,20 +62,41 @@ pub enum VarKind {
         max: Option<f64>,
         nominal: Option<f64>,
         start: Option<f64>,
+        /// The physical quantity (`"Length"`); variables of one quantity may be
+        /// connected even if their units differ in name.
+        quantity: Option<String>,
+        /// The unit a tool shows the value in (one of the unit's `<DisplayUnit>`s).
+        display_unit: Option<String>,
+        /// A difference of two values (a temperature difference): a unit's offset
+        /// does not apply.
+        relative_quantity: bool,
+        /// The value may grow without bound (an angle of a rotating shaft): no
+        /// relative error control on it.
+        unbounded: bool,
+        /// 1-based index of the variable this one is the derivative of.
+        derivative: Option<u32>,
+        /// Model Exchange only: the state may be re-initialised at an event.
+        reinit: bool,
     },
     Integer {
         min: Option<i32>,
         max: Option<i32>,
         start: Option<i32>,
+        quantity: Option<String>,
     },
     Boolean {
         start: Option<bool>,
     },
     /// An enumeration; in FMI 2.0 its values travel as fmi2Integer.
     Enumeration {
-        /// Name of an [`EnumerationType`] in [`ModelDescription::enumerations`].
+        /// Name of an [`EnumerationType`] in [`ModelDescription::enumerations`] (its
+        /// `declaredType`, which an enumeration must have).
         type_name: String,
         start: Option<i32>,
+        quantity: Option<String>,
+        /// Bounds narrower than the type's items, if given.
+        min: Option<i32>,
+        max: Option<i32>,
     },
     String {
         start: Option<String>,
@@ -113,6 +137,10 @@ pub struct ScalarVariable {
     /// `None`: attribute absent.
     pub initial: Option<Initial>,
     pub kind: VarKind,
+    /// The `declaredType` of a Real, Integer, Boolean or String variable: a
+    /// [`SimpleType`] of [`ModelDescription::simple_types`] (an enumeration's type is its
+    /// [`VarKind::Enumeration::type_name`]). Its attributes are already in `kind`.
+    pub declared_type: Option<String>,
 }
 
 impl ScalarVariable {
@@ -146,6 +174,12 @@ pub fn real(vr: u32, name: &str) -> ScalarVariable {
             max: None,
             nominal: None,
             start: None,
+            quantity: None,
+            display_unit: None,
+            relative_quantity: false,
+            unbounded: false,
+            derivative: None,
+            reinit: false,
         },
     )
 }
@@ -158,6 +192,7 @@ pub fn integer(vr: u32, name: &str) -> ScalarVariable {
             min: None,
             max: None,
             start: None,
+            quantity: None,
         },
     )
 }
@@ -173,6 +208,9 @@ pub fn enumeration(vr: u32, name: &str, type_name: &str) -> ScalarVariable {
         VarKind::Enumeration {
             type_name: type_name.into(),
             start: None,
+            quantity: None,
+            min: None,
+            max: None,
         },
     )
 }
@@ -195,6 +233,7 @@ fn new_var(vr: u32, name: &str, kind: VarKind) -> ScalarVariable {
         },
         initial: None,
         kind,
+        declared_type: None,
     }
 }
 
@@ -338,11 +377,20 @@ impl BaseUnit {
     }
 }
 
+/// A `<DisplayUnit>` of a unit: value_display = factor · value + offset.
+#[derive(Clone, PartialEq, Debug)]
+pub struct DisplayUnit {
+    pub name: String,
+    pub factor: f64,
+    pub offset: f64,
+}
+
 /// A `<Unit>` in `<UnitDefinitions>`.
 #[derive(Clone, PartialEq, Debug)]
 pub struct UnitDefinition {
     pub name: String,
     pub base_unit: Option<BaseUnit>,
+    pub display_units: Vec<DisplayUnit>,
 }
 
 impl UnitDefinition {
@@ -352,6 +400,7 @@ impl UnitDefinition {
         UnitDefinition {
             name: name.into(),
             base_unit: Some(base),
+            display_units: Vec::new(),
         }
     }
 }
@@ -369,6 +418,7 @@ pub struct EnumerationItem {
 pub struct EnumerationType {
     pub name: String,
     pub description: Option<String>,
+    pub quantity: Option<String>,
     pub items: Vec<EnumerationItem>,
 }
 
@@ -378,6 +428,7 @@ impl EnumerationType {
         EnumerationType {
             name: name.into(),
             description: Some(description.into()).filter(|d: &String| !d.is_empty()),
+            quantity: None,
             items: items
                 .iter()
                 .map(|(n, v, d)| EnumerationItem {
@@ -392,6 +443,57 @@ impl EnumerationType {
     pub fn contains(&self, value: i32) -> bool {
         self.items.iter().any(|i| i.value == value)
     }
+}
+
+/// A `<SimpleType>` of `<TypeDefinitions>` other than an enumeration: defaults that a
+/// variable with this `declaredType` inherits.
+#[derive(Clone, PartialEq, Debug)]
+pub struct SimpleType {
+    pub name: String,
+    pub description: Option<String>,
+    pub kind: SimpleTypeKind,
+}
+
+/// The element of a [`SimpleType`] with its attributes (FMI 2.0 §2.2.3).
+#[derive(Clone, PartialEq, Debug)]
+pub enum SimpleTypeKind {
+    Real {
+        quantity: Option<String>,
+        unit: Option<String>,
+        display_unit: Option<String>,
+        relative_quantity: bool,
+        min: Option<f64>,
+        max: Option<f64>,
+        nominal: Option<f64>,
+        unbounded: bool,
+    },
+    Integer {
+        quantity: Option<String>,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    Boolean,
+    String,
+}
+
+impl SimpleTypeKind {
+    /// The element name in modelDescription.xml, as [`VarKind::type_name`].
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            SimpleTypeKind::Real { .. } => "Real",
+            SimpleTypeKind::Integer { .. } => "Integer",
+            SimpleTypeKind::Boolean => "Boolean",
+            SimpleTypeKind::String => "String",
+        }
+    }
+}
+
+/// One `<Tool>` of `<VendorAnnotations>`, kept as written: its name and its content.
+#[derive(Clone, PartialEq, Debug)]
+pub struct ToolAnnotation {
+    pub name: String,
+    /// The XML between `<Tool name="…">` and `</Tool>`, verbatim.
+    pub xml: String,
 }
 
 /// A `<Category>` in `<LogCategories>`.
@@ -435,6 +537,8 @@ pub struct DefaultExperiment {
     pub start_time: f64,
     pub stop_time: f64,
     pub step_size: f64,
+    /// The relative tolerance an importer passes to fmi2SetupExperiment.
+    pub tolerance: Option<f64>,
 }
 
 /// Attributes of `<CoSimulation>`.
@@ -487,9 +591,12 @@ pub struct ModelDescription {
     pub co_simulation: CoSimulationCapabilities,
     pub units: Vec<UnitDefinition>,
     pub enumerations: Vec<EnumerationType>,
+    /// The Real, Integer, Boolean and String type definitions.
+    pub simple_types: Vec<SimpleType>,
     pub log_categories: Vec<LogCategory>,
     pub default_experiment: Option<DefaultExperiment>,
     pub variables: Vec<ScalarVariable>,
+    pub vendor_annotations: Vec<ToolAnnotation>,
 }
 
 impl ModelDescription {
@@ -505,13 +612,16 @@ impl ModelDescription {
             co_simulation: CoSimulationCapabilities::default(),
             units: Vec::new(),
             enumerations: Vec::new(),
+            simple_types: Vec::new(),
             log_categories: standard_log_categories(),
             default_experiment: Some(DefaultExperiment {
                 start_time: 0.0,
                 stop_time: 1e-3,
                 step_size: 1e-6,
+                tolerance: None,
             }),
             variables: Vec::new(),
+            vendor_annotations: Vec::new(),
         }
     }
 
@@ -528,6 +638,16 @@ impl ModelDescription {
     /// The enumeration type with this name.
     pub fn enumeration(&self, name: &str) -> Option<&EnumerationType> {
         self.enumerations.iter().find(|e| e.name == name)
+    }
+
+    /// The Real, Integer, Boolean or String type with this name.
+    pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {
+        self.simple_types.iter().find(|e| e.name == name)
+    }
+
+    /// The unit definition with this name.
+    pub fn unit(&self, name: &str) -> Option<&UnitDefinition> {
+        self.units.iter().find(|u| u.name == name)
     }
 
     /// 1-based indices (into `<ModelVariables>`) of the outputs, in order:

@@ -117,6 +117,15 @@ impl ModelDescription {
             ));
         }
         let mut enum_names = HashSet::new();
+        for t in &self.simple_types {
+            check_name(&mut errors, "type", &t.name);
+            if !enum_names.insert(t.name.as_str()) {
+                errors.push(ValidationError::model(format!(
+                    "type {:?} is declared twice",
+                    t.name
+                )));
+            }
+        }
         for e in &self.enumerations {
             check_name(&mut errors, "enumeration type", &e.name);
             if !enum_names.insert(e.name.as_str()) {
@@ -262,6 +271,7 @@ impl ModelDescription {
                     max,
                     nominal,
                     start,
+                    ..
                 } => {
                     if let Some(u) = unit {
                         if !units.contains(u.as_str()) {
@@ -286,10 +296,19 @@ impl ModelDescription {
                     }
                     check_range(&mut errors, v, *min, *max, *start);
                 }
-                VarKind::Integer { min, max, start } => {
+                VarKind::Integer {
+                    min, max, start, ..
+                } => {
                     check_range(&mut errors, v, *min, *max, *start);
                 }
-                VarKind::Enumeration { type_name, start } => {
+                VarKind::Enumeration {
+                    type_name,
+                    start,
+                    min,
+                    max,
+                    ..
+                } => {
+                    check_range(&mut errors, v, *min, *max, *start);
                     match self.enumeration(type_name) {
                         None => err(
                             &mut errors,
@@ -310,6 +329,25 @@ impl ModelDescription {
                     }
                 }
                 VarKind::Boolean { .. } | VarKind::String { .. } => {}
+            }
+            if let Some(t) = &v.declared_type {
+                match self.simple_type(t) {
+                    None => err(
+                        &mut errors,
+                        v,
+                        format!("declaredType \"{t}\" is not in TypeDefinitions"),
+                    ),
+                    Some(s) if s.kind.type_name() != v.kind.type_name() => err(
+                        &mut errors,
+                        v,
+                        format!(
+                            "declaredType \"{t}\" is a {} type, the variable {}",
+                            s.kind.type_name(),
+                            v.kind.type_name()
+                        ),
+                    ),
+                    Some(_) => {}
+                }
             }
         }
         if independents > 1 {
@@ -523,6 +561,9 @@ mod tests {
             var_mut(md, "method").kind = VarKind::Enumeration {
                 type_name: "Method".into(),
                 start: Some(7),
+                quantity: None,
+                min: None,
+                max: None,
             }
         });
         assert_one(e, "\"method\": start=7 is not an item");
@@ -531,13 +572,11 @@ mod tests {
     #[test]
     fn ranges_and_types() {
         let e = with(|md| {
-            var_mut(md, "k").kind = VarKind::Real {
-                unit: Some("1/s".into()),
-                min: Some(2.0),
-                max: None,
-                nominal: None,
-                start: Some(1.0),
-            }
+            var_mut(md, "k").kind = crate::real(0, "k")
+                .unit("1/s")
+                .range(Some(2.0), None)
+                .start(1.0)
+                .kind
         });
         assert_one(e, "\"k\": start=1 is outside [2, inf]");
         let e = with(|md| var_mut(md, "seed").variability = Variability::Continuous);
@@ -551,17 +590,15 @@ mod tests {
                 min: Some(5),
                 max: Some(1),
                 start: Some(3),
+                quantity: None,
             }
         });
         assert!(e.iter().any(|m| m.contains("min=5 > max=1")), "{e:?}");
         let e = with(|md| {
-            var_mut(md, "k").kind = VarKind::Real {
-                unit: None,
-                min: None,
-                max: Some(f64::INFINITY),
-                nominal: None,
-                start: Some(1.0),
-            }
+            var_mut(md, "k").kind = crate::real(0, "k")
+                .range(None, Some(f64::INFINITY))
+                .start(1.0)
+                .kind
         });
         assert_one(e, "\"k\": max=inf must be finite");
     }

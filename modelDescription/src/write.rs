@@ -121,10 +121,13 @@ impl ModelDescription {
             for u in &self.units {
                 x.push_str("    <Unit");
                 Attrs(&mut x).s("name", &u.name);
-                match &u.base_unit {
-                    None => x.push_str("/>\n"),
-                    Some(b) => {
-                        x.push_str(">\n      <BaseUnit");
+                if u.base_unit.is_none() && u.display_units.is_empty() {
+                    x.push_str("/>\n");
+                    continue;
+                }
+                x.push_str(">\n");
+                if let Some(b) = &u.base_unit {
+                        x.push_str("      <BaseUnit");
                         let mut a = Attrs(&mut x);
                         for (n, e) in [
                             ("kg", b.kg),
@@ -146,21 +149,74 @@ impl ModelDescription {
                         if b.offset != 0.0 {
                             a.f("offset", Some(b.offset));
                         }
-                        x.push_str("/>\n    </Unit>\n");
-                    }
+                        x.push_str("/>\n");
                 }
+                for d in &u.display_units {
+                    x.push_str("      <DisplayUnit");
+                    let mut a = Attrs(&mut x);
+                    a.s("name", &d.name);
+                    if d.factor != 1.0 {
+                        a.f("factor", Some(d.factor));
+                    }
+                    if d.offset != 0.0 {
+                        a.f("offset", Some(d.offset));
+                    }
+                    x.push_str("/>\n");
+                }
+                x.push_str("    </Unit>\n");
             }
             x.push_str("  </UnitDefinitions>\n");
         }
 
-        if !self.enumerations.is_empty() {
+        if !self.enumerations.is_empty() || !self.simple_types.is_empty() {
             x.push_str("  <TypeDefinitions>\n");
+            for t in &self.simple_types {
+                x.push_str("    <SimpleType");
+                Attrs(&mut x)
+                    .s("name", &t.name)
+                    .opt("description", t.description.as_deref());
+                x.push_str(">\n      <");
+                x.push_str(t.kind.type_name());
+                let mut a = Attrs(&mut x);
+                match &t.kind {
+                    SimpleTypeKind::Real {
+                        quantity,
+                        unit,
+                        display_unit,
+                        relative_quantity,
+                        min,
+                        max,
+                        nominal,
+                        unbounded,
+                    } => {
+                        a.opt("quantity", quantity.as_deref())
+                            .opt("unit", unit.as_deref())
+                            .opt("displayUnit", display_unit.as_deref());
+                        if *relative_quantity {
+                            a.b("relativeQuantity", true);
+                        }
+                        a.f("min", *min).f("max", *max).f("nominal", *nominal);
+                        if *unbounded {
+                            a.b("unbounded", true);
+                        }
+                    }
+                    SimpleTypeKind::Integer { quantity, min, max } => {
+                        a.opt("quantity", quantity.as_deref())
+                            .i("min", *min)
+                            .i("max", *max);
+                    }
+                    SimpleTypeKind::Boolean | SimpleTypeKind::String => {}
+                }
+                x.push_str("/>\n    </SimpleType>\n");
+            }
             for e in &self.enumerations {
                 x.push_str("    <SimpleType");
                 Attrs(&mut x)
                     .s("name", &e.name)
                     .opt("description", e.description.as_deref());
-                x.push_str(">\n      <Enumeration>\n");
+                x.push_str(">\n      <Enumeration");
+                Attrs(&mut x).opt("quantity", e.quantity.as_deref());
+                x.push_str(">\n");
                 for it in &e.items {
                     x.push_str("        <Item");
                     Attrs(&mut x)
@@ -191,8 +247,20 @@ impl ModelDescription {
             Attrs(&mut x)
                 .f("startTime", Some(d.start_time))
                 .f("stopTime", Some(d.stop_time))
-                .f("stepSize", Some(d.step_size));
+                .f("stepSize", Some(d.step_size))
+                .f("tolerance", d.tolerance);
             x.push_str("/>\n");
+        }
+
+        if !self.vendor_annotations.is_empty() {
+            x.push_str("  <VendorAnnotations>\n");
+            for t in &self.vendor_annotations {
+                x.push_str("    <Tool");
+                Attrs(&mut x).s("name", &t.name);
+                // Verbatim: it was read as well-formed XML content.
+                let _ = writeln!(x, ">{}</Tool>", t.xml);
+            }
+            x.push_str("  </VendorAnnotations>\n");
         }
 
         x.push_str("  <ModelVariables>\n");
@@ -216,26 +284,66 @@ impl ModelDescription {
                     max,
                     nominal,
                     start,
+                    quantity,
+                    display_unit,
+                    relative_quantity,
+                    unbounded,
+                    derivative,
+                    reinit,
                 } => {
-                    a.opt("unit", unit.as_deref())
-                        .f("min", *min)
-                        .f("max", *max)
-                        .f("nominal", *nominal)
-                        .f("start", *start);
+                    a.opt("declaredType", v.declared_type.as_deref())
+                        .opt("quantity", quantity.as_deref())
+                        .opt("unit", unit.as_deref())
+                        .opt("displayUnit", display_unit.as_deref());
+                    // Explicit when a declared type could say otherwise.
+                    let typed = v.declared_type.is_some();
+                    if *relative_quantity || typed {
+                        a.b("relativeQuantity", *relative_quantity);
+                    }
+                    a.f("min", *min).f("max", *max).f("nominal", *nominal);
+                    if *unbounded || typed {
+                        a.b("unbounded", *unbounded);
+                    }
+                    a.f("start", *start)
+                        .opt("derivative", derivative.map(|d| d.to_string()).as_deref());
+                    if *reinit {
+                        a.b("reinit", true);
+                    }
                 }
-                VarKind::Integer { min, max, start } => {
-                    a.i("min", *min).i("max", *max).i("start", *start);
+                VarKind::Integer {
+                    min,
+                    max,
+                    start,
+                    quantity,
+                } => {
+                    a.opt("declaredType", v.declared_type.as_deref())
+                        .opt("quantity", quantity.as_deref())
+                        .i("min", *min)
+                        .i("max", *max)
+                        .i("start", *start);
                 }
                 VarKind::Boolean { start } => {
+                    a.opt("declaredType", v.declared_type.as_deref());
                     if let Some(s) = start {
                         a.b("start", *s);
                     }
                 }
-                VarKind::Enumeration { type_name, start } => {
-                    a.s("declaredType", type_name).i("start", *start);
+                VarKind::Enumeration {
+                    type_name,
+                    start,
+                    quantity,
+                    min,
+                    max,
+                } => {
+                    a.s("declaredType", type_name)
+                        .opt("quantity", quantity.as_deref())
+                        .i("min", *min)
+                        .i("max", *max)
+                        .i("start", *start);
                 }
                 VarKind::String { start } => {
-                    a.opt("start", start.as_deref());
+                    a.opt("declaredType", v.declared_type.as_deref())
+                        .opt("start", start.as_deref());
                 }
             }
             x.push_str("/>\n    </ScalarVariable>\n");

@@ -86,6 +86,7 @@ fn start(md: &ModelDescription, v: &ScalarVariable) -> String {
         VarKind::Enumeration {
             type_name,
             start: Some(x),
+            ..
         } => md
             .enumeration(type_name)
             .and_then(|e| e.items.iter().find(|i| i.value == *x))

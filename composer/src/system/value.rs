@@ -224,7 +224,9 @@ pub(crate) fn start_text(kind: &VarKind, md: &ModelDescription) -> String {
         VarKind::Integer { start, .. } => start.map(|n| n.to_string()),
         VarKind::Boolean { start } => start.map(|b| b.to_string()),
         VarKind::String { start } => start.as_ref().map(|s| format!("{s:?}")),
-        VarKind::Enumeration { type_name, start } => start.map(|n| {
+        VarKind::Enumeration {
+            type_name, start, ..
+        } => start.map(|n| {
             md.enumeration(type_name)
                 .and_then(|e| e.items.iter().find(|i| i.value == n))
                 .map_or(n.to_string(), |i| format!("{type_name}.{}", i.name))

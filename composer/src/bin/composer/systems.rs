@@ -177,6 +177,7 @@ pub fn list(a: &SystemArgs) -> Result<(), Failure> {
                     VarKind::Enumeration {
                         type_name,
                         start: Some(x),
+                        ..
                     },
                 ) => c
                     .model
