@@ -157,6 +157,7 @@ fn ring_overhead(
             start: tick as f64 * H,
             stop: (tick + steps) as f64 * H,
             step: H,
+            tolerance: None,
         };
         assert_eq!(master.experiment.steps(), steps);
         let tm = master_segment(&mut master);

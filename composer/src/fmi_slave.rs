@@ -94,9 +94,18 @@ impl Slave for FmiSlave {
             .map_err(|e| slave_error(e, "fmi2SetBoolean"))
     }
 
-    fn initialize(&mut self, start: f64, stop: Option<f64>) -> Result<(), SlaveError> {
+    fn initialize(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<(), SlaveError> {
         let i = &self.inst;
-        i.setup_experiment(None, start, stop)
+        // The experiment's tolerance, else the one the FMU declares for itself (as FMPy
+        // passes it).
+        let own = i.fmu().model_description().default_experiment.as_ref();
+        let tolerance = tolerance.or(own.and_then(|d| d.tolerance));
+        i.setup_experiment(tolerance, start, stop)
             .map_err(|e| slave_error(e, "fmi2SetupExperiment"))?;
         i.enter_initialization_mode()
             .map_err(|e| slave_error(e, "fmi2EnterInitializationMode"))?;

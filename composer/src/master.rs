@@ -78,8 +78,14 @@ pub trait Slave: Send {
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), SlaveError>;
     /// Reads a variable of the given kind.
     fn get(&mut self, vr: u32, kind: Kind) -> Result<Value, SlaveError>;
-    /// Initialises for a run from `start` (parameters are set before this).
-    fn initialize(&mut self, start: f64, stop: Option<f64>) -> Result<(), SlaveError>;
+    /// Initialises for a run from `start` (parameters are set before this), with the
+    /// experiment's relative tolerance if it has one.
+    fn initialize(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<(), SlaveError>;
     /// Steps from `t` by `h`.
     fn step(&mut self, t: f64, h: f64) -> Result<Stepped, SlaveError>;
 
@@ -449,6 +455,8 @@ pub struct Experiment {
     pub start: f64,
     pub stop: f64,
     pub step: f64,
+    /// The relative tolerance passed to every slave's initialisation, if any.
+    pub tolerance: Option<f64>,
 }
 
 impl Experiment {
@@ -512,11 +520,16 @@ impl Master {
 
     /// Initialises every slave, in order.
     pub fn initialize(&mut self) -> Result<(), MasterError> {
-        let Experiment { start, stop, .. } = self.experiment;
+        let Experiment {
+            start,
+            stop,
+            tolerance,
+            ..
+        } = self.experiment;
         for i in 0..self.components.len() {
             self.components[i]
                 .slave
-                .initialize(start, Some(stop))
+                .initialize(start, Some(stop), tolerance)
                 .map_err(|e| self.fail(i, start, e))?;
         }
         Ok(())
@@ -641,7 +654,12 @@ mod tests {
                 _ => Err(SlaveError::new("fmi2GetReal", format!("no output {vr}"))),
             }
         }
-        fn initialize(&mut self, _start: f64, _stop: Option<f64>) -> Result<(), SlaveError> {
+        fn initialize(
+            &mut self,
+            _start: f64,
+            _stop: Option<f64>,
+            _tolerance: Option<f64>,
+        ) -> Result<(), SlaveError> {
             Ok(())
         }
         fn step(&mut self, t: f64, h: f64) -> Result<Stepped, SlaveError> {
@@ -692,6 +710,7 @@ mod tests {
                 start: 0.0,
                 stop: 3e-6,
                 step: 1e-6,
+                tolerance: None,
             },
         );
         (m, log)
@@ -750,6 +769,7 @@ mod tests {
             start: 0.0,
             stop: 1.0,
             step: 1e-6,
+            tolerance: None,
         };
         assert_eq!(e.steps(), 1_000_000);
         assert_eq!(e.time(e.steps()), 1.0);
@@ -757,6 +777,7 @@ mod tests {
             start: 0.0,
             stop: 2e-3,
             step: 1e-6,
+            tolerance: None,
         };
         assert_eq!(e.steps(), 2000);
     }
@@ -842,7 +863,12 @@ mod tests {
                 .cloned()
                 .ok_or_else(|| SlaveError::new("fmi2Get*", format!("no variable {vr}")))
         }
-        fn initialize(&mut self, _start: f64, _stop: Option<f64>) -> Result<(), SlaveError> {
+        fn initialize(
+            &mut self,
+            _start: f64,
+            _stop: Option<f64>,
+            _tolerance: Option<f64>,
+        ) -> Result<(), SlaveError> {
             self.refresh();
             Ok(())
         }
@@ -930,6 +956,7 @@ mod tests {
                 start: 0.0,
                 stop: 2e-6,
                 step: 1e-6,
+                tolerance: None,
             },
         );
         m.initialize().unwrap();
@@ -1051,6 +1078,7 @@ mod tests {
                 start: 0.0,
                 stop: 1e-6,
                 step: 1e-6,
+                tolerance: None,
             },
         );
         m.initialize().unwrap();
@@ -1077,6 +1105,7 @@ mod tests {
                 start: 0.0,
                 stop: 1e-6,
                 step: 1e-6,
+                tolerance: None,
             },
         );
         m.initialize().unwrap();

@@ -228,6 +228,9 @@ pub struct RunSummary {
     /// controller): its trigger time \[s\] and level changes after the trigger.
     pub trigger_time: Option<f64>,
     pub switches_after_trigger: Option<i32>,
+    /// Whether a component has those outputs at all (a system without one gets no
+    /// word about triggers).
+    pub has_trigger: bool,
 }
 
 impl RunSummary {
@@ -246,6 +249,7 @@ impl std::fmt::Display for RunSummary {
         }
         write!(f, " ({} steps)", self.steps)?;
         match (self.trigger_time, self.dwell()) {
+            _ if !self.has_trigger => {}
             (Some(t0), Some(d)) => {
                 write!(
                     f,
@@ -367,6 +371,7 @@ pub fn assemble(
             start: e.start_time,
             stop: e.stop_time,
             step: e.interval,
+            tolerance: e.tolerance,
         },
     )
 }
@@ -615,6 +620,7 @@ fn summarize(
         ended_by,
         trigger_time: None,
         switches_after_trigger: None,
+        has_trigger: false,
     };
     for (ci, c) in system.components.iter().enumerate() {
         let out = |name: &str| {
@@ -628,6 +634,7 @@ fn summarize(
         else {
             continue;
         };
+        summary.has_trigger = true;
         use crate::master::Value;
         if master.get(ci, triggered.0, triggered.1)? == Value::Boolean(true) {
             if let Value::Real(t0) = master.get(ci, time.0, time.1)? {

@@ -422,13 +422,52 @@ fn an_unconnected_input_is_a_warning() {
         &text,
         "controller",
         0,
-        "the input `controller.rho_dot_true` is not connected: its start value 0 is used",
+        "`controller`: 1 input unconnected, its start value used: rho_dot_true = 0",
         "connect it, or give it a value",
     );
     assert!(w.render(false).starts_with("Warning"));
+    // Among the others, one line, and its explanation once.
+    let shown = s.warnings.render(false);
+    assert_eq!(shown.lines().count(), 2, "{shown}");
+    assert!(
+        shown.lines().nth(1).unwrap().starts_with("  help: "),
+        "{shown}"
+    );
     // Given a value, the input is meant to stay unconnected.
     let text = text.replace("wait_cycle)", "wait_cycle, rho_dot_true = 0)");
     assert!(try_load(&text).unwrap().warnings.is_empty());
+}
+
+#[test]
+fn unconnected_inputs_are_one_line_per_component() {
+    // Every connection gone: the controller's inputs fall back to their start values (the
+    // plant's one input, its drive, is given a value).
+    let text: String = BASE
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("connect("))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let s = try_load(&text).expect("warnings do not stop the load");
+    let names: Vec<&str> = s.warnings.iter().map(|w| w.text()).collect();
+    assert_eq!(names, ["controller"], "{}", s.warnings);
+    let controller = &s.warnings.0[0].message;
+    assert!(
+        controller.starts_with("`controller`: ")
+            && controller.contains(" inputs unconnected, start values used: "),
+        "{controller}"
+    );
+    assert!(controller.contains("transmission = 0"), "{controller}");
+    let shown = s.warnings.render(false);
+    let lines: Vec<&str> = shown.lines().collect();
+    assert_eq!(lines.len(), 2, "{shown}");
+    assert!(
+        lines[0].contains(": warning: `controller`: 4 inputs"),
+        "{shown}"
+    );
+    assert!(
+        lines[1].starts_with("  help: ") && lines[1].contains("--quiet"),
+        "{shown}"
+    );
 }
 
 #[test]

@@ -146,7 +146,10 @@ impl Lines<'_> {
         if pos < self.pos {
             return 1 + self.text[..pos].iter().filter(|&&b| b == b'\n').count();
         }
-        self.line += self.text[self.pos..pos].iter().filter(|&&b| b == b'\n').count();
+        self.line += self.text[self.pos..pos]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
         self.pos = pos;
         self.line
     }
@@ -667,7 +670,8 @@ impl ModelDescription {
                 };
                 if a.tag == "Tool" {
                     let name = a.req("name").map_err(|m| at(&mut lines, m))?;
-                    s.md.vendor_annotations.push(ToolAnnotation { name, xml: inner });
+                    s.md.vendor_annotations
+                        .push(ToolAnnotation { name, xml: inner });
                 }
                 continue;
             }

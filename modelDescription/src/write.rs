@@ -127,29 +127,29 @@ impl ModelDescription {
                 }
                 x.push_str(">\n");
                 if let Some(b) = &u.base_unit {
-                        x.push_str("      <BaseUnit");
-                        let mut a = Attrs(&mut x);
-                        for (n, e) in [
-                            ("kg", b.kg),
-                            ("m", b.m),
-                            ("s", b.s),
-                            ("A", b.a),
-                            ("K", b.k),
-                            ("mol", b.mol),
-                            ("cd", b.cd),
-                            ("rad", b.rad),
-                        ] {
-                            if e != 0 {
-                                a.i(n, Some(e));
-                            }
+                    x.push_str("      <BaseUnit");
+                    let mut a = Attrs(&mut x);
+                    for (n, e) in [
+                        ("kg", b.kg),
+                        ("m", b.m),
+                        ("s", b.s),
+                        ("A", b.a),
+                        ("K", b.k),
+                        ("mol", b.mol),
+                        ("cd", b.cd),
+                        ("rad", b.rad),
+                    ] {
+                        if e != 0 {
+                            a.i(n, Some(e));
                         }
-                        if b.factor != 1.0 {
-                            a.f("factor", Some(b.factor));
-                        }
-                        if b.offset != 0.0 {
-                            a.f("offset", Some(b.offset));
-                        }
-                        x.push_str("/>\n");
+                    }
+                    if b.factor != 1.0 {
+                        a.f("factor", Some(b.factor));
+                    }
+                    if b.offset != 0.0 {
+                        a.f("offset", Some(b.offset));
+                    }
+                    x.push_str("/>\n");
                 }
                 for d in &u.display_units {
                     x.push_str("      <DisplayUnit");

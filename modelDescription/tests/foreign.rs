@@ -62,7 +62,10 @@ fn every_simple_type_kind_is_read() {
             max: Some(5)
         }
     );
-    assert_eq!(md.simple_type("Label").unwrap().kind, SimpleTypeKind::String);
+    assert_eq!(
+        md.simple_type("Label").unwrap().kind,
+        SimpleTypeKind::String
+    );
     let init = md.enumeration("Modelica.Blocks.Types.Init").unwrap();
     assert_eq!(init.quantity.as_deref(), Some("Initialisation"));
     assert_eq!(init.items.len(), 2);
@@ -73,7 +76,10 @@ fn a_declared_type_supplies_what_the_variable_does_not_give() {
     let md = typed().description;
     // Inherited whole.
     let w = var(&md, "w");
-    assert_eq!(w.declared_type.as_deref(), Some("Modelica.SIunits.AngularVelocity"));
+    assert_eq!(
+        w.declared_type.as_deref(),
+        Some("Modelica.SIunits.AngularVelocity")
+    );
     match &w.kind {
         VarKind::Real {
             unit,
@@ -161,7 +167,11 @@ fn units_with_offsets_and_display_units() {
     let k = md.unit("K").unwrap();
     assert_eq!(k.display_units.len(), 1);
     assert_eq!(
-        (k.display_units[0].name.as_str(), k.display_units[0].factor, k.display_units[0].offset),
+        (
+            k.display_units[0].name.as_str(),
+            k.display_units[0].factor,
+            k.display_units[0].offset
+        ),
         ("degC", 1.0, -273.15)
     );
     let rpm = &md.unit("rad/s").unwrap().display_units[0];
@@ -227,7 +237,9 @@ fn line_of(needle: &str) -> usize {
 fn assert_error(e: &ParseError, line: usize, fragment: &str) {
     assert_eq!(e.line, Some(line), "{e}");
     assert!(e.message.contains(fragment), "{e} lacks {fragment:?}");
-    assert!(e.to_string().starts_with(&format!("modelDescription.xml line {line}: ")));
+    assert!(e
+        .to_string()
+        .starts_with(&format!("modelDescription.xml line {line}: ")));
 }
 
 #[test]
@@ -264,42 +276,94 @@ fn a_declared_type_of_another_kind_is_refused() {
 
 #[test]
 fn structure_indices_outside_the_variables_are_refused() {
-    let e = error_of(|x| x.replace("<Unknown index=\"5\" dependencies=\"10\"/>", "<Unknown index=\"11\"/>"));
+    let e = error_of(|x| {
+        x.replace(
+            "<Unknown index=\"5\" dependencies=\"10\"/>",
+            "<Unknown index=\"11\"/>",
+        )
+    });
     assert_error(
         &e,
         line_of("<Unknown index=\"5\" dependencies=\"10\"/>"),
         "there are 10 variables",
     );
     let e = error_of(|x| x.replace("dependencies=\"4 10\"", "dependencies=\"4 0\""));
-    assert_error(&e, line_of("dependencies=\"4 10\""), "dependency 0 is not a variable index");
+    assert_error(
+        &e,
+        line_of("dependencies=\"4 10\""),
+        "dependency 0 is not a variable index",
+    );
     let e = error_of(|x| x.replace("dependencies=\"3 4\"", "dependencies=\"3\""));
-    assert_error(&e, line_of("dependencies=\"3 4\""), "1 dependencies but 2 dependenciesKind");
+    assert_error(
+        &e,
+        line_of("dependencies=\"3 4\""),
+        "1 dependencies but 2 dependenciesKind",
+    );
 }
 
 #[test]
 fn outputs_must_be_the_outputs() {
     let e = error_of(|x| x.replace("      <Unknown index=\"2\" dependencies=\"\"/>\n", ""));
-    assert_error(&e, line_of("<ModelStructure>"), "the output \"T\" (index 2) is missing");
+    assert_error(
+        &e,
+        line_of("<ModelStructure>"),
+        "the output \"T\" (index 2) is missing",
+    );
     let e = error_of(|x| {
         x.replace(
             "<Unknown index=\"2\" dependencies=\"\"/>",
             "<Unknown index=\"2\"/><Unknown index=\"3\"/>",
         )
     });
-    assert_error(&e, line_of("<Unknown index=\"2\" dependencies"), "\"dT\" has causality=\"parameter\"");
+    assert_error(
+        &e,
+        line_of("<Unknown index=\"2\" dependencies"),
+        "\"dT\" has causality=\"parameter\"",
+    );
 }
 
 #[test]
 fn malformed_values_and_elements_name_their_line() {
     let e = error_of(|x| x.replace("valueReference=\"5\"", "valueReference=\"-5\""));
-    assert_error(&e, line_of("valueReference=\"5\""), "not an unsigned 32-bit integer");
+    assert_error(
+        &e,
+        line_of("valueReference=\"5\""),
+        "not an unsigned 32-bit integer",
+    );
     let e = error_of(|x| x.replace("min=\"0.0\" nominal", "min=\"zero\" nominal"));
-    assert_error(&e, line_of("min=\"0.0\" nominal"), "<Real min=\"zero\">: not a number");
-    let e = error_of(|x| x.replace("causality=\"input\" variability=\"discrete\"", "causality=\"inputs\""));
-    assert_error(&e, line_of("causality=\"input\" variability=\"discrete\""), "causality=\"inputs\" is not one of");
-    let e = error_of(|x| x.replace("<Real unit=\"N.m\" start=\"0\"/>", "<Real unit=\"N.m\" start=\"0\"/><Real/>"));
-    assert_error(&e, line_of("<Real unit=\"N.m\""), "a second type element <Real>");
-    let e = error_of(|x| x.replace("<Real declaredType=\"Modelica.SIunits.Angle\" start=\"0\"/>", ""));
+    assert_error(
+        &e,
+        line_of("min=\"0.0\" nominal"),
+        "<Real min=\"zero\">: not a number",
+    );
+    let e = error_of(|x| {
+        x.replace(
+            "causality=\"input\" variability=\"discrete\"",
+            "causality=\"inputs\"",
+        )
+    });
+    assert_error(
+        &e,
+        line_of("causality=\"input\" variability=\"discrete\""),
+        "causality=\"inputs\" is not one of",
+    );
+    let e = error_of(|x| {
+        x.replace(
+            "<Real unit=\"N.m\" start=\"0\"/>",
+            "<Real unit=\"N.m\" start=\"0\"/><Real/>",
+        )
+    });
+    assert_error(
+        &e,
+        line_of("<Real unit=\"N.m\""),
+        "a second type element <Real>",
+    );
+    let e = error_of(|x| {
+        x.replace(
+            "<Real declaredType=\"Modelica.SIunits.Angle\" start=\"0\"/>",
+            "",
+        )
+    });
     assert!(e.message.contains("\"phi\" has no type element"), "{e}");
     let e = error_of(|x| x.replace("<String/>", "<Text/>"));
     assert_error(&e, line_of("<String/>"), "has the element <Text>");
@@ -307,7 +371,11 @@ fn malformed_values_and_elements_name_their_line() {
     assert!(e.message.contains("BooleanInput\" has no element"), "{e}");
     let e = error_of(|x| x.replacen("name=\"Gear\"", "name=\"Label\"", 1));
     // Reported at the second definition.
-    assert_error(&e, line_of("<SimpleType name=\"Label\">"), "the type \"Label\" is defined twice");
+    assert_error(
+        &e,
+        line_of("<SimpleType name=\"Label\">"),
+        "the type \"Label\" is defined twice",
+    );
     let e = error_of(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""));
     assert_error(&e, 2, "this importer reads FMI 2.0");
     // Not well-formed: the line of the fault.

@@ -90,12 +90,14 @@ impl MemoryCatalog {
         self.entries.insert(type_name.to_string(), entry);
     }
 
-    /// A catalog of `modelDescription.xml` files, each under its model's name.
+    /// A catalog of `modelDescription.xml` files, each under its modelIdentifier and its
+    /// modelName.
     pub fn from_xml_files<P: AsRef<Path>>(paths: &[P]) -> Result<Self, CatalogError> {
         let mut catalog = Self::new();
         for path in paths {
             let entry = read_fmu(path.as_ref())?;
-            catalog.insert(&entry.model.model_name.clone(), entry);
+            catalog.insert(&entry.model.model_name.clone(), entry.clone());
+            catalog.insert(&entry.model.model_identifier.clone(), entry);
         }
         Ok(catalog)
     }
@@ -184,11 +186,24 @@ pub fn standard_dirs(
 }
 
 impl Catalog for SearchPath {
+    /// The file `<type>.fmu` (or folder `<type>/`) in the first folder that has it; else
+    /// the first `.fmu` in the folders, in order, whose modelIdentifier or modelName is
+    /// the type (a file named otherwise, or a modelName such as `'Van der Pol
+    /// oscillator'`).
     fn find(&self, type_name: &str) -> Result<FmuEntry, CatalogError> {
         for dir in &self.dirs {
             for candidate in [dir.join(format!("{type_name}.fmu")), dir.join(type_name)] {
                 if candidate.exists() {
                     return self.read_cached(&candidate);
+                }
+            }
+        }
+        for dir in &self.dirs {
+            for path in fmu_files(dir) {
+                if let Ok(e) = self.read_cached(&path) {
+                    if e.model.model_identifier == type_name || e.model.model_name == type_name {
+                        return Ok(e);
+                    }
                 }
             }
         }
@@ -205,18 +220,25 @@ impl Catalog for SearchPath {
         let mut names: Vec<String> = self
             .dirs
             .iter()
-            .filter_map(|d| std::fs::read_dir(d).ok())
-            .flatten()
-            .filter_map(|e| {
-                let path = e.ok()?.path();
-                (path.extension()? == "fmu")
-                    .then(|| path.file_stem()?.to_str().map(String::from))?
-            })
+            .flat_map(|d| fmu_files(d))
+            .filter_map(|path| path.file_stem()?.to_str().map(String::from))
             .collect();
         names.sort();
         names.dedup();
         names
     }
+}
+
+/// The `.fmu` files of `dir`, sorted by name (none if it cannot be read).
+fn fmu_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| Some(e.ok()?.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "fmu") && p.is_file())
+        .collect();
+    files.sort();
+    files
 }
 
 /// Reads the model description of an FMU: a `.fmu` archive, an unpacked FMU folder, or

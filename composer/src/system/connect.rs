@@ -255,38 +255,64 @@ fn warn_unconnected(
     source: &Arc<Source>,
     diags: &mut Diagnostics,
 ) {
+    /// How many inputs one line names before "and N more".
+    const NAMED: usize = 8;
     for (i, (c, decl)) in components.iter().zip(declared).enumerate() {
-        for v in c
+        let open: Vec<String> = c
             .model
             .variables
             .iter()
             .filter(|v| v.causality == Causality::Input)
-        {
-            let given = c
-                .start_values
-                .iter()
-                .any(|s| s.value_reference == v.value_reference);
-            if given || fed.contains_key(&(i, v.value_reference)) {
-                continue;
-            }
-            let start = super::value::start_text(&v.kind, &c.model);
-            diags.push(
-                Diagnostic::error(
-                    Kind::UnconnectedInput,
-                    source,
-                    decl.name.span.clone(),
-                    format!(
-                        "the input `{}.{}` is not connected: its start value {start} is used",
-                        c.name, v.name
-                    ),
+            .filter(|v| {
+                let given = c
+                    .start_values
+                    .iter()
+                    .any(|s| s.value_reference == v.value_reference);
+                !given && !fed.contains_key(&(i, v.value_reference))
+            })
+            .map(|v| {
+                format!(
+                    "{} = {}",
+                    v.name,
+                    super::value::start_text(&v.kind, &c.model)
                 )
-                .warning()
-                .label("has an unconnected input")
-                .hint(format!(
-                    "connect it, or give it a value: `{}({} = ...)`",
-                    c.name, v.name
-                )),
-            );
-        }
+            })
+            .collect();
+        let Some(first) = open.first() else {
+            continue;
+        };
+        let message = if open.len() == 1 {
+            format!(
+                "`{}`: 1 input unconnected, its start value used: {first}",
+                c.name
+            )
+        } else {
+            let mut named = open[..open.len().min(NAMED)].join(", ");
+            if open.len() > NAMED {
+                named.push_str(&format!(", and {} more", open.len() - NAMED));
+            }
+            format!(
+                "`{}`: {} inputs unconnected, start values used: {named}",
+                c.name,
+                open.len()
+            )
+        };
+        diags.push(
+            Diagnostic::error(
+                Kind::UnconnectedInput,
+                source,
+                decl.name.span.clone(),
+                message,
+            )
+            .warning()
+            .compact()
+            .label("has unconnected inputs")
+            .hint(
+                "an input that is neither connected nor given a value keeps its start \
+                     value for the whole run; connect it, or give it a value in the \
+                     component's modification, as in `name(input = ...)` (--quiet silences \
+                     these warnings)",
+            ),
+        );
     }
 }

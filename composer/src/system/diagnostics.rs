@@ -126,6 +126,9 @@ pub struct Diagnostic {
     pub hint: Option<Box<str>>,
     /// Other places that explain this one (e.g. the first of two connections).
     pub notes: Vec<(Span, String)>,
+    /// Shown as one line among others of its kind, its hint once after them (a warning
+    /// that may come many times, such as unconnected inputs).
+    pub compact: bool,
 }
 
 impl Diagnostic {
@@ -140,6 +143,15 @@ impl Diagnostic {
             label: "".into(),
             hint: None,
             notes: Vec::new(),
+            compact: false,
+        }
+    }
+
+    /// Rendered as one line (see [`Diagnostic::compact`]).
+    pub fn compact(self) -> Self {
+        Self {
+            compact: true,
+            ..self
         }
     }
 
@@ -283,9 +295,27 @@ impl Diagnostics {
             .sort_by(|a, b| (a.source.name(), a.span.start).cmp(&(b.source.name(), b.span.start)));
     }
 
-    /// All reports as text, one after the other.
+    /// All reports as text, one after the other: each in full with its source lines,
+    /// except the compact ones, one line each and every distinct hint once after them.
     pub fn render(&self, color: bool) -> String {
-        self.iter().map(|d| d.render(color)).collect()
+        let mut out: String = self
+            .iter()
+            .filter(|d| !d.compact)
+            .map(|d| d.render(color))
+            .collect();
+        let mut hints: Vec<&str> = Vec::new();
+        for d in self.iter().filter(|d| d.compact) {
+            out.push_str(&format!("{d}\n"));
+            if let Some(h) = d.hint.as_deref() {
+                if !hints.contains(&h) {
+                    hints.push(h);
+                }
+            }
+        }
+        for h in hints {
+            out.push_str(&format!("  help: {h}\n"));
+        }
+        out
     }
 }
 

@@ -1,5 +1,6 @@
 //! `annotation(experiment(StartTime = 0, StopTime = 2e-3, Interval = 1e-6))`: the
-//! simulated interval and the communication step.
+//! simulated interval and the communication step (and `Tolerance`, the relative
+//! tolerance the FMUs' own solvers get).
 
 use super::ast::{AnnotationArg, Model};
 use super::diagnostics::{suggest, Diagnostic, Diagnostics, Kind, Source};
@@ -56,7 +57,7 @@ pub(crate) fn resolve(
         };
         values[k] = number(arg, source, env, diags);
     }
-    let [start, stop, interval, _tolerance] = values;
+    let [start, stop, interval, tolerance] = values;
     let start = start.unwrap_or(0.0);
     let misspelt = diags.len() > before;
     for (value, key) in [(stop, "StopTime"), (interval, "Interval")] {
@@ -111,10 +112,21 @@ pub(crate) fn resolve(
             );
         }
     }
+    if let Some(t) = tolerance.filter(|t| *t <= 0.0) {
+        diags.push(
+            error(
+                at("Tolerance"),
+                format!("the Tolerance {t} is not positive"),
+                "a relative tolerance > 0, such as 1e-6",
+            )
+            .label("not > 0"),
+        );
+    }
     (diags.len() == before).then_some(Experiment {
         start_time: start,
         stop_time: stop,
         interval,
+        tolerance,
     })
 }
 

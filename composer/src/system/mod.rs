@@ -126,6 +126,10 @@ pub struct Experiment {
     pub stop_time: f64,
     /// The communication step h \[s\] (`Interval`).
     pub interval: f64,
+    /// The relative tolerance every FMU gets in fmi2SetupExperiment (`Tolerance`, or
+    /// `composer run --tolerance`); `None`: each FMU's own DefaultExperiment tolerance,
+    /// and none where it declares none.
+    pub tolerance: Option<f64>,
 }
 
 impl Experiment {

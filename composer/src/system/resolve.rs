@@ -278,23 +278,40 @@ fn find_fmu(
         .label(format!("resolved to {}", path.display()))
         .hint("rebuild or replace the FMU"),
     })?;
-    if entry.model.model_name != ty.name {
+    // FMI's name of a model in code is its modelIdentifier (the binary's and, as a
+    // rule, the file's name); its modelName, quoted where it needs quotes, names it too.
+    let md = &entry.model;
+    if md.model_identifier != ty.name && md.model_name != ty.name {
         return Err(Diagnostic::error(
             Kind::BadFmu,
             source,
             ty.span.clone(),
             format!(
-                "{} is the model `{}`, not `{}`",
+                "{} is the model `{}`{}, not `{}`",
                 entry.path.display(),
-                entry.model.model_name,
+                md.model_identifier,
+                if md.model_name == md.model_identifier {
+                    String::new()
+                } else {
+                    format!(" (modelName {:?})", md.model_name)
+                },
                 ty.name
             ),
         )
         .label("this type")
-        .hint(format!(
-            "name the type `{}`, or point to the FMU of `{}`",
-            entry.model.model_name, ty.name
-        )));
+        .hint(if md.model_name == md.model_identifier {
+            format!(
+                "name the type `{}`, or point to the FMU of `{}`",
+                md.model_identifier, ty.name
+            )
+        } else {
+            format!(
+                "name the type `{}` (or `{}`), or point to the FMU of `{}`",
+                md.model_identifier,
+                super::written(&md.model_name),
+                ty.name
+            )
+        }));
     }
     Ok(entry)
 }

@@ -86,6 +86,9 @@ pub struct SystemArgs {
     /// `--sweep` is the same flag)
     #[arg(long = "set", visible_alias = "sweep", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// Print no warnings (unconnected inputs, nothing recorded); errors still print
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -95,6 +98,11 @@ pub struct RunArgs {
     /// Stop time [s], instead of the experiment annotation's StopTime
     #[arg(long, value_name = "T", value_parser = finite, allow_negative_numbers = true)]
     pub stop_time: Option<f64>,
+    /// Relative tolerance passed to every FMU's fmi2SetupExperiment, instead of the
+    /// experiment annotation's Tolerance [default: the annotation's, else each FMU's
+    /// DefaultExperiment tolerance, else none]
+    #[arg(long, value_name = "TOL", value_parser = finite)]
+    pub tolerance: Option<f64>,
     /// The CSV to write [default: SYSTEM.csv beside the system file]
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,

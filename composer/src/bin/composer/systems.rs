@@ -57,7 +57,7 @@ pub fn load_with(a: &SystemArgs, set: &[String]) -> Result<Loaded, Failure> {
         s.set(assignment)
             .map_err(|d| Failure::Usage(rendered(&d)))?;
     }
-    if !s.warnings.is_empty() {
+    if !s.warnings.is_empty() && !a.quiet {
         eprint!("{}", rendered(&s.warnings));
     }
     Ok(Loaded {
@@ -80,6 +80,16 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         }
         e.stop_time = t;
     }
+    if let Some(tol) = a.tolerance {
+        if tol <= 0.0 {
+            return Err(Failure::invalid(
+                "--tolerance",
+                tol,
+                "a relative tolerance > 0",
+            ));
+        }
+        system.experiment.tolerance = Some(tol);
+    }
     let out = a
         .out
         .clone()
@@ -93,6 +103,17 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         },
         record: a.record.clone(),
     };
+    let columns = composer::run::columns(&system, &options.record)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
+    if columns.is_empty() && !a.system.quiet {
+        eprintln!(
+            "composer: warning: nothing is recorded: no component of `{}` has an output, so \
+             {} will hold the time column alone; name what to record with --record \
+             component.variable,... (any variable: locals and parameters too)",
+            system.name,
+            out.display()
+        );
+    }
     let mut cache = FmuCache::default();
     let summary = run_to_file(&system, &mut cache, &options, &out).map_err(|e| match e {
         composer::run::RunError::Record { .. } => Failure::Usage(e.to_string()),
@@ -145,11 +166,14 @@ pub fn list(a: &SystemArgs) -> Result<(), Failure> {
     let s = load(a)?;
     let mut out = String::new();
     for c in &s.components {
+        let md = &c.model;
         out.push_str(&format!(
-            "{} : {} ({})\n",
+            "{} : {} ({}; modelIdentifier {}, modelName {:?})\n",
             c.name,
             c.type_name,
-            c.fmu.display()
+            c.fmu.display(),
+            md.model_identifier,
+            md.model_name
         ));
         out.push_str(
             "  variable                  causality            type         unit    start\n",
