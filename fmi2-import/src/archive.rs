@@ -2,6 +2,7 @@
 //! modelDescription.xml read and its binary found.
 
 use crate::error::{Error, Result};
+use crate::temp_folder;
 use model_description::ModelDescription;
 use std::path::{Component, Path, PathBuf};
 
@@ -71,15 +72,22 @@ pub fn copy_limited(
 /// (mode 0700, removed when dropped), refusing entries that would land outside it
 /// (absolute, `..`, symbolic links) and archives beyond `limits`; returns the folder and
 /// the entries' names.
+///
+/// The folder is `fmi2-import-<pid>-<pid namespace>-XXXXXX` in the temporary directory.
+/// Before it is made, folders of that naming left there by processes that no longer
+/// exist (killed by a crash in an FMU, say) are removed, best effort: never one of a
+/// live process, another user's or another pid namespace's; errors are ignored.
 pub fn unpack(fmu: &Path, limits: &Limits) -> Result<(tempfile::TempDir, Vec<String>)> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| Error::Io { path, source }
     };
+    let parent = tempfile::env::temp_dir();
+    temp_folder::sweep_stale(&parent);
     let dir = tempfile::Builder::new()
-        .prefix("fmi2-import-")
-        .tempdir()
-        .map_err(io(&std::env::temp_dir()))?;
+        .prefix(&temp_folder::prefix())
+        .tempdir_in(&parent)
+        .map_err(io(&parent))?;
     let file = std::fs::File::open(fmu).map_err(io(fmu))?;
     let zip_err = |e: zip::result::ZipError| Error::Zip {
         path: fmu.to_path_buf(),

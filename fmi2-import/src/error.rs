@@ -1,6 +1,6 @@
 //! The importer's errors, and the non-error statuses of a call.
 
-use crate::instance::LogRecord;
+use crate::logger::LogRecord;
 use fmi2_sys::*;
 use std::fmt;
 use std::path::PathBuf;

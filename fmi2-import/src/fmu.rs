@@ -2,13 +2,13 @@
 
 use crate::archive::Archive;
 use crate::error::{Error, Result};
+use crate::foreign_str::{self, ForeignStr};
 use crate::instance::{Instance, InstanceOptions};
 use crate::library::{load, Loaded};
 use fmi2_sys::Fmi2Functions;
 use libloading::os::unix::Library;
 use model_description::ModelDescription;
 use std::collections::HashMap;
-use std::ffi::CStr;
 use std::mem::ManuallyDrop;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -173,20 +173,24 @@ impl Fmu {
     /// The raw table of the 34 functions: the escape hatch for calls the safe API does
     /// not make (deliberately illegal ones in tests, say). The pointers are valid while
     /// this `Fmu` (or a clone, or an instance) lives; calling them is `unsafe` and must
-    /// follow the FMI 2.0 calling convention.
+    /// follow the FMI 2.0 calling convention. A raw call does not mark its instance as
+    /// the one in a call, so lines the FMU logs in it with a foreign
+    /// `componentEnvironment` go to [`crate::unclaimed_log`].
     pub fn functions(&self) -> &Fmi2Functions {
         &self.inner.functions
     }
 
     /// `fmi2GetVersion()` (`"2.0"` for an FMI 2.0 FMU).
     pub fn version(&self) -> String {
-        // SAFETY: takes no argument; returns null or a static NUL-terminated string.
-        unsafe { static_string((self.inner.functions.get_version)()) }
+        // SAFETY: takes no argument; the string it returns is not trusted.
+        let s = unsafe { (self.inner.functions.get_version)() };
+        static_string(s, "fmi2GetVersion")
     }
     /// `fmi2GetTypesPlatform()` (`"default"` for the standard headers).
     pub fn types_platform(&self) -> String {
         // SAFETY: as for `version`.
-        unsafe { static_string((self.inner.functions.get_types_platform)()) }
+        let s = unsafe { (self.inner.functions.get_types_platform)() };
+        static_string(s, "fmi2GetTypesPlatform")
     }
 
     /// Never closes the library, not even when the last handle drops: its code and its
@@ -198,14 +202,13 @@ impl Fmu {
     }
 }
 
-/// # Safety
-/// `s` is null or a NUL-terminated string that lives as long as the library.
-unsafe fn static_string(s: fmi2_sys::fmi2String) -> String {
-    if s.is_null() {
-        return String::new();
+/// The string a function of `call` returned, read without trusting the pointer: `""`
+/// for NULL, `<unreadable fmi2GetVersion pointer 0x..>` for garbage.
+fn static_string(s: fmi2_sys::fmi2String, call: &str) -> String {
+    match foreign_str::read(s, 4096) {
+        ForeignStr::Null => String::new(),
+        other => other.render(call),
     }
-    // SAFETY: non-null, NUL-terminated per the contract.
-    unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
 }
 
 /// The cdylib `lib<name>.so` that cargo built next to the running test, benchmark or

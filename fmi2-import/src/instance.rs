@@ -2,13 +2,11 @@
 
 use crate::error::{Error, Result, Status};
 use crate::fmu::Fmu;
+use crate::foreign_str::{self, ForeignStr};
+use crate::logger::{logger_fn, LogRecord, Registration};
 use fmi2_sys::*;
-use std::collections::VecDeque;
-use std::ffi::{c_int, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ffi::{c_int, CString};
 use std::ptr::null_mut;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard};
 
 /// How to instantiate. The defaults are an importer's usual call; the overrides of the
 /// GUID and the FMU type exist to test an FMU's checks.
@@ -42,126 +40,6 @@ impl Default for InstanceOptions {
     }
 }
 
-/// One line the FMU logged.
-#[derive(Clone, PartialEq, Eq, Debug)]
-pub struct LogRecord {
-    pub status: fmi2Status,
-    pub category: String,
-    /// The message: the format the FMU passed, with `%%` read as `%`. The logger is
-    /// declared without the variadic part (Rust cannot define C-variadic functions), so
-    /// an FMU that formats through printf directives shows its format, not the values.
-    pub message: String,
-    /// The format had a printf directive other than `%%`: an FMU that means its message
-    /// literally must double every `%` (a C importer's vsnprintf would read garbage).
-    pub has_printf_directive: bool,
-}
-
-/// The latest lines.
-#[derive(Debug)]
-struct LogBuffer {
-    lines: VecDeque<LogRecord>,
-    capacity: usize,
-}
-
-/// The logger's environment: boxed, so its address stays fixed while the instance lives.
-/// `count` is how many lines were logged in all (to tell a call's own lines): every call
-/// reads it before it starts, so it is an atomic beside the lock rather than under it,
-/// and the common call, which logs nothing, takes no lock.
-#[derive(Debug)]
-struct LogSink {
-    buffer: Mutex<LogBuffer>,
-    count: AtomicU64,
-}
-
-impl LogSink {
-    fn lock(&self) -> MutexGuard<'_, LogBuffer> {
-        self.buffer.lock().unwrap_or_else(|e| e.into_inner())
-    }
-    #[inline]
-    fn mark(&self) -> u64 {
-        self.count.load(Ordering::Acquire)
-    }
-    /// The lines logged since `mark` that are still kept.
-    fn since(&self, mark: u64) -> Vec<LogRecord> {
-        let b = self.lock();
-        let n = usize::try_from(self.count.load(Ordering::Acquire) - mark).unwrap_or(usize::MAX);
-        let skip = b.lines.len().saturating_sub(n);
-        b.lines.iter().skip(skip).cloned().collect()
-    }
-    fn last_since(&self, mark: u64) -> Option<String> {
-        let b = self.lock();
-        (self.count.load(Ordering::Acquire) > mark)
-            .then(|| b.lines.back().map(|r| r.message.clone()))
-            .flatten()
-    }
-    fn push(&self, record: LogRecord) {
-        let mut b = self.lock();
-        if b.capacity == 0 {
-            return;
-        }
-        if b.lines.len() == b.capacity {
-            b.lines.pop_front();
-        }
-        b.lines.push_back(record);
-        // Under the lock, so `since` sees the lines and the count together.
-        self.count.fetch_add(1, Ordering::Release);
-    }
-}
-
-/// # Safety
-/// `s` is null or a NUL-terminated string valid for the call.
-unsafe fn lossy(s: fmi2String) -> String {
-    if s.is_null() {
-        String::new()
-    } else {
-        // SAFETY: non-null, NUL-terminated per the contract.
-        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
-    }
-}
-
-/// The logger, declared with the fixed arguments of `fmi2CallbackLogger` only. A call
-/// through the variadic type that passes no variadic argument reaches it correctly on
-/// the platforms FMUs are built for (x86-64 System V, AArch64): fixed arguments are
-/// passed the same way in variadic and non-variadic calls, and it reads nothing else.
-unsafe extern "C" fn logger(
-    env: fmi2ComponentEnvironment,
-    _instance_name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    message: fmi2String,
-) {
-    if env.is_null() {
-        return;
-    }
-    // Nothing may unwind into the FMU.
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `env` is the LogSink box of the instance, alive until after
-        // fmi2FreeInstance; the strings are null or NUL-terminated (FMI convention).
-        let (sink, category, format) =
-            unsafe { (&*(env as *const LogSink), lossy(category), lossy(message)) };
-        let has_printf_directive = format.replace("%%", "").contains('%');
-        sink.push(LogRecord {
-            status,
-            category,
-            message: format.replace("%%", "%"),
-            has_printf_directive,
-        });
-    }));
-}
-
-fn logger_fn() -> fmi2CallbackLogger {
-    type Fixed = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-    );
-    // SAFETY: both are function pointers of one size; the call compatibility is argued
-    // at `logger`.
-    unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(logger as Fixed) }
-}
-
 /// A saved FMU state of one instance. Free it with [`Instance::free_fmu_state`]; a
 /// state not freed is released by the FMU with its instance (`fmi2FreeInstance`).
 #[derive(Debug)]
@@ -183,7 +61,9 @@ impl FmuState {
 pub struct Instance {
     c: fmi2Component,
     name: String,
-    log: Box<LogSink>,
+    /// The log, registered with the logger (its token is the `componentEnvironment`)
+    /// until after fmi2FreeInstance: fields drop after `Drop::drop`.
+    log: Registration,
     /// The FMU may keep the pointer until fmi2FreeInstance.
     _callbacks: Box<fmi2CallbackFunctions>,
     fmu: Fmu,
@@ -192,14 +72,33 @@ pub struct Instance {
 // SAFETY: the component is owned by this value alone and never used concurrently (no
 // `Sync`); the FMU keeps no thread affinity (FMUs of this project keep no thread-local
 // state, and FMI 2.0 allows calling an instance from the thread the importer chooses).
-// The logger's environment is a Mutex and an atomic.
+// The log is a Mutex and an atomic, shared with the logger's registry.
 unsafe impl Send for Instance {}
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        // Lines logged during the free with a foreign environment are this instance's.
+        let _in_call = self.log.enter_call();
         // SAFETY: a live component of this library (kept loaded by `self.fmu`), freed
-        // exactly once; the logger environment and callbacks outlive the call.
+        // exactly once; the log's registration and the callbacks outlive the call.
         unsafe { (self.fmu.functions().free_instance)(self.c) }
+    }
+}
+
+/// The longest string value [`Instance::get_string`] reads (16 MiB): a longer one, or
+/// one without a NUL in readable memory of that length, is an error.
+pub const MAX_STRING_VALUE: usize = 16 << 20;
+
+/// How a string the FMU returned is broken, for an error message.
+fn bad_string(s: &ForeignStr) -> String {
+    match s {
+        ForeignStr::Null => "a NULL string".into(),
+        ForeignStr::Unreadable(address) => {
+            format!("a string pointer into unreadable memory ({address:#x})")
+        }
+        ForeignStr::Text { .. } => {
+            format!("a string without a NUL in its first {MAX_STRING_VALUE} bytes")
+        }
     }
 }
 
@@ -265,22 +164,18 @@ impl Instance {
             .or(fmu.resource_uri())
             .map(|r| c_string(CALL, "fmuResourceLocation", r))
             .transpose()?;
-        let log = Box::new(LogSink {
-            buffer: Mutex::new(LogBuffer {
-                lines: VecDeque::new(),
-                capacity: o.log_capacity,
-            }),
-            count: AtomicU64::new(0),
-        });
+        let log = Registration::new(&o.name, o.log_capacity);
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_fn()),
             allocateMemory: Some(libc::calloc),
             freeMemory: Some(libc::free),
             stepFinished: None,
-            componentEnvironment: &*log as *const LogSink as *mut c_void,
+            // A token, not an address: the logger never dereferences it.
+            componentEnvironment: log.environment(),
         });
+        let in_call = log.enter_call();
         // SAFETY: NUL-terminated strings alive for the call (the FMU copies them); the
-        // callbacks and the logger's environment are boxed and live as long as the
+        // callbacks are boxed and, like the log's registration, live as long as the
         // returned Instance, i.e. until after fmi2FreeInstance.
         let c = unsafe {
             (fmu.functions().instantiate)(
@@ -293,10 +188,11 @@ impl Instance {
                 c_int::from(o.logging_on),
             )
         };
+        drop(in_call);
         if c.is_null() {
             return Err(Error::Instantiate {
                 model: fmu.model_description().model_name.clone(),
-                log: log.since(0),
+                log: log.sink().since(0),
             });
         }
         Ok(Instance {
@@ -309,15 +205,20 @@ impl Instance {
     }
 
     /// Runs one raw call and splits its status: an error names the call, the status and
-    /// the last line the FMU logged during it.
+    /// the last line the FMU logged during it. During the call this instance is the one
+    /// "in a call" on this thread, so lines logged with a foreign environment are its
+    /// own (a thread-local store and restore: no lock, no allocation).
     #[inline]
     fn call(
         &self,
         name: &'static str,
         f: impl FnOnce(&Fmi2Functions, fmi2Component) -> fmi2Status,
     ) -> Result<Status> {
-        let mark = self.log.mark();
-        let raw = f(self.fmu.functions(), self.c);
+        let mark = self.log.sink().mark();
+        let raw = {
+            let _in_call = self.log.enter_call();
+            f(self.fmu.functions(), self.c)
+        };
         Status::from_raw(raw).map_err(|status| self.call_error(name, status, mark))
     }
 
@@ -328,7 +229,7 @@ impl Instance {
         Error::Call {
             call,
             status,
-            last_log: self.log.last_since(mark),
+            last_log: self.log.sink().last_since(mark),
         }
     }
 
@@ -345,11 +246,12 @@ impl Instance {
 
     /// The lines kept (the latest [`InstanceOptions::log_capacity`]).
     pub fn log(&self) -> Vec<LogRecord> {
-        self.log.lock().lines.iter().cloned().collect()
+        self.log.sink().lock().lines.iter().cloned().collect()
     }
     /// The messages kept, oldest first.
     pub fn messages(&self) -> Vec<String> {
         self.log
+            .sink()
             .lock()
             .lines
             .iter()
@@ -359,6 +261,7 @@ impl Instance {
     /// The latest message, or `""`.
     pub fn last_message(&self) -> String {
         self.log
+            .sink()
             .lock()
             .lines
             .back()
@@ -366,7 +269,7 @@ impl Instance {
             .unwrap_or_default()
     }
     pub fn clear_log(&self) {
-        self.log.lock().lines.clear();
+        self.log.sink().lock().lines.clear();
     }
 
     /// fmi2SetDebugLogging; no categories means all.
@@ -452,7 +355,10 @@ impl Instance {
         }
         Ok(status)
     }
-    /// fmi2GetString: the strings, copied.
+    /// fmi2GetString: the strings, copied (invalid UTF-8 replaced). The pointers the FMU
+    /// returns are not trusted: a NULL one, one into unreadable memory, or a string
+    /// without a NUL in its first [`MAX_STRING_VALUE`] bytes is an [`Error::Protocol`]
+    /// naming the variable, never a fault.
     pub fn get_string(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<String>> {
         const CALL: &str = "fmi2GetString";
         let mut raw: Vec<fmi2String> = vec![std::ptr::null(); vrs.len()];
@@ -460,18 +366,32 @@ impl Instance {
             // SAFETY: as for get_real.
             unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) }
         })?;
-        raw.iter()
-            .map(|&p| {
-                if p.is_null() {
-                    return Err(Error::Protocol {
-                        call: CALL,
-                        what: "returned fmi2OK with a NULL string".into(),
-                    });
-                }
-                // SAFETY: a NUL-terminated string the FMU keeps valid until its next call.
-                Ok(unsafe { lossy(p) })
+        vrs.iter()
+            .zip(&raw)
+            .map(|(&vr, &p)| match foreign_str::read(p, MAX_STRING_VALUE) {
+                ForeignStr::Text {
+                    bytes,
+                    truncated: false,
+                } => Ok(String::from_utf8_lossy(&bytes).into_owned()),
+                bad => Err(Error::Protocol {
+                    call: CALL,
+                    what: format!(
+                        "returned success but {} for {}",
+                        bad_string(&bad),
+                        self.variable_label(vr)
+                    ),
+                }),
             })
             .collect()
+    }
+
+    /// `variable "name" (value reference 3)`, or the value reference alone if the model
+    /// description does not declare it.
+    fn variable_label(&self, vr: fmi2ValueReference) -> String {
+        match self.fmu.model_description().variable(vr) {
+            Some(v) => format!("variable {:?} (value reference {vr})", v.name),
+            None => format!("value reference {vr} (not in the model description)"),
+        }
     }
 
     /// One Real.
@@ -674,14 +594,26 @@ impl Instance {
         })?;
         Ok(v.map(|b| b != fmi2False))
     }
-    /// fmi2GetStringStatus (the string copied).
+    /// fmi2GetStringStatus (the string copied; NULL reads as `""`). As for
+    /// [`Instance::get_string`], an unreadable string is an [`Error::Protocol`].
     pub fn get_string_status(&self, kind: fmi2StatusKind) -> Result<Option<String>> {
-        let v = self.status_of("fmi2GetStringStatus", std::ptr::null(), |f, c, v| {
+        const CALL: &str = "fmi2GetStringStatus";
+        let v = self.status_of(CALL, std::ptr::null(), |f, c, v| {
             // SAFETY: as for get_status.
             unsafe { (f.get_string_status)(c, kind, v) }
         })?;
-        // SAFETY: null or a NUL-terminated string valid until the FMU's next call.
-        Ok(v.map(|s| unsafe { lossy(s) }))
+        v.map(|p| match foreign_str::read(p, MAX_STRING_VALUE) {
+            ForeignStr::Null => Ok(String::new()),
+            ForeignStr::Text {
+                bytes,
+                truncated: false,
+            } => Ok(String::from_utf8_lossy(&bytes).into_owned()),
+            bad => Err(Error::Protocol {
+                call: CALL,
+                what: format!("returned success but {}", bad_string(&bad)),
+            }),
+        })
+        .transpose()
     }
     /// fmi2GetStatus(fmi2DoStepStatus).
     pub fn do_step_status(&self) -> Result<Option<fmi2Status>> {

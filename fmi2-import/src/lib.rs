@@ -12,6 +12,13 @@
 //! * [`Instance`] is the safe API: every call returns a non-error [`Status`] or an
 //!   [`Error`] naming the call, the status and the last line the FMU logged during it;
 //!   the log is kept per instance; drop frees the instance.
+//! * Nothing an FMU hands back is trusted: the logger never dereferences its
+//!   `componentEnvironment` (a line with a foreign one is logged under the instance in
+//!   the call, or in [`unclaimed_log`], noted in [`LogRecord::foreign_environment`]), and
+//!   strings from the FMU (log lines, fmi2GetString values) are read without faulting
+//!   on NULL or garbage pointers.
+//! * Extraction folders are named `fmi2-import-<pid>-<pid namespace>-XXXXXX`; unpacking
+//!   removes those of dead processes (an FMU that crashes its host leaves its folder).
 //! * [`Fmu::functions`] is the raw table of the 34 functions ([`fmi2_sys::Fmi2Functions`]),
 //!   for deliberately illegal calls in tests.
 //!
@@ -28,13 +35,17 @@
 mod archive;
 mod error;
 mod fmu;
+mod foreign_str;
 mod instance;
 mod library;
+mod logger;
+mod temp_folder;
 
 pub use archive::{copy_limited, unpack, Archive, CopyError, Limits, PLATFORM};
 pub use error::{status_name, Error, RawStatus, Result, Status};
 pub use fmi2_sys as sys;
 pub use fmu::{find_cdylib, Fmu};
-pub use instance::{FmuState, Instance, InstanceOptions, LogRecord};
+pub use instance::{FmuState, Instance, InstanceOptions, MAX_STRING_VALUE};
 pub use library::{is_loaded, preload_global};
+pub use logger::{clear_unclaimed_log, unclaimed_log, LogRecord, UNCLAIMED_LOG_CAPACITY};
 pub use model_description::ModelDescription;

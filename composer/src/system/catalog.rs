@@ -294,6 +294,14 @@ pub fn read_fmu(path: &Path) -> Result<FmuEntry, CatalogError> {
     };
     let xml = model_description::xml_text(&bytes).map_err(|e| invalid(e.to_string()))?;
     let parsed = ModelDescription::from_xml(xml).map_err(|e| invalid(e.to_string()))?;
+    if parsed.description.model_identifier.is_empty() {
+        return Err(invalid(format!(
+            "`{}` has no <CoSimulation> element: it is a Model Exchange FMU, and the \
+             composer runs Co-Simulation FMUs (export it for Co-Simulation, with its \
+             solver inside)",
+            parsed.description.model_name
+        )));
+    }
     Ok(FmuEntry {
         path: path.to_path_buf(),
         model: Arc::new(parsed.description),

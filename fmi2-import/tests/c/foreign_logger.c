@@ -1,0 +1,319 @@
+/*
+ * A tiny FMI 2.0 Co-Simulation FMU that misuses its logger the way real FMUs do, for
+ * the importer's tests (fmi2-import/tests/foreign_fmu.rs compiles it with
+ * `cc -shared -fPIC -O1`). It declares the few types it needs itself.
+ *
+ * Variables: 0 k (parameter), 1 y = k * time (output); String 10 returns NULL, 11 a
+ * garbage pointer, 12 "hello", 13 a pointer into a PROT_NONE page.
+ *
+ * fmi2Instantiate (always) and fmi2DoStep (with loggingOn) log with: the
+ * componentEnvironment they were given, (void*)1, (void*)2, NULL; a NULL, a garbage and
+ * another instanceName; a NULL and a garbage category; a garbage, a PROT_NONE, a NULL
+ * message and one that runs into the PROT_NONE page without a NUL. fmi2FreeInstance and
+ * fmi2Reset log with (void*)2 and (void*)1. fmi2Instantiate with the GUID "refuse" logs
+ * with (void*)1 and returns NULL.
+ */
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef void *fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef const char *fmi2String;
+typedef char fmi2Byte;
+typedef int fmi2Status;
+typedef int fmi2Type;
+typedef int fmi2StatusKind;
+
+enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3 };
+
+typedef void (*Logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String,
+                       fmi2String, ...);
+
+typedef struct {
+    Logger logger;
+    void *(*allocateMemory)(size_t, size_t);
+    void (*freeMemory)(void *);
+    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
+    fmi2ComponentEnvironment componentEnvironment;
+} Callbacks;
+
+typedef struct {
+    Logger logger;
+    void (*freeMemory)(void *);
+    fmi2ComponentEnvironment env;
+    char name[64];
+    int logging_on;
+    double k, time, y;
+    char *pages; /* two pages: the first readable, the second PROT_NONE */
+    size_t page;
+} Model;
+
+#define GARBAGE ((const char *)1)
+
+static const char *guard(Model *m) { return m->pages + m->page; }
+
+/* Ends with "xxxxxxxx" right before the guard page, no NUL. */
+static const char *unterminated(Model *m) { return m->pages + m->page - 8; }
+
+static void misuse_logger(Model *m, const char *phase) {
+    char line[128];
+    Logger log = m->logger;
+    fmi2ComponentEnvironment env = m->env;
+#define LINE(what) (snprintf(line, sizeof line, "%s: %s", phase, what), line)
+    log(env, m->name, OK, "logAll", LINE("own environment"));
+    log((void *)1, m->name, OK, "logAll", LINE("foreign environment 1"));
+    log((void *)2, m->name, WARNING, "logAll", LINE("foreign environment 2"));
+    log(NULL, m->name, OK, "logAll", LINE("null environment"));
+    log(env, NULL, OK, "logAll", LINE("null instanceName"));
+    log(env, GARBAGE, OK, "logAll", LINE("garbage instanceName"));
+    log(env, "someone else", OK, "logAll", LINE("another instanceName"));
+    log(env, m->name, OK, NULL, LINE("null category"));
+    log(env, m->name, OK, GARBAGE, LINE("garbage category"));
+    log(env, m->name, ERROR, "logAll", GARBAGE);
+    log(env, m->name, ERROR, "logAll", guard(m));
+    log(env, m->name, ERROR, "logAll", NULL);
+    log(env, m->name, ERROR, "logAll", unterminated(m));
+#undef LINE
+}
+
+fmi2String fmi2GetTypesPlatform(void) { return "default"; }
+fmi2String fmi2GetVersion(void) { return "2.0"; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                               const fmi2String categories[]) {
+    (void)n;
+    (void)categories;
+    ((Model *)c)->logging_on = on;
+    return OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+                              fmi2String resources, const Callbacks *cb,
+                              fmi2Boolean visible, fmi2Boolean logging_on) {
+    (void)type;
+    (void)resources;
+    (void)visible;
+    if (guid && strcmp(guid, "refuse") == 0) {
+        cb->logger((void *)1, name, ERROR, "logStatusError", "instantiate: refused");
+        return NULL;
+    }
+    Model *m = cb->allocateMemory(1, sizeof(Model));
+    if (!m)
+        return NULL;
+    m->logger = cb->logger;
+    m->freeMemory = cb->freeMemory;
+    m->env = cb->componentEnvironment;
+    snprintf(m->name, sizeof m->name, "%s", name ? name : "");
+    m->logging_on = logging_on;
+    m->k = 1.0;
+    m->page = (size_t)sysconf(_SC_PAGESIZE);
+    m->pages = mmap(NULL, 2 * m->page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+                    -1, 0);
+    if (m->pages == MAP_FAILED || mprotect(m->pages + m->page, m->page, PROT_NONE) != 0) {
+        cb->freeMemory(m);
+        return NULL;
+    }
+    memset(m->pages + m->page - 8, 'x', 8);
+    misuse_logger(m, "instantiate");
+    return m;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Model *m = c;
+    if (!m)
+        return;
+    m->logger(m->env, m->name, OK, "logAll", "free: own environment");
+    m->logger((void *)2, m->name, OK, "logAll", "free: foreign environment 2");
+    munmap(m->pages, 2 * m->page);
+    m->freeMemory(m);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
+                               fmi2Real tolerance, fmi2Real start, fmi2Boolean stop_defined,
+                               fmi2Real stop) {
+    (void)tolerance_defined;
+    (void)tolerance;
+    (void)stop_defined;
+    (void)stop;
+    ((Model *)c)->time = start;
+    return OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    (void)c;
+    return OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    Model *m = c;
+    m->y = m->k * m->time;
+    return OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    (void)c;
+    return OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    Model *m = c;
+    m->logger((void *)1, m->name, OK, "logAll", "reset: foreign environment 1");
+    m->time = 0.0;
+    return OK;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       fmi2Real value[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] == 0)
+            value[i] = m->k;
+        else if (vr[i] == 1)
+            value[i] = m->y;
+        else
+            return ERROR;
+    }
+    return OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real value[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != 0)
+            return ERROR;
+        m->k = value[i];
+    }
+    return OK;
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         fmi2String value[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        switch (vr[i]) {
+        case 10: value[i] = NULL; break;
+        case 11: value[i] = GARBAGE; break;
+        case 12: value[i] = "hello"; break;
+        case 13: value[i] = guard(m); break;
+        default: return ERROR;
+        }
+    }
+    return OK;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
+    Model *m = c;
+    (void)no_prior;
+    m->time = t + h;
+    m->y = m->k * m->time;
+    if (m->logging_on)
+        misuse_logger(m, "step");
+    return OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, fmi2StatusKind kind, fmi2String *value) {
+    (void)c;
+    (void)kind;
+    *value = GARBAGE;
+    return OK;
+}
+
+/* The rest: not supported. */
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer value[]) {
+    (void)c; (void)vr; (void)n; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Boolean value[]) {
+    (void)c; (void)vr; (void)n; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer value[]) {
+    (void)c; (void)vr; (void)n; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Boolean value[]) {
+    (void)c; (void)vr; (void)n; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2String value[]) {
+    (void)c; (void)vr; (void)n; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)c; (void)s;
+    return ERROR;
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
+    (void)c; (void)s;
+    return ERROR;
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)c; (void)s;
+    return ERROR;
+}
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size) {
+    (void)c; (void)s; (void)size;
+    return ERROR;
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[],
+                                 size_t size) {
+    (void)c; (void)s; (void)bytes; (void)size;
+    return ERROR;
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
+                                   fmi2FMUstate *s) {
+    (void)c; (void)bytes; (void)size; (void)s;
+    return ERROR;
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
+                                        size_t nu, const fmi2ValueReference k[], size_t nk,
+                                        const fmi2Real dk[], fmi2Real du[]) {
+    (void)c; (void)u; (void)nu; (void)k; (void)nk; (void)dk; (void)du;
+    return ERROR;
+}
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t n, const fmi2Integer order[],
+                                       const fmi2Real value[]) {
+    (void)c; (void)vr; (void)n; (void)order; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t n, const fmi2Integer order[],
+                                        fmi2Real value[]) {
+    (void)c; (void)vr; (void)n; (void)order; (void)value;
+    return ERROR;
+}
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    (void)c;
+    return ERROR;
+}
+fmi2Status fmi2GetStatus(fmi2Component c, fmi2StatusKind kind, fmi2Status *value) {
+    (void)c; (void)kind; (void)value;
+    return DISCARD;
+}
+fmi2Status fmi2GetRealStatus(fmi2Component c, fmi2StatusKind kind, fmi2Real *value) {
+    (void)c; (void)kind; (void)value;
+    return DISCARD;
+}
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, fmi2StatusKind kind, fmi2Integer *value) {
+    (void)c; (void)kind; (void)value;
+    return DISCARD;
+}
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, fmi2StatusKind kind, fmi2Boolean *value) {
+    (void)c; (void)kind; (void)value;
+    return DISCARD;
+}
