@@ -187,8 +187,8 @@ pub fn standard_dirs(
 
 impl Catalog for SearchPath {
     /// The file `<type>.fmu` (or folder `<type>/`) in the first folder that has it; else
-    /// the first `.fmu` in the folders, in order, whose modelIdentifier or modelName is
-    /// the type (a file named otherwise, or a modelName such as `'Van der Pol
+    /// the first FMU in the folders, in order, whose modelIdentifier or modelName is the
+    /// type (a file named otherwise, or a modelName such as `'Van der Pol
     /// oscillator'`).
     fn find(&self, type_name: &str) -> Result<FmuEntry, CatalogError> {
         for dir in &self.dirs {
@@ -229,13 +229,17 @@ impl Catalog for SearchPath {
     }
 }
 
-/// The `.fmu` files of `dir`, sorted by name (none if it cannot be read).
+/// The FMUs of `dir`, `.fmu` files and unpacked folders (with a `modelDescription.xml`),
+/// sorted by name (none if it cannot be read).
 fn fmu_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .into_iter()
         .flatten()
         .filter_map(|e| Some(e.ok()?.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "fmu") && p.is_file())
+        .filter(|p| {
+            (p.extension().is_some_and(|x| x == "fmu") && p.is_file())
+                || p.join("modelDescription.xml").is_file()
+        })
         .collect();
     files.sort();
     files
