@@ -1,0 +1,67 @@
+"""Builds the FMUs of tests/foreign-fmus/: small FMI 2.0 Co-Simulation FMUs written in C
+by hand, not by this project, each with its own modelDescription.xml written as other
+tools write them.
+
+Each folder holds the C sources and the modelDescription.xml of one FMU; the shared
+headers (fmi2_min.h, fmi2_stubs.h) sit beside the folders. `build_all(dest)` compiles
+every folder with `cc -shared -fPIC -O2 -o <modelIdentifier>.so *.c` and zips
+modelDescription.xml and binaries/linux64/<modelIdentifier>.so into
+dest/<modelIdentifier>.fmu.
+"""
+
+import pathlib
+import re
+import shutil
+import subprocess
+import zipfile
+
+SOURCES = pathlib.Path(__file__).resolve().parents[1] / "foreign-fmus"
+PLATFORM = "linux64"
+
+
+def model_identifier(folder: pathlib.Path) -> str:
+    """The CoSimulation modelIdentifier of the folder's modelDescription.xml."""
+    text = (folder / "modelDescription.xml").read_text()
+    m = re.search(r'<CoSimulation\b[^>]*?\bmodelIdentifier="([^"]+)"', text, re.S)
+    if not m:
+        raise ValueError(f"{folder}/modelDescription.xml has no CoSimulation modelIdentifier")
+    return m.group(1)
+
+
+def folders(sources: pathlib.Path = SOURCES):
+    """The FMU folders: those with a modelDescription.xml."""
+    return sorted(p for p in sources.iterdir() if (p / "modelDescription.xml").is_file())
+
+
+def build(folder: pathlib.Path, dest: pathlib.Path, cc: str = "cc") -> pathlib.Path:
+    """Compiles `folder` and writes dest/<modelIdentifier>.fmu; returns its path."""
+    mid = model_identifier(folder)
+    work = dest / "build" / folder.name
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    lib = work / f"{mid}.so"
+    sources = sorted(str(p.name) for p in folder.glob("*.c"))
+    if not sources:
+        raise ValueError(f"{folder} has no C sources")
+    r = subprocess.run([cc, "-shared", "-fPIC", "-O2", "-o", str(lib), *sources],
+                       cwd=folder, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"compiling {folder.name} failed:\n{r.stdout}{r.stderr}")
+    fmu = dest / f"{mid}.fmu"
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+        z.write(folder / "modelDescription.xml", "modelDescription.xml")
+        z.write(lib, f"binaries/{PLATFORM}/{mid}.so")
+    return fmu
+
+
+def build_all(dest: pathlib.Path, cc: str = "cc") -> dict:
+    """Every FMU of tests/foreign-fmus/ built into `dest`: {modelIdentifier: path}."""
+    dest.mkdir(parents=True, exist_ok=True)
+    built = {}
+    for folder in folders():
+        fmu = build(folder, dest, cc)
+        built[fmu.stem] = fmu
+    # The build folder is not an FMU folder: keep `dest` a clean FMU path.
+    shutil.rmtree(dest / "build", ignore_errors=True)
+    return built
