@@ -530,8 +530,15 @@ pub fn run_ensemble(
     let writer = Mutex::new(std::io::BufWriter::new(file));
     let finished = std::sync::atomic::AtomicU64::new(done.len() as u64);
     progress(done.len() as u64, total);
+    // An FMU that allows one instance per process runs its drops one after another.
+    let once = system.components.iter().any(|c| {
+        c.model
+            .co_simulation
+            .can_be_instantiated_only_once_per_process
+    });
+    let jobs = if once { 1 } else { spec.jobs.max(1) };
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(spec.jobs.max(1))
+        .num_threads(jobs)
         .build()
         .map_err(|e| EnsembleError::System(format!("cannot start {} jobs: {e}", spec.jobs)))?;
     let results: Vec<Result<DropRow, EnsembleError>> = pool.install(|| {

@@ -392,6 +392,8 @@ def test_typed_oscillator_matches_fmpy(composer_bin, foreign_fmus, foreign_fmu_d
     assert len(rows) == 201
     # It oscillates and heats: the comparison is not of constants.
     assert len({r[1] for r in rows}) > 100 and rows[-1][3] > rows[0][3]
+    # The summary says how the run ended and nothing of the paper's quantities.
+    assert "reached the stop time" in run.stdout and "trigger" not in run.stdout, run.stdout
 
 
 @pytest.mark.parametrize("type_name", ["VanDerPol", "'Van der Pol oscillator'"])

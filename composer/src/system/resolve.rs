@@ -82,6 +82,7 @@ pub(crate) fn resolve(
             .remove(c.name.name.as_str())
             .unwrap_or_default();
         if let Some(resolved) = component(c, &extra, source, dir, catalog, &mut env, &mut diags) {
+            once_per_process(c, &resolved, &components, source, &mut diags);
             components.push(resolved);
         }
     }
@@ -104,6 +105,43 @@ pub(crate) fn resolve(
         origin: None,
     });
     (system, diags)
+}
+
+/// An FMU with `canBeInstantiatedOnlyOncePerProcess` has one instance in a system at most
+/// (its binary keeps its state in globals; a second instance would share them).
+fn once_per_process(
+    c: &AstComponent,
+    resolved: &Component,
+    before: &[Component],
+    source: &Arc<Source>,
+    diags: &mut Diagnostics,
+) {
+    if !resolved
+        .model
+        .co_simulation
+        .can_be_instantiated_only_once_per_process
+    {
+        return;
+    }
+    if let Some(first) = before.iter().find(|b| b.fmu == resolved.fmu) {
+        diags.push(
+            Diagnostic::error(
+                Kind::BadFmu,
+                source,
+                c.name.span.clone(),
+                format!(
+                    "`{}` would be a second instance of {}, which can be instantiated only \
+                     once per process (canBeInstantiatedOnlyOncePerProcess=\"true\"); `{}` \
+                     is one already",
+                    c.name.name,
+                    resolved.fmu.display(),
+                    first.name
+                ),
+            )
+            .label("a second instance")
+            .hint("keep one component of this FMU per system, or export the FMU so that it allows several instances"),
+        );
+    }
 }
 
 /// Puts each override in force: a system parameter's replaces its expression in
