@@ -27,12 +27,19 @@ fn description() -> ModelDescription {
 
 /// Compiles the C FMU into `dir`, writes its modelDescription.xml beside it, loads it.
 fn build(dir: &Path) -> Fmu {
-    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/c/foreign_logger.c");
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let source = manifest.join("tests/c/foreign_logger.c");
+    // The workspace's C test FMUs share the FMI 2.0 types (fmi2_min.h) and the functions
+    // every one of them answers the same way (fmi2_stubs.c).
+    let shared = manifest.join("../tests/foreign-fmus");
     let so: PathBuf = dir.join("foreign_logger.so");
     let out = Command::new("cc")
-        .args(["-shared", "-fPIC", "-O1", "-o"])
+        .args(["-shared", "-fPIC", "-O1", "-I"])
+        .arg(&shared)
+        .arg("-o")
         .arg(&so)
         .arg(&source)
+        .arg(shared.join("fmi2_stubs.c"))
         .output()
         .expect("cc on PATH");
     assert!(

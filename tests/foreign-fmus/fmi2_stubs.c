@@ -1,11 +1,11 @@
-/* What every foreign test FMU answers the same way: the platform and version strings,
+/* What every test FMU in C answers the same way, the foreign FMUs of tests/foreign-fmus/
+ * and fmi2-import's tests/c/foreign_logger.c alike: the platform and version strings,
  * and the optional capabilities none of them has (FMU state, directional and input or
- * output derivatives, asynchronous stepping), which return fmi2Error as the standard
- * lets an FMU do that declares them unsupported in its modelDescription.xml.
- *
- * Include it in exactly one translation unit of an FMU, after fmi2_min.h. */
-#ifndef FOREIGN_FMI2_STUBS_H
-#define FOREIGN_FMI2_STUBS_H
+ * output derivatives, fmi2CancelStep of asynchronous stepping), which return fmi2Error
+ * as the standard lets an FMU do that declares them unsupported in its
+ * modelDescription.xml. Compiled beside the FMU's own sources. (The status queries
+ * differ: foreign_logger.c has its own, the foreign FMUs fmi2_common.c's.) */
+#include "fmi2_min.h"
 
 const char *fmi2GetTypesPlatform(void) { return "default"; }
 const char *fmi2GetVersion(void) { return "2.0"; }
@@ -60,17 +60,3 @@ fmi2Status fmi2CancelStep(fmi2Component c) {
     (void)c;
     return fmi2Error;
 }
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    (void)c; (void)s; (void)value;
-    return fmi2Error;
-}
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    (void)c; (void)s; (void)value;
-    return fmi2Error;
-}
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    (void)c; (void)s; (void)value;
-    return fmi2Error;
-}
-
-#endif

@@ -2,11 +2,14 @@
 by hand, not by this project, each with its own modelDescription.xml written as other
 tools write them.
 
-Each folder holds the C sources and the modelDescription.xml of one FMU; the shared
-headers (fmi2_min.h, fmi2_stubs.h) sit beside the folders. `build_all(dest)` compiles
-every folder with `cc -shared -fPIC -O2 -o <modelIdentifier>.so *.c` and zips
-modelDescription.xml and binaries/linux64/<modelIdentifier>.so into
-dest/<modelIdentifier>.fmu.
+Each folder holds the C sources and the modelDescription.xml of one FMU: its variables,
+equations and whatever else is its own. What they share sits beside the folders:
+fmi2_min.h (the FMI 2.0 types), fmi2_common.h and fmi2_common.c (every FMI function,
+written once against the FMU's description of itself) and fmi2_stubs.c (the
+capabilities none of them has). `build_all(dest)` compiles every folder with
+`cc -shared -fPIC -O2 -I tests/foreign-fmus -o <modelIdentifier>.so *.c
+tests/foreign-fmus/*.c` and zips modelDescription.xml and
+binaries/linux64/<modelIdentifier>.so into dest/<modelIdentifier>.fmu.
 """
 
 import pathlib
@@ -44,7 +47,10 @@ def build(folder: pathlib.Path, dest: pathlib.Path, cc: str = "cc") -> pathlib.P
     sources = sorted(str(p.name) for p in folder.glob("*.c"))
     if not sources:
         raise ValueError(f"{folder} has no C sources")
-    r = subprocess.run([cc, "-shared", "-fPIC", "-O2", "-o", str(lib), *sources],
+    # The shared sources of the folder above, compiled into every FMU.
+    shared = sorted(str(p) for p in folder.parent.glob("*.c"))
+    r = subprocess.run([cc, "-shared", "-fPIC", "-O2", "-I", str(folder.parent), "-o", str(lib),
+                        *sources, *shared],
                        cwd=folder, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"compiling {folder.name} failed:\n{r.stdout}{r.stderr}")

@@ -1,7 +1,9 @@
 /*
  * A tiny FMI 2.0 Co-Simulation FMU that misuses its logger the way real FMUs do, for
- * the importer's tests (fmi2-import/tests/foreign_fmu.rs compiles it with
- * `cc -shared -fPIC -O1`). It declares the few types it needs itself.
+ * the importer's tests. fmi2-import/tests/foreign_fmu.rs compiles it with
+ * `cc -shared -fPIC -O1 -I tests/foreign-fmus`, together with
+ * tests/foreign-fmus/fmi2_stubs.c: it shares the FMI 2.0 types (fmi2_min.h) and the
+ * functions every test FMU answers alike (fmi2_stubs.c) with the foreign FMUs there.
  *
  * Variables: 0 k (parameter), 1 y = k * time (output); String 10 returns NULL, 11 a
  * garbage pointer, 12 "hello", 13 a pointer into a PROT_NONE page.
@@ -13,40 +15,15 @@
  * fmi2Reset log with (void*)2 and (void*)1. fmi2Instantiate with the GUID "refuse" logs
  * with (void*)1 and returns NULL.
  */
-#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef char fmi2Byte;
-typedef int fmi2Status;
-typedef int fmi2Type;
-typedef int fmi2StatusKind;
-
-enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3 };
-
-typedef void (*Logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String,
-                       fmi2String, ...);
+#include "fmi2_min.h"
 
 typedef struct {
-    Logger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} Callbacks;
-
-typedef struct {
-    Logger logger;
+    fmi2CallbackLogger logger;
     void (*freeMemory)(void *);
     fmi2ComponentEnvironment env;
     char name[64];
@@ -65,44 +42,41 @@ static const char *unterminated(Model *m) { return m->pages + m->page - 8; }
 
 static void misuse_logger(Model *m, const char *phase) {
     char line[128];
-    Logger log = m->logger;
+    fmi2CallbackLogger log = m->logger;
     fmi2ComponentEnvironment env = m->env;
 #define LINE(what) (snprintf(line, sizeof line, "%s: %s", phase, what), line)
-    log(env, m->name, OK, "logAll", LINE("own environment"));
-    log((void *)1, m->name, OK, "logAll", LINE("foreign environment 1"));
-    log((void *)2, m->name, WARNING, "logAll", LINE("foreign environment 2"));
-    log(NULL, m->name, OK, "logAll", LINE("null environment"));
-    log(env, NULL, OK, "logAll", LINE("null instanceName"));
-    log(env, GARBAGE, OK, "logAll", LINE("garbage instanceName"));
-    log(env, "someone else", OK, "logAll", LINE("another instanceName"));
-    log(env, m->name, OK, NULL, LINE("null category"));
-    log(env, m->name, OK, GARBAGE, LINE("garbage category"));
-    log(env, m->name, ERROR, "logAll", GARBAGE);
-    log(env, m->name, ERROR, "logAll", guard(m));
-    log(env, m->name, ERROR, "logAll", NULL);
-    log(env, m->name, ERROR, "logAll", unterminated(m));
+    log(env, m->name, fmi2OK, "logAll", LINE("own environment"));
+    log((void *)1, m->name, fmi2OK, "logAll", LINE("foreign environment 1"));
+    log((void *)2, m->name, fmi2Warning, "logAll", LINE("foreign environment 2"));
+    log(NULL, m->name, fmi2OK, "logAll", LINE("null environment"));
+    log(env, NULL, fmi2OK, "logAll", LINE("null instanceName"));
+    log(env, GARBAGE, fmi2OK, "logAll", LINE("garbage instanceName"));
+    log(env, "someone else", fmi2OK, "logAll", LINE("another instanceName"));
+    log(env, m->name, fmi2OK, NULL, LINE("null category"));
+    log(env, m->name, fmi2OK, GARBAGE, LINE("garbage category"));
+    log(env, m->name, fmi2Error, "logAll", GARBAGE);
+    log(env, m->name, fmi2Error, "logAll", guard(m));
+    log(env, m->name, fmi2Error, "logAll", NULL);
+    log(env, m->name, fmi2Error, "logAll", unterminated(m));
 #undef LINE
 }
-
-fmi2String fmi2GetTypesPlatform(void) { return "default"; }
-fmi2String fmi2GetVersion(void) { return "2.0"; }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
                                const fmi2String categories[]) {
     (void)n;
     (void)categories;
     ((Model *)c)->logging_on = on;
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
-                              fmi2String resources, const Callbacks *cb,
+                              fmi2String resources, const fmi2CallbackFunctions *cb,
                               fmi2Boolean visible, fmi2Boolean logging_on) {
     (void)type;
     (void)resources;
     (void)visible;
     if (guid && strcmp(guid, "refuse") == 0) {
-        cb->logger((void *)1, name, ERROR, "logStatusError", "instantiate: refused");
+        cb->logger((void *)1, name, fmi2Error, "logStatusError", "instantiate: refused");
         return NULL;
     }
     Model *m = cb->allocateMemory(1, sizeof(Model));
@@ -130,8 +104,8 @@ void fmi2FreeInstance(fmi2Component c) {
     Model *m = c;
     if (!m)
         return;
-    m->logger(m->env, m->name, OK, "logAll", "free: own environment");
-    m->logger((void *)2, m->name, OK, "logAll", "free: foreign environment 2");
+    m->logger(m->env, m->name, fmi2OK, "logAll", "free: own environment");
+    m->logger((void *)2, m->name, fmi2OK, "logAll", "free: foreign environment 2");
     munmap(m->pages, 2 * m->page);
     m->freeMemory(m);
 }
@@ -144,30 +118,30 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
     (void)stop_defined;
     (void)stop;
     ((Model *)c)->time = start;
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     (void)c;
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Model *m = c;
     m->y = m->k * m->time;
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     (void)c;
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
     Model *m = c;
-    m->logger((void *)1, m->name, OK, "logAll", "reset: foreign environment 1");
+    m->logger((void *)1, m->name, fmi2OK, "logAll", "reset: foreign environment 1");
     m->time = 0.0;
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -179,9 +153,9 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         else if (vr[i] == 1)
             value[i] = m->y;
         else
-            return ERROR;
+            return fmi2Error;
     }
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -189,10 +163,10 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     Model *m = c;
     for (size_t i = 0; i < n; i++) {
         if (vr[i] != 0)
-            return ERROR;
+            return fmi2Error;
         m->k = value[i];
     }
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -204,10 +178,10 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
         case 11: value[i] = GARBAGE; break;
         case 12: value[i] = "hello"; break;
         case 13: value[i] = guard(m); break;
-        default: return ERROR;
+        default: return fmi2Error;
         }
     }
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
@@ -217,103 +191,56 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     m->y = m->k * m->time;
     if (m->logging_on)
         misuse_logger(m, "step");
-    return OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, fmi2StatusKind kind, fmi2String *value) {
     (void)c;
     (void)kind;
     *value = GARBAGE;
-    return OK;
+    return fmi2OK;
 }
 
-/* The rest: not supported. */
+/* The rest: not supported (fmi2_stubs.c has the FMU-state, derivative and fmi2CancelStep
+ * functions). */
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           fmi2Integer value[]) {
     (void)c; (void)vr; (void)n; (void)value;
-    return ERROR;
+    return fmi2Error;
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           fmi2Boolean value[]) {
     (void)c; (void)vr; (void)n; (void)value;
-    return ERROR;
+    return fmi2Error;
 }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           const fmi2Integer value[]) {
     (void)c; (void)vr; (void)n; (void)value;
-    return ERROR;
+    return fmi2Error;
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           const fmi2Boolean value[]) {
     (void)c; (void)vr; (void)n; (void)value;
-    return ERROR;
+    return fmi2Error;
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                          const fmi2String value[]) {
     (void)c; (void)vr; (void)n; (void)value;
-    return ERROR;
-}
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)c; (void)s;
-    return ERROR;
-}
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
-    (void)c; (void)s;
-    return ERROR;
-}
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)c; (void)s;
-    return ERROR;
-}
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size) {
-    (void)c; (void)s; (void)size;
-    return ERROR;
-}
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[],
-                                 size_t size) {
-    (void)c; (void)s; (void)bytes; (void)size;
-    return ERROR;
-}
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
-                                   fmi2FMUstate *s) {
-    (void)c; (void)bytes; (void)size; (void)s;
-    return ERROR;
-}
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
-                                        size_t nu, const fmi2ValueReference k[], size_t nk,
-                                        const fmi2Real dk[], fmi2Real du[]) {
-    (void)c; (void)u; (void)nu; (void)k; (void)nk; (void)dk; (void)du;
-    return ERROR;
-}
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
-                                       size_t n, const fmi2Integer order[],
-                                       const fmi2Real value[]) {
-    (void)c; (void)vr; (void)n; (void)order; (void)value;
-    return ERROR;
-}
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
-                                        size_t n, const fmi2Integer order[],
-                                        fmi2Real value[]) {
-    (void)c; (void)vr; (void)n; (void)order; (void)value;
-    return ERROR;
-}
-fmi2Status fmi2CancelStep(fmi2Component c) {
-    (void)c;
-    return ERROR;
+    return fmi2Error;
 }
 fmi2Status fmi2GetStatus(fmi2Component c, fmi2StatusKind kind, fmi2Status *value) {
     (void)c; (void)kind; (void)value;
-    return DISCARD;
+    return fmi2Discard;
 }
 fmi2Status fmi2GetRealStatus(fmi2Component c, fmi2StatusKind kind, fmi2Real *value) {
     (void)c; (void)kind; (void)value;
-    return DISCARD;
+    return fmi2Discard;
 }
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, fmi2StatusKind kind, fmi2Integer *value) {
     (void)c; (void)kind; (void)value;
-    return DISCARD;
+    return fmi2Discard;
 }
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, fmi2StatusKind kind, fmi2Boolean *value) {
     (void)c; (void)kind; (void)value;
-    return DISCARD;
+    return fmi2Discard;
 }

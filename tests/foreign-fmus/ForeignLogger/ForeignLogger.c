@@ -10,13 +10,8 @@
  * It logs whether or not logging is on. Its outputs are y = k * time (time being the
  * end of the last step) and the number of steps taken. Real, Integer and Boolean
  * variables each number their value references from 0. */
-#include <stdlib.h>
-#include <string.h>
+#include "fmi2_common.h"
 
-#include "../fmi2_min.h"
-#include "../fmi2_stubs.h"
-
-#define GUID "{f0e1d2c3-b4a5-4968-8776-5a4b3c2d1e0f}"
 #define NOT_MY_ENVIRONMENT ((fmi2ComponentEnvironment)1)
 #define GARBAGE_MESSAGE ((fmi2String)1)
 
@@ -28,169 +23,60 @@ enum { VR_steps = 0 };
 enum { VR_garbage = 0 };
 
 typedef struct {
-    fmi2CallbackLogger logger;
-    fmi2CallbackFreeMemory freeMemory;
-    double k, time;
+    Instance base;
+    double y, k;
     int steps, garbage;
-} Instance;
+} Misuser;
 
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
-                               const fmi2String categories[]) {
-    (void)c; (void)loggingOn; (void)nCategories; (void)categories;
-    return fmi2OK;
-}
+static const Variable variables[] = {
+    VARIABLE(VR_y, REAL, Misuser, y, READ_ONLY),
+    VARIABLE(VR_k, REAL, Misuser, k, SETTABLE),
+    VARIABLE(VR_steps, INTEGER, Misuser, steps, READ_ONLY),
+    VARIABLE(VR_garbage, BOOLEAN, Misuser, garbage, SETTABLE),
+};
 
-fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
-                              fmi2String fmuResourceLocation,
-                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
-                              fmi2Boolean loggingOn) {
-    (void)instanceName; (void)fmuResourceLocation; (void)visible; (void)loggingOn;
-    if (!functions || fmuType != fmi2CoSimulation || !fmuGUID || strcmp(fmuGUID, GUID) != 0)
-        return NULL;
-    Instance *s = functions->allocateMemory(1, sizeof(Instance));
-    if (!s)
-        return NULL;
-    s->logger = functions->logger;
-    s->freeMemory = functions->freeMemory;
+static void start(Instance *inst) {
+    Misuser *s = (Misuser *)inst;
     s->k = 2.0;
     s->garbage = fmi2True;
-    if (s->logger)
-        s->logger(NOT_MY_ENVIRONMENT, NULL, fmi2OK, "logEvents",
-                  "ForeignLogger instantiated (environment 1, no instance name)");
-    return s;
+    if (inst->logger)
+        inst->logger(NOT_MY_ENVIRONMENT, NULL, fmi2OK, "logEvents",
+                     "ForeignLogger instantiated (environment 1, no instance name)");
 }
 
-void fmi2FreeInstance(fmi2Component c) {
-    Instance *s = c;
-    if (s)
-        s->freeMemory(s);
-}
-
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
-                               fmi2Real tolerance, fmi2Real startTime,
-                               fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
-    (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
-    ((Instance *)c)->time = startTime;
-    return fmi2OK;
-}
-
-fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
-
-fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    Instance *s = c;
-    if (s->logger) {
-        s->logger(NOT_MY_ENVIRONMENT, NULL, fmi2OK, NULL,
-                  "ForeignLogger initialized (no category)");
+static void initialize(Instance *inst) {
+    Misuser *s = (Misuser *)inst;
+    if (inst->logger) {
+        inst->logger(NOT_MY_ENVIRONMENT, NULL, fmi2OK, NULL,
+                     "ForeignLogger initialized (no category)");
         if (s->garbage)
-            s->logger(NOT_MY_ENVIRONMENT, NULL, fmi2Warning, "logEvents", GARBAGE_MESSAGE);
+            inst->logger(NOT_MY_ENVIRONMENT, NULL, fmi2Warning, "logEvents", GARBAGE_MESSAGE);
     }
-    return fmi2OK;
 }
 
-fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
-fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
-
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       fmi2Real value[]) {
-    Instance *s = c;
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] == VR_y)
-            value[i] = s->k * s->time;
-        else if (vr[i] == VR_k)
-            value[i] = s->k;
-        else
-            return fmi2Error;
-    }
-    return fmi2OK;
+static void calculate(Instance *inst) {
+    Misuser *s = (Misuser *)inst;
+    s->y = s->k * inst->time;
 }
 
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       const fmi2Real value[]) {
-    Instance *s = c;
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != VR_k)
-            return fmi2Error;
-        s->k = value[i];
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Integer value[]) {
-    Instance *s = c;
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != VR_steps)
-            return fmi2Error;
-        value[i] = s->steps;
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Integer value[]) {
-    (void)c; (void)vr; (void)value;
-    return nvr ? fmi2Error : fmi2OK;
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Boolean value[]) {
-    Instance *s = c;
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != VR_garbage)
-            return fmi2Error;
-        value[i] = s->garbage;
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Boolean value[]) {
-    Instance *s = c;
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != VR_garbage)
-            return fmi2Error;
-        s->garbage = value[i] != fmi2False;
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                         fmi2String value[]) {
-    (void)c; (void)vr; (void)value;
-    return nvr ? fmi2Error : fmi2OK;
-}
-
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                         const fmi2String value[]) {
-    (void)c; (void)vr; (void)value;
-    return nvr ? fmi2Error : fmi2OK;
-}
-
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
-                      fmi2Real communicationStepSize,
-                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    Instance *s = c;
-    (void)noSetFMUStatePriorToCurrentPoint;
+static fmi2Status step(Instance *inst, fmi2Real point, fmi2Real h) {
+    Misuser *s = (Misuser *)inst;
+    (void)point; (void)h;
     s->steps++;
-    s->time = currentCommunicationPoint + communicationStepSize;
-    if (s->logger)
-        s->logger(NOT_MY_ENVIRONMENT, NULL, fmi2OK, "logEvents", "ForeignLogger step %d",
-                  s->steps);
+    if (inst->logger)
+        inst->logger(NOT_MY_ENVIRONMENT, NULL, fmi2OK, "logEvents", "ForeignLogger step %d",
+                     s->steps);
     return fmi2OK;
 }
 
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind kind, fmi2Real *value) {
-    if (kind != fmi2LastSuccessfulTime)
-        return fmi2Error;
-    *value = ((Instance *)c)->time;
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind kind,
-                                fmi2Boolean *value) {
-    (void)c;
-    if (kind != fmi2Terminated)
-        return fmi2Error;
-    *value = fmi2False;
-    return fmi2OK;
-}
+/* Its refusals are silent: it only ever logs the misuse above. */
+const Fmu FMU = {
+    .guid = "{f0e1d2c3-b4a5-4968-8776-5a4b3c2d1e0f}",
+    .size = sizeof(Misuser),
+    .variables = variables,
+    .nvariables = sizeof variables / sizeof variables[0],
+    .instantiate = start,
+    .exitInitialization = initialize,
+    .calculate = calculate,
+    .step = step,
+};
