@@ -211,3 +211,38 @@ fn a_description_forbidden_by_fmi_is_refused_with_its_line() {
     );
     assert!(e.message.contains(&want), "{}", e.message);
 }
+
+#[test]
+fn a_readable_description_that_breaks_fmi_runs_with_a_warning() {
+    // An Integer output left at the default variability (continuous), as some exporters
+    // write it: FMI 2.0 forbids it, and the FMU still runs.
+    let xml = sensor()
+        .replace(
+            "</ModelVariables>",
+            "  <ScalarVariable name=\"n\" valueReference=\"9\" causality=\"output\"><Integer/></ScalarVariable>\n  </ModelVariables>",
+        )
+        .replace("<Unknown index=\"1\"/>", "<Unknown index=\"1\"/><Unknown index=\"2\"/>");
+    let line = 1 + xml[..xml.find("<ScalarVariable name=\"n\"").unwrap()]
+        .matches('\n')
+        .count();
+    let f = Folder::new("breaks", &[("Sensor", xml)]);
+    let text = "model S\n  parameter Real a = 1;\n  Sensor s;\nequation\n  \
+                annotation(experiment(StartTime = 0, StopTime = 1, Interval = 0.1));\nend S;\n";
+    let s = f.load(text).expect("it loads");
+    assert_eq!(s.warnings.len(), 1, "{}", s.warnings);
+    let w = &s.warnings.0[0];
+    assert_eq!(
+        (w.kind, w.severity, w.text()),
+        (Kind::BadFmu, Severity::Warning, "Sensor")
+    );
+    let want = format!(
+        "breaks 1 rule of FMI 2.0, run as it is: modelDescription.xml line {line}: variable \
+         \"n\": Integer variables cannot be continuous"
+    );
+    assert!(w.message.contains(&want), "{}", w.message);
+    // Kept through a --set, which resolves the system again.
+    let mut s = s;
+    s.set("a = 2").expect("a system parameter");
+    assert_eq!(s.parameter("a"), Some(&composer::system::Value::Real(2.0)));
+    assert_eq!(s.warnings.len(), 1, "{}", s.warnings);
+}

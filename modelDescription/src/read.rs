@@ -17,6 +17,9 @@ pub struct ParsedModelDescription {
     pub guid: String,
     /// `<ModelStructure>` as read.
     pub structure: ModelStructure,
+    /// The line of each variable's `<ScalarVariable>`, in the order of
+    /// `description.variables`.
+    pub variable_lines: Vec<usize>,
 }
 
 /// Why a modelDescription.xml could not be read: what, and on which line.
@@ -169,6 +172,8 @@ struct State {
     structure: ModelStructure,
     var: Option<ScalarVariable>,
     var_typed: bool,
+    var_line: usize,
+    variable_lines: Vec<usize>,
     open_type: Option<OpenType>,
     open_enum: Option<EnumerationType>,
     unit: Option<UnitDefinition>,
@@ -248,7 +253,10 @@ impl State {
                     tolerance: a.f64("tolerance")?,
                 });
             }
-            ("ModelVariables", "ScalarVariable") => self.scalar_variable(a)?,
+            ("ModelVariables", "ScalarVariable") => {
+                self.scalar_variable(a)?;
+                self.var_line = line;
+            }
             ("ScalarVariable", t) => self.variable_type(t, a)?,
             ("Outputs" | "Derivatives" | "InitialUnknowns", "Unknown") => {
                 let u = unknown(a, line)?;
@@ -277,6 +285,7 @@ impl State {
                         ));
                     }
                     self.md.variables.push(v);
+                    self.variable_lines.push(self.var_line);
                 }
             }
             "SimpleType" => {
@@ -610,6 +619,8 @@ impl ModelDescription {
             structure: ModelStructure::default(),
             var: None,
             var_typed: false,
+            var_line: 0,
+            variable_lines: Vec::new(),
             open_type: None,
             open_enum: None,
             unit: None,
@@ -705,6 +716,7 @@ impl ModelDescription {
             description: s.md,
             guid: s.guid.unwrap_or_default(),
             structure: s.structure,
+            variable_lines: s.variable_lines,
         })
     }
 }

@@ -11,6 +11,9 @@ pub struct ValidationError {
     /// The variable concerned, if the problem is about one.
     pub variable: Option<String>,
     pub message: String,
+    /// FMI 2.0 forbids it (`false`: a rule of this project's own FMUs only, such as no
+    /// aliases and finite bounds).
+    pub fmi: bool,
 }
 
 impl ValidationError {
@@ -18,13 +21,19 @@ impl ValidationError {
         ValidationError {
             variable: Some(name.into()),
             message,
+            fmi: true,
         }
     }
     pub(crate) fn model(message: String) -> Self {
         ValidationError {
             variable: None,
             message,
+            fmi: true,
         }
+    }
+    /// The same, as a rule of this project's own.
+    pub(crate) fn ours(self) -> Self {
+        ValidationError { fmi: false, ..self }
     }
 }
 
@@ -103,10 +112,13 @@ impl ModelDescription {
                 && d.step_size.is_finite()
                 && d.step_size > 0.0)
             {
-                errors.push(ValidationError::model(format!(
-                    "DefaultExperiment needs finite startTime < stopTime and stepSize > 0, \
-                     got {d:?}"
-                )));
+                errors.push(
+                    ValidationError::model(format!(
+                        "DefaultExperiment needs finite startTime < stopTime and stepSize > \
+                         0, got {d:?}"
+                    ))
+                    .ours(),
+                );
             }
         }
 
@@ -172,13 +184,15 @@ impl ModelDescription {
             // Aliases (two variables sharing a VR) are legal FMI but a footgun for the
             // export layer, which maps one VR to one Var: forbid them.
             if let Some(other) = vrs.insert(v.value_reference, &v.name) {
-                err(
-                    &mut errors,
-                    v,
-                    format!(
-                        "value reference {} is already used by \"{other}\"",
-                        v.value_reference
-                    ),
+                errors.push(
+                    ValidationError::variable(
+                        &v.name,
+                        format!(
+                            "value reference {} is already used by \"{other}\"",
+                            v.value_reference
+                        ),
+                    )
+                    .ours(),
                 );
             }
             if v.causality == Causality::Independent {
@@ -290,7 +304,13 @@ impl ModelDescription {
                     ] {
                         if let Some(x) = x {
                             if !x.is_finite() {
-                                err(&mut errors, v, format!("{what}={x} must be finite"));
+                                errors.push(
+                                    ValidationError::variable(
+                                        &v.name,
+                                        format!("{what}={x} must be finite"),
+                                    )
+                                    .ours(),
+                                );
                             }
                         }
                     }
@@ -356,6 +376,28 @@ impl ModelDescription {
             )));
         }
         errors
+    }
+}
+
+impl crate::ParsedModelDescription {
+    /// The rules of FMI 2.0 the description breaks although it was read (an Integer left
+    /// continuous, a start value where the initial is calculated, an illegal
+    /// causality/variability pair), each with the line of its variable if it has one.
+    /// Aliases and infinite bounds, which FMI 2.0 allows, are not among them.
+    pub fn rule_breaks(&self) -> Vec<crate::ParseError> {
+        let md = &self.description;
+        md.validate()
+            .into_iter()
+            .filter(|e| e.fmi)
+            .map(|e| crate::ParseError {
+                line: e
+                    .variable
+                    .as_deref()
+                    .and_then(|name| md.variables.iter().position(|v| v.name == name))
+                    .and_then(|i| self.variable_lines.get(i).copied()),
+                message: e.to_string(),
+            })
+            .collect()
     }
 }
 

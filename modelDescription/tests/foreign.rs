@@ -382,3 +382,58 @@ fn malformed_values_and_elements_name_their_line() {
     let e = error_of(|x| x.replace("</Settings>", "</Setting>"));
     assert_eq!(e.line, Some(line_of("</Settings>")), "{e}");
 }
+
+#[test]
+fn rules_of_fmi_broken_by_a_readable_description_are_listed_with_their_lines() {
+    // typed.xml's one: the Angle type's unit `rad` is not in its UnitDefinitions (an
+    // alias, which FMI 2.0 allows, is not among them).
+    let breaks = typed().rule_breaks();
+    assert_eq!(breaks.len(), 1, "{breaks:?}");
+    assert_eq!(
+        breaks[0].line,
+        Some(line_of("<ScalarVariable name=\"phi\""))
+    );
+    assert!(
+        breaks[0]
+            .message
+            .contains("\"phi\": unit \"rad\" is not declared"),
+        "{}",
+        breaks[0]
+    );
+    // As some exporters write them: an Integer output left continuous (the default), a
+    // start value on an output whose initial is calculated.
+    let xml = TYPED
+        .replace(
+            "<Real unit=\"N.m\" start=\"0\"/>",
+            "<Real unit=\"N.m\" start=\"0\"/>\n    </ScalarVariable>\n    <ScalarVariable \
+             name=\"counter\" valueReference=\"20\" causality=\"output\" initial=\"exact\">\n      \
+             <Integer start=\"1\"/>",
+        )
+        .replace(
+            "<Unknown index=\"2\" dependencies=\"\"/>",
+            "<Unknown index=\"2\" dependencies=\"\"/><Unknown index=\"11\"/>",
+        )
+        .replace(
+            "<Real declaredType=\"Modelica.SIunits.AngularVelocity\"/>",
+            "<Real declaredType=\"Modelica.SIunits.AngularVelocity\" start=\"1\"/>",
+        );
+    let parsed = ModelDescription::from_xml(&xml).expect("readable");
+    let breaks: Vec<String> = parsed.rule_breaks().iter().map(|e| e.to_string()).collect();
+    let line = |needle: &str| 1 + xml[..xml.find(needle).unwrap()].matches('\n').count();
+    let w = line("<ScalarVariable name=\"w\"");
+    let counter = line("<ScalarVariable name=\"counter\"");
+    assert!(
+        breaks.iter().any(
+            |b| b.starts_with(&format!("modelDescription.xml line {counter}: "))
+                && b.contains("Integer variables cannot be continuous")
+        ),
+        "{breaks:#?}"
+    );
+    assert!(
+        breaks.iter().any(
+            |b| b.starts_with(&format!("modelDescription.xml line {w}: "))
+                && b.contains("\"w\": must not have a start value")
+        ),
+        "{breaks:#?}"
+    );
+}

@@ -36,6 +36,9 @@ pub struct FmuEntry {
     pub model: Arc<ModelDescription>,
     /// Its GUID, which `fmi2Instantiate` checks.
     pub guid: String,
+    /// The rules of FMI 2.0 its description breaks although it reads (each with its
+    /// line): the system warns of them and runs the FMU as it is.
+    pub rule_breaks: Vec<String>,
 }
 
 /// Why a catalog has no FMU for a type.
@@ -308,6 +311,7 @@ pub fn read_fmu(path: &Path) -> Result<FmuEntry, CatalogError> {
     }
     Ok(FmuEntry {
         path: path.to_path_buf(),
+        rule_breaks: parsed.rule_breaks().iter().map(|e| e.to_string()).collect(),
         model: Arc::new(parsed.description),
         guid: parsed.guid,
     })

@@ -86,6 +86,8 @@ pub struct Component {
     pub model: Arc<ModelDescription>,
     /// The start values the system sets, in the order written (overrides last).
     pub start_values: Vec<StartValue>,
+    /// The rules of FMI 2.0 the FMU's description breaks (see [`FmuEntry::rule_breaks`]).
+    pub rule_breaks: Vec<String>,
 }
 
 /// A start value the system sets on a component's parameter or input.
@@ -190,6 +192,7 @@ fn build(
                 path: c.fmu.clone(),
                 model: Arc::clone(&c.model),
                 guid: c.guid.clone(),
+                rule_breaks: c.rule_breaks.clone(),
             },
         );
     }

@@ -354,6 +354,42 @@ fn find_fmu(
     Ok(entry)
 }
 
+/// The rules of FMI 2.0 the component's FMU breaks, as one warning line (FMPy refuses
+/// such FMUs unless told not to validate; they run as they are).
+fn warn_rule_breaks(c: &AstComponent, e: &FmuEntry, source: &Arc<Source>, diags: &mut Diagnostics) {
+    /// How many a line names before "and N more".
+    const NAMED: usize = 3;
+    if e.rule_breaks.is_empty() {
+        return;
+    }
+    let mut named = e.rule_breaks[..e.rule_breaks.len().min(NAMED)].join("; ");
+    if e.rule_breaks.len() > NAMED {
+        named.push_str(&format!("; and {} more", e.rule_breaks.len() - NAMED));
+    }
+    let n = e.rule_breaks.len();
+    diags.push(
+        Diagnostic::error(
+            Kind::BadFmu,
+            source,
+            c.type_name.span.clone(),
+            format!(
+                "`{}`: {} breaks {n} rule{} of FMI 2.0, run as it is: {named}",
+                c.name.name,
+                e.path.display(),
+                if n == 1 { "" } else { "s" }
+            ),
+        )
+        .warning()
+        .compact()
+        .label("its description breaks FMI 2.0")
+        .hint(
+            "an FMU whose description breaks FMI 2.0 runs as it is when its description can \
+             still be read (FMPy refuses it unless told not to validate); the exporter should \
+             fix it",
+        ),
+    );
+}
+
 /// Resolves one component: its FMU, and its modifications in force.
 fn component(
     c: &AstComponent,
@@ -367,6 +403,7 @@ fn component(
     let entry = find_fmu(c, source, dir, catalog)
         .map_err(|d| diags.push(d))
         .ok()?;
+    warn_rule_breaks(c, &entry, source, diags);
     let md = Arc::clone(&entry.model);
     let mut mods: Vec<Modification> = Vec::new();
     for m in &c.modifications {
@@ -439,6 +476,7 @@ fn component(
         guid: entry.guid,
         model: md,
         start_values,
+        rule_breaks: entry.rule_breaks,
     })
 }
 
