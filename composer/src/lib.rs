@@ -14,6 +14,7 @@ pub mod closed_loop;
 pub mod drops;
 pub mod fmi_slave;
 pub mod golden;
+pub mod human;
 pub mod master;
 pub mod merge;
 pub mod observe;

@@ -423,8 +423,11 @@ impl fmt::Display for MasterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "component `{}`: {} failed at t = {:e} s: {}",
-            self.component, self.call, self.time, self.message
+            "component `{}`: {} failed at t = {}: {}",
+            self.component,
+            self.call,
+            crate::human::seconds(self.time),
+            self.message
         )?;
         if let Some(log) = &self.last_log {
             write!(f, " (its last log line: {log})")?;

@@ -244,8 +244,16 @@ impl RunSummary {
 impl std::fmt::Display for RunSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match &self.ended_by {
-            Some(c) => write!(f, "`{c}` ended the run at t = {:e} s", self.end_time)?,
-            None => write!(f, "reached the stop time {:e} s", self.end_time)?,
+            Some(c) => write!(
+                f,
+                "`{c}` ended the run at t = {}",
+                crate::human::seconds(self.end_time)
+            )?,
+            None => write!(
+                f,
+                "reached the stop time {}",
+                crate::human::seconds(self.end_time)
+            )?,
         }
         write!(f, " ({} steps)", self.steps)?;
         match (self.trigger_time, self.dwell()) {
@@ -253,9 +261,9 @@ impl std::fmt::Display for RunSummary {
             (Some(t0), Some(d)) => {
                 write!(
                     f,
-                    "; triggered at {:.1} us, dwell {:.1} us",
-                    t0 * 1e6,
-                    d * 1e6
+                    "; triggered at {}, dwell {}",
+                    crate::human::seconds(t0),
+                    crate::human::seconds(d)
                 )?;
                 if self.ended_by.is_none() {
                     write!(f, " (still trapped at the stop time)")?;
@@ -264,7 +272,8 @@ impl std::fmt::Display for RunSummary {
             _ => write!(f, "; no trigger")?,
         }
         if let (Some(s), Some(_)) = (self.switches_after_trigger, self.trigger_time) {
-            write!(f, ", {s} switches after the trigger")?;
+            let plural = if s == 1 { "" } else { "es" };
+            write!(f, ", {s} switch{plural} after the trigger")?;
         }
         Ok(())
     }

@@ -12,11 +12,9 @@ use std::path::Path;
 /// The annotation type that carries the communication step.
 pub const STEP_ANNOTATION: &str = "composer.experiment";
 
+/// Text for a double-quoted XML attribute (the one escaper, modelDescription's).
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+    model_description::escape_attr(s)
 }
 
 fn real(x: f64) -> String {

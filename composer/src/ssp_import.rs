@@ -586,7 +586,8 @@ pub fn import(path: &Path) -> Result<Imported, String> {
             let h = (stop - start) / 500.0;
             notes.push(format!(
                 "{ssd} gives no communication step (SSP 1.0 has no attribute for it; the \
-                 `{STEP_ANNOTATION}` annotation carries it): using (stop − start)/500 = {h:e} s"
+                 `{STEP_ANNOTATION}` annotation carries it): using (stop − start)/500 = {}",
+                crate::human::seconds(h)
             ));
             h
         }

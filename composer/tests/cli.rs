@@ -91,7 +91,7 @@ fn run_writes_the_csv_and_one_summary_line() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        out.contains("`plant` ended the run at t = 2.7341499999999994e-4 s (274 steps); triggered at 206.0 us, dwell 67.4 us, 1 switches after the trigger"),
+        out.contains("`plant` ended the run at t = 273.415 µs (274 steps); triggered at 206 µs, dwell 67.415 µs, 1 switch after the trigger"),
         "{out}"
     );
     let text = std::fs::read_to_string(&csv).unwrap();

@@ -328,7 +328,7 @@ fn without_a_step_the_modelica_default_is_used_and_said() {
         "{}",
         o.stderr
     );
-    assert!(o.stderr.contains("1e-6 s"), "{}", o.stderr);
+    assert!(o.stderr.contains("= 1 µs"), "{}", o.stderr);
     // The drop ends when the atom escapes; the rows are 1 µs apart.
     let text = std::fs::read_to_string(&out).unwrap();
     let times: Vec<f64> = text

@@ -31,6 +31,7 @@ pub use structure::{DependencyKind, ModelStructure, Unknown};
 pub use types::*;
 pub use units::{known_units, si_unit};
 pub use validate::{outside_range, ValidationError};
+pub use write::escape_attr;
 
 /// The modelDescription of the export layer's test model, `Fmi2Example.fmu`, as its golden
 /// file: the fixture of this crate's own tests (this crate depends on no model).

@@ -6,7 +6,7 @@ use std::fmt::Write;
 
 /// Escapes text for use inside a double-quoted XML attribute. Control characters other
 /// than tab/newline/CR are not representable in XML 1.0 and are replaced by U+FFFD.
-pub(crate) fn escape_attr(s: &str) -> String {
+pub fn escape_attr(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

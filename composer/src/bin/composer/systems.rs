@@ -145,6 +145,8 @@ pub fn check(a: &SystemArgs) -> Result<(), Failure> {
     let s = load(a)?;
     let e = s.experiment;
     print(&format!(
+        // The experiment's values exact: a script may read them back (as
+        // examples/python/closed_loop.py does).
         "{}: ok: {} components, {} connections, {} steps of {:e} s from {} s to {} s{}\n",
         s.name,
         s.components.len(),
