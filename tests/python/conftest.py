@@ -1,24 +1,96 @@
-"""Shared fixtures of the cross-tool tests: where the project and its built FMUs are."""
+"""Shared fixtures of the cross-tool tests: where the project, its built FMUs and its
+programs are, and the FMU of a test module read and extracted once for its tests."""
 
-import os
 import pathlib
 
 import pytest
+
+import project_helpers
 
 
 @pytest.fixture(scope="session")
 def project_root() -> pathlib.Path:
     """The workspace root (env PROJECT_ROOT, set by `cargo xtask test`)."""
-    root = os.environ.get("PROJECT_ROOT")
-    if root:
-        return pathlib.Path(root)
-    return pathlib.Path(__file__).resolve().parents[2]
+    return project_helpers.project_root()
 
 
 @pytest.fixture(scope="session")
 def fmu_dir(project_root) -> pathlib.Path:
     """`target/fmu`, where `cargo xtask fmu` writes the archives."""
     return project_root / "target" / "fmu"
+
+
+# --- The project's FMUs, as the str paths fmpy takes ---
+
+
+def built_fmu(fmu_dir, name) -> str:
+    path = fmu_dir / f"{name}.fmu"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
+    return str(path)
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(fmu_dir) -> str:
+    """AtomCavity.fmu, the atom-cavity plant."""
+    return built_fmu(fmu_dir, "AtomCavity")
+
+
+@pytest.fixture(scope="session")
+def controller_fmu(fmu_dir) -> str:
+    """FeedbackController.fmu, the feedback controller."""
+    return built_fmu(fmu_dir, "FeedbackController")
+
+
+@pytest.fixture(scope="session")
+def example_fmu(fmu_dir) -> str:
+    """Fmi2Example.fmu, the example of the FMI 2.0 export layer."""
+    return built_fmu(fmu_dir, "Fmi2Example")
+
+
+# --- A module's FMU: `md`, `unzipdir` and `vr` are of the module's `fmu` ---
+
+
+@pytest.fixture(scope="module")
+def fmu():
+    """The FMU of the module's `md`, `unzipdir` and `vr`: a module that uses them
+    overrides this fixture with its FMU, e.g. `def fmu(plant_fmu): return plant_fmu`."""
+    pytest.fail("this module uses md, unzipdir or vr but defines no `fmu` fixture")
+
+
+@pytest.fixture(scope="module")
+def md(fmu):
+    """fmpy's model description of the module's FMU."""
+    from fmpy import read_model_description
+
+    return read_model_description(fmu)
+
+
+@pytest.fixture(scope="module")
+def unzipdir(fmu, tmp_path_factory):
+    """The module's FMU extracted once for its tests (a folder per module, so each
+    module loads its own copy of the binary)."""
+    from fmi_helpers import extracted
+
+    return extracted(fmu, tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def vr(md) -> dict:
+    """{variable name: value reference} of the module's FMU."""
+    return {v.name: v.valueReference for v in md.modelVariables}
+
+
+# --- Programs ---
+
+
+@pytest.fixture(scope="session")
+def composer_bin(project_root) -> pathlib.Path:
+    """target/release/composer (the test fails where it is not built)."""
+    return project_helpers.release_binary("composer", project_helpers.COMPOSER_BUILD, project_root)
+
+
+# --- The foreign FMUs ---
 
 
 @pytest.fixture(scope="session")

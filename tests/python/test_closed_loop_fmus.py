@@ -14,16 +14,17 @@ header and the same rows: every cell parsed to the same double (compared by its 
 and the same text. Both read with `fmpy.util.read_csv`.
 """
 
-import csv
 import pathlib
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy.util import read_csv  # noqa: E402
+
+from fmi_helpers import extracted  # noqa: E402
+from project_helpers import bits, csv_table  # noqa: E402
 
 RECORD = [
     "plant.transmission", "plant.rho", "plant.rho_dot", "controller.drive",
@@ -59,44 +60,31 @@ def closed_loop(project_root):
 
 
 @pytest.fixture(scope="module")
-def composer(project_root, fmu_dir):
-    exe = project_root / "target" / "release" / "composer"
-    for needed, how in [(exe, "cargo build --release -p composer --bins"),
-                        (fmu_dir / "AtomCavity.fmu", "cargo xtask fmu"),
-                        (fmu_dir / "FeedbackController.fmu", "cargo xtask fmu")]:
-        assert needed.exists(), f"{needed} is missing: run `{how}`"
-    return str(exe)
+def composer(composer_bin, plant_fmu, controller_fmu):
+    """composer, with both FMUs built (the fmpy master finds them in fmu_dir)."""
+    return str(composer_bin)
 
 
 @pytest.fixture(scope="module")
-def unzipdirs(fmu_dir, tmp_path_factory):
+def unzipdirs(plant_fmu, controller_fmu, tmp_path_factory):
     """Each FMU extracted once for all the runs of the module."""
-    return {
-        name: fmpy.extract(str(fmu_dir / f"{name}.fmu"), unzipdir=str(tmp_path_factory.mktemp(name)))
-        for name in ("AtomCavity", "FeedbackController")
-    }
-
-
-def bits(text):
-    """A CSV cell as the bits of the double it reads as."""
-    return float(text).hex()
+    return {pathlib.Path(fmu).stem: extracted(fmu, tmp_path_factory)
+            for fmu in (plant_fmu, controller_fmu)}
 
 
 def compare(ours: pathlib.Path, theirs: pathlib.Path, what: str):
-    with open(ours) as f:
-        mine = list(csv.reader(f))
-    with open(theirs) as f:
-        ref = list(csv.reader(f))
-    assert mine[0] == ref[0], f"{what}: header"
-    assert len(mine) == len(ref), f"{what}: {len(mine) - 1} rows, composer {len(ref) - 1}"
-    for i, (a, b) in enumerate(zip(mine[1:], ref[1:])):
-        for name, x, y in zip(ref[0], a, b):
+    header, mine = csv_table(ours)
+    ref_header, ref = csv_table(theirs)
+    assert header == ref_header, f"{what}: header"
+    assert len(mine) == len(ref), f"{what}: {len(mine)} rows, composer {len(ref)}"
+    for i, (a, b) in enumerate(zip(mine, ref)):
+        for name, x, y in zip(ref_header, a, b):
             assert bits(x) == bits(y), f"{what}: row {i} ({b[0]} s), {name}: fmpy {x}, composer {y}"
     assert ours.read_bytes() == theirs.read_bytes(), f"{what}: same values, different text"
     for path in (ours, theirs):
         traj = read_csv(path)
-        assert list(traj.dtype.names) == ref[0], f"{what}: read_csv({path.name}) names"
-        assert len(traj) == len(ref) - 1
+        assert list(traj.dtype.names) == ref_header, f"{what}: read_csv({path.name}) names"
+        assert len(traj) == len(ref)
         assert traj["time"][-1] == float(ref[-1][0])
 
 

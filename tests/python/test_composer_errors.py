@@ -62,13 +62,13 @@ CASES = [
 
 @pytest.mark.parametrize("spoil, status, needles", CASES, ids=[c[0].__name__ for c in CASES])
 def test_an_unusable_fmu_fails_naming_it_and_the_fix_and_writes_nothing(
-        spoil, status, needles, project_root, fmu_dir, tmp_path):
+        spoil, status, needles, project_root, fmu_dir, composer_bin, tmp_path):
     shutil.copy(project_root / "examples" / "PlantOnly.mo", tmp_path)
     spoil(fmu_dir / "AtomCavity.fmu", tmp_path / "AtomCavity.fmu")
     before = sorted(p.name for p in tmp_path.iterdir())
     env = {k: v for k, v in os.environ.items() if k != "COMPOSER_FMU_PATH"}
     r = subprocess.run(
-        [str(project_root / "target" / "release" / "composer"), "run",
+        [str(composer_bin), "run",
          str(tmp_path / "PlantOnly.mo"), "--out", str(tmp_path / "out.csv")],
         capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == status, r.stderr

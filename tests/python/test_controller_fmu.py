@@ -11,10 +11,9 @@ simulate_fmu); misuse is an error, never a crash; FMU states reproduce the run e
 
 import numpy as np
 import pytest
-import scipy.signal
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy import simulate_fmu  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import (  # noqa: E402
     fmi2Error,
@@ -22,6 +21,7 @@ from fmpy.fmi2 import (  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 import fmi_helpers  # noqa: E402
+from project_helpers import check_lfilter, rc, slope_tolerance, window_slopes  # noqa: E402
 
 DT = 1e-6
 # Enumeration values (modelDescription TypeDefinitions Level / Strategy).
@@ -30,26 +30,9 @@ CONSTANT, OPEN_LOOP, NAIVE, PERFECT_SENSING, WAIT_CYCLE = 0, 1, 2, 3, 4
 
 
 @pytest.fixture(scope="module")
-def controller_fmu(fmu_dir):
-    path = fmu_dir / "FeedbackController.fmu"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
-    return str(path)
-
-
-@pytest.fixture(scope="module")
-def md(controller_fmu):
-    return read_model_description(controller_fmu)
-
-
-@pytest.fixture(scope="module")
-def unzipdir(controller_fmu, tmp_path_factory):
-    return extract(controller_fmu, unzipdir=str(tmp_path_factory.mktemp("controller")))
-
-
-@pytest.fixture(scope="module")
-def vr(md):
-    return {v.name: v.valueReference for v in md.modelVariables}
+def fmu(controller_fmu):
+    """The FMU of conftest's md, unzipdir and vr."""
+    return controller_fmu
 
 
 class Instance(fmi_helpers.Instance):
@@ -139,28 +122,21 @@ def random_run(md, unzipdir, vr):
     return out
 
 
-def check_lfilter(got, want):
-    """Agreement to 1e-12 of the signal's scale, and pointwise relative where it is not near 0."""
-    assert np.max(np.abs(got - want)) <= 1e-12 * np.abs(want).max()
-    big = np.abs(want) > 1e-3 * np.abs(want).max()
-    assert np.max(np.abs(got[big] / want[big] - 1)) <= 1e-12
-
-
 def test_lowpass_is_lfilter_at_rest(random_run):
-    check_lfilter(random_run["transmission_filtered"], rc(random_run["fc"], random_run["T"]))
+    check_lfilter(random_run["transmission_filtered"], rc(random_run["fc"], DT, random_run["T"]))
 
 
 def test_trigger_lowpass_is_lfilter_at_rest_and_decides_the_trigger(random_run):
     # The trigger's own filter (trigger_cutoff, 10 kHz), from rest, on every sample (it
     # keeps running after the trigger); the trigger is its first sample above the threshold.
-    want = rc(random_run["fc_trig"], random_run["T"])
+    want = rc(random_run["fc_trig"], DT, random_run["T"])
     check_lfilter(random_run["transmission_trigger"], want)
     above = want > random_run["threshold"]
     k0 = int(np.argmax(above))
     assert above[k0] and k0 > 3000
     assert int(np.argmax(random_run["triggered"])) == k0
     # The 100 kHz estimator filter crossed the threshold earlier: the trigger does not use it.
-    assert int(np.argmax(rc(random_run["fc"], random_run["T"]) > random_run["threshold"])) < k0
+    assert int(np.argmax(rc(random_run["fc"], DT, random_run["T"]) > random_run["threshold"])) < k0
 
 
 def test_slope_is_polyfit_of_rho_est_over_the_window(random_run):
@@ -174,15 +150,10 @@ def test_slope_is_polyfit_of_rho_est_over_the_window(random_run):
     assert np.all(random_run["trigger_time"][:k0] == -1.0)
     # Sample k is taken at the end of its step, (k + 1) dt.
     assert random_run["trigger_time"][k0] == pytest.approx((k0 + 1) * DT, rel=1e-12)
-    # numpy.polyfit (an SVD least-squares solve) has a rounding floor of its own, about
-    # 1e-16 of the window's value scale per window length, max|y| / (N dt): on windows whose
-    # slope is ~1000x below typical that floor is ~1e-13 relative to the slope, and polyfit
-    # is off by up to ~6e-12 relative (the controller's slope is the exact least-squares
-    # slope to 2 ulps; see tests/python/test_feedback_reference.py, which checks that in
-    # rational arithmetic). So: 1e-12 relative plus 1e-14 of that floor.
+    # 1e-12 relative plus 1e-14 of numpy.polyfit's own rounding floor (see
+    # project_helpers.polyfit_floor).
     def close(have, want, windows_max):
-        floor = windows_max / (n * DT)
-        return np.abs(have - want) <= 1e-12 * np.abs(want) + 1e-14 * floor
+        return np.abs(have - want) <= slope_tolerance(want, windows_max, n, DT)
 
     # Filling window: the samples since the trigger.
     for k in range(k0 + 1, k0 + n - 1):
@@ -192,8 +163,7 @@ def test_slope_is_polyfit_of_rho_est_over_the_window(random_run):
         assert close(got[k], want, np.abs(w).max()), (k, got[k], want)
         assert not random_run["window_ready"][k]
     # Full window, all at once.
-    windows = np.lib.stride_tricks.sliding_window_view(y[k0:], n)
-    want = np.polyfit(DT * np.arange(n), windows.T, 1)[0]
+    windows, want = window_slopes(y, k0, n, DT)
     have = got[k0 + n - 1 :]
     assert len(have) > 20_000
     assert random_run["window_ready"][k0 + n - 1 :].all()
@@ -222,12 +192,6 @@ def test_random_run_switches_and_clamps(random_run):
     assert random_run["clamp_count"][-1] == random_run["clamped"].sum()
 
 
-def rc(fc, T):
-    """The controller's RC low-pass from rest: lfilter with alpha = -expm1(-2 pi fc dt)."""
-    alpha = -np.expm1(-2 * np.pi * fc * DT)
-    return scipy.signal.lfilter([alpha], [1.0, -np.exp(-2 * np.pi * fc * DT)], T)
-
-
 def trigger_input(n_quiet=100, n=700, level=0.05):
     T = np.zeros(n)
     T[n_quiet:] = level
@@ -253,7 +217,7 @@ def test_open_loop_switches_exactly_every_period(md, unzipdir, vr):
     k0 = int(np.argmax(out["triggered"]))
     # The step to 0.05 at k = 100 through the 10 kHz trigger filter from rest crosses 0.02
     # after tau ln(0.05/0.03) = 8.1 us: on the 9th sample of the step.
-    assert k0 == int(np.argmax(rc(10e3, trigger_input(n=800)) > 0.02)) == 108
+    assert k0 == int(np.argmax(rc(10e3, DT, trigger_input(n=800)) > 0.02)) == 108
     assert np.all(out["level"][:k0] == EXLO) and np.all(out["drive"][:k0] == 0.05)
     check_open_loop(out["level"], out["drive"], k0, 45, 0.15, 0.3)
 

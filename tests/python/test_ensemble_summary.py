@@ -6,7 +6,6 @@ trigger count and fraction, drops that stay >= 615 us, the mean dwell and its st
 error, the exponential lifetime with censoring and its interval, and the means of M and M'.
 """
 
-import csv
 import json
 import math
 import subprocess
@@ -14,26 +13,23 @@ import subprocess
 import numpy as np
 import pytest
 
+from project_helpers import csv_dicts, num
+
 
 @pytest.fixture(scope="module")
-def ensemble(project_root, tmp_path_factory):
+def ensemble(project_root, composer_bin, tmp_path_factory):
     out = tmp_path_factory.mktemp("ensemble") / "wait_cycle_2d"
     # The 2D closed loop: some atoms stay through the late window of M' (1015-1215 us).
     subprocess.run(
-        [str(project_root / "target" / "release" / "composer"), "ensemble",
+        [str(composer_bin), "ensemble",
          str(project_root / "examples" / "WaitCycle2D.mo"), "--drops", "80", "--seed", "100",
          "--jobs", "2", "--out", str(out)],
         check=True, capture_output=True, text=True,
     )
-    with open(out / "drops.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = csv_dicts(out / "drops.csv")
     with open(out / "summary.json") as f:
         summary = json.load(f)
     return rows, summary
-
-
-def num(x):
-    return float(x) if x != "" else None
 
 
 def close(a, b):

@@ -17,24 +17,22 @@ the O(1) running sums would show.
 import os
 import shutil
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
-import scipy.signal
 
-ROOT = Path(__file__).resolve().parents[2]
+from project_helpers import check_lfilter, polyfit_floor, rc, slope_tolerance, window_slopes
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(project_root, tmp_path_factory):
     cargo = shutil.which("cargo")
     if cargo is None:
         pytest.skip("cargo not found")
     out = tmp_path_factory.mktemp("feedback") / "run.bin"
     subprocess.run(
         [cargo, "run", "--quiet", "--release", "-p", "feedback", "--example", "reference_run", "--", str(out)],
-        cwd=ROOT,
+        cwd=project_root,
         check=True,
         env=os.environ.copy(),
     )
@@ -44,19 +42,6 @@ def run(tmp_path_factory):
     return dict(dt=dt, fc=fc, fc_trig=fc_trig, threshold=threshold, n=int(n), k0=int(k0),
                 T=rows[:, 0], Tf=rows[:, 1], Ttrig=rows[:, 2], rho_est=rows[:, 3],
                 rho_dot_est=rows[:, 4], ready=rows[:, 5] == 1.0)
-
-
-def rc(fc, dt, T):
-    alpha = -np.expm1(-2 * np.pi * fc * dt)
-    return scipy.signal.lfilter([alpha], [1.0, -np.exp(-2 * np.pi * fc * dt)], T)
-
-
-def check_lfilter(got, expected):
-    scale = np.abs(expected).max()
-    assert np.max(np.abs(got - expected)) <= 1e-12 * scale
-    # Pointwise relative as well, where the signal is not near zero.
-    big = np.abs(expected) > 1e-3 * scale
-    assert np.max(np.abs(got[big] / expected[big] - 1)) <= 1e-12
 
 
 def test_lowpass_is_lfilter_at_rest(run):
@@ -82,17 +67,17 @@ def test_slope_is_polyfit_over_the_window(run):
         assert abs(got[k] - want) <= 1e-12 * abs(want), k
         assert run["ready"][k] == (m >= n)
     # Full window: all windows at once (polyfit fits each column of a 2-D y).
-    windows = np.lib.stride_tricks.sliding_window_view(y[k0:], n)  # windows[i] ends at k0+n-1+i
-    want = np.polyfit(dt * np.arange(n), windows.T, 1)[0]
+    windows, want = window_slopes(y, k0, n, dt)  # windows[i] ends at k0+n-1+i
     have = got[k0 + n - 1 :]
     assert run["ready"][k0 + n - 1 :].all()
     assert len(have) > 150_000
-    # numpy.polyfit (an SVD least-squares solve) has its own rounding floor, ~1e-16 of the
-    # window's value scale per window length: visible, relative, on windows whose slope is
-    # 1e3 times smaller than typical. So: 1e-12 relative, plus 1e-14 of that floor.
-    floor = np.abs(windows).max(axis=1) / (n * dt)
+    # numpy.polyfit's own rounding floor (project_helpers.polyfit_floor): 1e-12 relative,
+    # plus 1e-14 of that floor.
+    windows_max = np.abs(windows).max(axis=1)
+    floor = polyfit_floor(windows_max, n, dt)
     err = np.abs(have - want)
-    assert np.all(err <= 1e-12 * np.abs(want) + 1e-14 * floor), np.max(err / (np.abs(want) + floor))
+    assert np.all(err <= slope_tolerance(want, windows_max, n, dt)), \
+        np.max(err / (np.abs(want) + floor))
     typical = np.abs(want) > 1e-2 * np.sqrt(np.mean(want**2))
     assert np.max(err[typical] / np.abs(want[typical])) <= 1e-12
     # No drift: the last 10 000 windows agree as well as the first.

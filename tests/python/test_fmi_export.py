@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy import simulate_fmu  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import (  # noqa: E402
     fmi2Discard,
@@ -29,26 +29,9 @@ H = 1e-6
 
 
 @pytest.fixture(scope="module")
-def example_fmu(fmu_dir):
-    path = fmu_dir / "Fmi2Example.fmu"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
-    return str(path)
-
-
-@pytest.fixture(scope="module")
-def md(example_fmu):
-    return read_model_description(example_fmu)
-
-
-@pytest.fixture(scope="module")
-def unzipdir(example_fmu, tmp_path_factory):
-    return extract(example_fmu, unzipdir=str(tmp_path_factory.mktemp("fmi2example")))
-
-
-@pytest.fixture(scope="module")
-def vr(md):
-    return {v.name: v.valueReference for v in md.modelVariables}
+def fmu(example_fmu):
+    """The FMU of conftest's md, unzipdir and vr."""
+    return example_fmu
 
 
 class Instance(fmi_helpers.Instance):

@@ -37,24 +37,19 @@ dereference it) runs ForeignLogger with `garbage = false`.
 import ctypes
 import math
 import os
-import pathlib
 import re
 import shutil
-import struct
 import subprocess
 
 import pytest
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description  # noqa: E402
-from fmpy.fmi2 import (  # noqa: E402
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
+
+import fmi_helpers  # noqa: E402
+from project_helpers import COMPOSER_BUILD, bits, csv_table, release_binary  # noqa: E402
 
 # --- What the composer's messages and flags are expected to contain. Adjust here. ---
 
@@ -84,11 +79,10 @@ OSC_STARTS = {"k": 12.0, "substeps": 7, "F": 0.25, "damped": True}
 
 
 @pytest.fixture(scope="module")
-def composer_bin(project_root) -> pathlib.Path:
-    exe = project_root / "target" / "release" / "composer"
-    if not exe.exists():
-        pytest.skip(f"{exe} is not built: cargo build --release -p composer")
-    return exe
+def composer_bin(project_root):
+    """conftest's composer_bin, but skipping (not failing) where composer is not built: the
+    FMUs' own checks against fmpy still run."""
+    return release_binary("composer", COMPOSER_BUILD, project_root, missing=pytest.skip)
 
 
 class Run:
@@ -148,11 +142,6 @@ def write_system(fmu_dir, name, components, connections=(), start=0.0, stop=1.0,
     return path
 
 
-def read_csv(path):
-    lines = pathlib.Path(path).read_text().splitlines()
-    return lines[0].split(","), [line.split(",") for line in lines[1:]]
-
-
 # --- The fmpy reference ---
 
 
@@ -179,10 +168,7 @@ class RawLog:
         self.callback = self.TYPE(log)
 
     def callbacks(self):
-        cb = fmi2CallbackFunctions()
-        cb.logger = ctypes.cast(self.callback, fmi2CallbackLoggerTYPE)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        cb = fmi_helpers.callbacks(ctypes.cast(self.callback, fmi2CallbackLoggerTYPE))
         cb._keep = (self.callback,)
         return cb
 
@@ -195,9 +181,7 @@ class Reference:
         self.unzipdir = extract(str(fmu_path), unzipdir=str(tmp_path / f"fmpy-{instance_name}"))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.log = RawLog()
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=instance_name)
+        self.fmu = fmi_helpers.slave(self.md, self.unzipdir, instance_name)
         self._callbacks = self.log.callbacks()
         self.fmu.instantiate(callbacks=self._callbacks)
 
@@ -208,27 +192,10 @@ class Reference:
         return self.vars[name].type
 
     def set(self, name, value):
-        v = self.vars[name]
-        vr = [v.valueReference]
-        if v.type == "Real":
-            self.fmu.setReal(vr, [float(value)])
-        elif v.type in ("Integer", "Enumeration"):
-            self.fmu.setInteger(vr, [int(value)])
-        elif v.type == "Boolean":
-            self.fmu.setBoolean(vr, [bool(value)])
-        else:
-            self.fmu.setString(vr, [str(value)])
+        fmi_helpers.set_value(self.fmu, self.vars[name], value)
 
     def get(self, name):
-        v = self.vars[name]
-        vr = [v.valueReference]
-        if v.type == "Real":
-            return self.fmu.getReal(vr)[0]
-        if v.type in ("Integer", "Enumeration"):
-            return self.fmu.getInteger(vr)[0]
-        if v.type == "Boolean":
-            return bool(self.fmu.getBoolean(vr)[0])
-        return self.fmu.getString(vr)[0].decode()
+        return fmi_helpers.get_value(self.fmu, self.vars[name])
 
     def default_tolerance(self):
         d = self.md.defaultExperiment
@@ -288,13 +255,9 @@ def reference_run(components, record, tmp_path, connections=(), start=0.0, stop=
             r.free()
 
 
-def bits(x: float) -> bytes:
-    return struct.pack("<d", x)
-
-
 def assert_same(csv, header, rows, kinds):
     """The composer's CSV equals the reference bit for bit. kinds: FMI type per column."""
-    got_header, got = read_csv(csv)
+    got_header, got = csv_table(csv)
     assert got_header == header
     assert len(got) == len(rows), f"{len(got)} rows, fmpy has {len(rows)}"
     for i, (g, w) in enumerate(zip(got, rows)):
@@ -335,7 +298,7 @@ def compare_with_fmpy(composer_bin, foreign_fmus, fmu_dir, tmp_path, name, compo
     assert_same(run.out, header, rows, kinds)
     # The time column: t0 + n h, exactly.
     start, h = experiment.get("start", 0.0), experiment.get("interval", 0.01)
-    assert [bits(float(r[0])) for r in read_csv(run.out)[1]] == [
+    assert [bits(float(r[0])) for r in csv_table(run.out)[1]] == [
         bits(start + n * h) for n in range(len(rows))]
     return run, rows, objs
 
@@ -449,7 +412,7 @@ def test_no_outputs_runs_records_time_and_warns(composer_bin, foreign_fmu_dir, t
                           interval=0.05)
     run = composer_run(composer_bin, system, foreign_fmu_dir, tmp_path)
     run.ok()
-    header, rows = read_csv(run.out)
+    header, rows = csv_table(run.out)
     assert header == ["time"]
     assert [bits(float(r[0])) for r in rows] == [bits(n * 0.05) for n in range(11)]
     assert any(w in run.stderr.lower() for w in NO_OUTPUTS_WARNING), run.stderr

@@ -8,18 +8,18 @@ runs, threads and FMU-state restores; misuse is an error with a message, never a
 """
 
 import concurrent.futures
-import subprocess
 
 import numpy as np
 import pytest
 
 fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy import simulate_fmu  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 from fmi_helpers import Instance, stepped  # noqa: E402
+from project_helpers import coefficient_rows  # noqa: E402
 
 H = 1e-6
 HBAR = 1.054571817e-34
@@ -28,26 +28,9 @@ OUTPUTS = ["transmission", "transmission_ideal", "x", "y", "z", "rho", "rho_dot"
 
 
 @pytest.fixture(scope="module")
-def plant_fmu(fmu_dir):
-    path = fmu_dir / "AtomCavity.fmu"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
-    return str(path)
-
-
-@pytest.fixture(scope="module")
-def md(plant_fmu):
-    return read_model_description(plant_fmu)
-
-
-@pytest.fixture(scope="module")
-def unzipdir(plant_fmu, tmp_path_factory):
-    return extract(plant_fmu, unzipdir=str(tmp_path_factory.mktemp("atomcavity")))
-
-
-@pytest.fixture(scope="module")
-def vr(md):
-    return {v.name: v.valueReference for v in md.modelVariables}
+def fmu(plant_fmu):
+    """The FMU of conftest's md, unzipdir and vr."""
+    return plant_fmu
 
 
 def test_validate_reports_no_problems(plant_fmu):
@@ -110,23 +93,28 @@ def test_escape_through_the_low_level_api(md, unzipdir, vr):
         assert "the atom escaped" in inst.messages()
 
 
-def cli_row(project_root, drive, g_over_g0):
-    out = subprocess.run(
-        [str(project_root / "target" / "release" / "cavity-qed"), "coefficients", "--drive", str(drive),
-         "--g", repr(g_over_g0)], check=True, capture_output=True, text=True).stdout.splitlines()
-    return dict(zip(out[0].split(","), map(float, out[1].split(","))))
+def cli_row(drive, g_over_g0):
+    """The `cavity-qed coefficients` row at one drive and g/g0 (a direct steady-state solve)."""
+    return coefficient_rows(drive, [g_over_g0])[0]
 
 
-def test_frozen_mode_reproduces_the_physics_core(md, unzipdir, vr, project_root):
+def frozen_at(inst, vr, x, y, z, drive):
+    """The atom held at (x, y, z) (frozen motion, no drop, no shot noise) at `drive`,
+    initialised."""
+    f = inst.fmu
+    f.setInteger([vr["motion"]], [MOTION["frozen"]])
+    f.setBoolean([vr["drop"], vr["shot_noise"]], [False, False])
+    f.setReal([vr["x0"], vr["y0"], vr["z0"], vr["drive"]], [x, y, z, drive])
+    inst.init()
+
+
+def test_frozen_mode_reproduces_the_physics_core(md, unzipdir, vr):
     k = 2 * np.pi / 852.35e-9
     w0 = 14e-6
     for x, y, z in [(0.0, 3e-6, 0.0), (40e-9, 5e-6, -2e-6), (-60e-9, 1e-6, 7e-6)]:
         with Instance(md, unzipdir) as inst:
             f = inst.fmu
-            f.setInteger([vr["motion"]], [MOTION["frozen"]])
-            f.setBoolean([vr["drop"], vr["shot_noise"]], [False, False])
-            f.setReal([vr["x0"], vr["y0"], vr["z0"], vr["drive"]], [x, y, z, 0.3])
-            inst.init()
+            frozen_at(inst, vr, x, y, z, 0.3)
             for i in range(3):
                 f.doStep(i * H, H)
             names = ["transmission_ideal", "transmission", "coupling", "force_x", "force_y", "force_z", "rho"]
@@ -134,7 +122,7 @@ def test_frozen_mode_reproduces_the_physics_core(md, unzipdir, vr, project_root)
         gauss = np.exp(-(y * y + z * z) / w0**2)
         g_over_g0 = np.cos(k * x) * gauss
         assert got["coupling"] == pytest.approx(g_over_g0, rel=1e-12)
-        row = cli_row(project_root, 0.3, float(abs(g_over_g0)))
+        row = cli_row(0.3, float(abs(g_over_g0)))
         assert got["transmission_ideal"] == pytest.approx(row["abs_a_sq"], rel=1e-6)
         assert got["transmission"] == pytest.approx(row["abs_a_sq"], rel=1e-6)
         g0 = 2 * np.pi * 110e6
@@ -146,22 +134,19 @@ def test_frozen_mode_reproduces_the_physics_core(md, unzipdir, vr, project_root)
 
 
 @pytest.mark.parametrize("drives", [(0.2, 0.77), (2.3, 0.013), (4.9, 0.3)])
-def test_the_drive_is_a_continuous_input(md, unzipdir, vr, project_root, drives):
+def test_the_drive_is_a_continuous_input(md, unzipdir, vr, drives):
     """Drives between the coefficient surface's nodes, set as the input after
     initialisation (the second one mid-run), against the CLI's exact solve at that drive."""
     x, y, z = 40e-9, 5e-6, -2e-6
     with Instance(md, unzipdir) as inst:
         f = inst.fmu
-        f.setInteger([vr["motion"]], [MOTION["frozen"]])
-        f.setBoolean([vr["drop"], vr["shot_noise"]], [False, False])
-        f.setReal([vr["x0"], vr["y0"], vr["z0"], vr["drive"]], [x, y, z, 0.05])
-        inst.init()
+        frozen_at(inst, vr, x, y, z, 0.05)
         names = ["transmission_ideal", "coupling", "force_x", "excited"]
         for i, drive in enumerate(drives):
             f.setReal([vr["drive"]], [drive])
             f.doStep(i * H, H)
             got = dict(zip(names, f.getReal([vr[n] for n in names])))
-            row = cli_row(project_root, drive, float(abs(got["coupling"])))
+            row = cli_row(drive, float(abs(got["coupling"])))
             assert got["transmission_ideal"] == pytest.approx(row["abs_a_sq"], rel=1e-6)
             assert got["excited"] == pytest.approx(row["excited"], rel=1e-6)
             g0 = 2 * np.pi * 110e6

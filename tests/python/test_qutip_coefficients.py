@@ -12,23 +12,14 @@ CSV column is compared with numbers QuTiP computes here, when the test runs:
   states.
 """
 
-import os
-import subprocess
-from pathlib import Path
-
 import numpy as np
 import pytest
 import qutip as qt
-from scipy.integrate import simpson
 
-ROOT = Path(os.environ.get("PROJECT_ROOT", Path(__file__).resolve().parents[2]))
-CLI = ROOT / "target" / "release" / "cavity-qed"
+from project_helpers import coefficient_rows
+from qutip_helpers import G0, close, correlation_coefficients, gauss_legendre_potential, system
+from qutip_helpers import hamiltonian as qutip_hamiltonian
 
-HBAR = 1.054571817e-34
-TWO_PI_MHZ = 2 * np.pi * 1e6
-G0, KAPPA, GAMMA = 110 * TWO_PI_MHZ, 14.2 * TWO_PI_MHZ, 2.6 * TWO_PI_MHZ
-DELTA_CP = (-47 - -125) * TWO_PI_MHZ  # wc - wp
-DELTA_AP = 125 * TWO_PI_MHZ  # wa - wp
 N_FOCK = 10
 
 # (drive, g/g0) points: 16 points over the four drive levels, spread over the mode and
@@ -40,62 +31,31 @@ POINTS = {
     0.6: [0.4, 0.8, 0.9, 1.0],
 }
 
-a = qt.tensor(qt.destroy(N_FOCK), qt.qeye(2))
-sm = qt.tensor(qt.qeye(N_FOCK), qt.destroy(2))
-X = a.dag() * sm + sm.dag() * a
-C_OPS = [np.sqrt(2 * KAPPA) * a, np.sqrt(2 * GAMMA) * sm]
+a, sm, X, C_OPS = system(N_FOCK)
 
 
 def hamiltonian(g, drive):
-    eps = KAPPA * np.sqrt(drive)
-    return DELTA_CP * a.dag() * a + DELTA_AP * sm.dag() * sm + g * X + eps * (a + a.dag())
-
-
-def cli_rows(drive, gs):
-    assert CLI.exists(), f"{CLI} is missing: build it with `cargo build --release -p cavity-qed`"
-    out = subprocess.run(
-        [str(CLI), "coefficients", "--drive", str(drive), "--g", ",".join(map(str, gs))],
-        check=True,
-        capture_output=True,
-        text=True,
-    ).stdout
-    lines = out.strip().splitlines()
-    assert lines[0] == (
-        "g_over_g0,re_a,im_a,abs_a_sq,photons,excited,x_mean,diffusion_s,friction_s2,potential_J"
-    )
-    return [dict(zip(lines[0].split(","), map(float, l.split(",")))) for l in lines[1:]]
+    return qutip_hamiltonian(g, drive, N_FOCK)
 
 
 def qutip_point(g, drive):
     h = hamiltonian(g, drive)
     rho = qt.steadystate(h, C_OPS)
     am = qt.expect(a, rho)
-    xm = qt.expect(X, rho).real
-    tau = np.linspace(0.0, 3e-6, 60001)
-    corr = qt.correlation_2op_1t(
-        h, rho, tau, C_OPS, X, X, options={"atol": 1e-13, "rtol": 1e-11, "nsteps": 10**7}
-    )
-    assert abs(corr[-1] - xm**2) < 1e-9 * abs(xm**2) + 1e-12, "correlation has not decayed"
     return {
         "re_a": am.real,
         "im_a": am.imag,
         "abs_a_sq": abs(am) ** 2,
         "photons": qt.expect(a.dag() * a, rho).real,
         "excited": qt.expect(sm.dag() * sm, rho).real,
-        "x_mean": xm,
-        "diffusion_s": simpson((corr - xm**2).real, x=tau),
-        "friction_s2": -2.0 * simpson(tau * corr.imag, x=tau),
+        "x_mean": qt.expect(X, rho).real,
+        **correlation_coefficients(h, rho, X, C_OPS, np.linspace(0.0, 3e-6, 60001)),
     }
-
-
-def close(ours, ref, rel, scale):
-    """|ours - ref| within rel of |ref|, or of the column's scale where ref is ~0."""
-    return abs(ours - ref) <= rel * max(abs(ref), 1e-6 * scale)
 
 
 @pytest.mark.parametrize("drive", sorted(POINTS))
 def test_every_column_agrees_with_qutip(drive):
-    rows = cli_rows(drive, POINTS[drive])
+    rows = coefficient_rows(drive, POINTS[drive])
     refs = [qutip_point(f * G0, drive) for f in POINTS[drive]]
     for col in ["re_a", "im_a", "abs_a_sq", "photons", "excited", "x_mean", "diffusion_s", "friction_s2"]:
         rel = 1e-5 if col in ("diffusion_s", "friction_s2") else 1e-6
@@ -108,15 +68,7 @@ def test_every_column_agrees_with_qutip(drive):
 
 @pytest.mark.parametrize("drive", sorted(POINTS))
 def test_potential_at_g0_agrees_with_a_qutip_quadrature(drive):
-    nodes, weights = np.polynomial.legendre.leggauss(8)
-    panels = 12
-    h = G0 / panels
-    total = 0.0
-    for k in range(panels):
-        mid = (k + 0.5) * h
-        for x, w in zip(nodes, weights):
-            rho = qt.steadystate(hamiltonian(mid + 0.5 * h * x, drive), C_OPS)
-            total += 0.5 * h * w * qt.expect(X, rho).real
-    u_ref = HBAR * total
-    u_ours = cli_rows(drive, [1.0])[0]["potential_J"]
+    u_ref = gauss_legendre_potential(
+        lambda g: qt.expect(X, qt.steadystate(hamiltonian(g, drive), C_OPS)).real, panels=12)
+    u_ours = coefficient_rows(drive, [1.0])[0]["potential_J"]
     assert abs(u_ours - u_ref) <= 1e-4 * abs(u_ref), f"U(g0): ours {u_ours:e}, QuTiP {u_ref:e}"

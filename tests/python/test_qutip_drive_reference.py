@@ -38,29 +38,23 @@ levels and smaller g converge faster. test_fock_space_is_converged repeats the c
 against N = 24 at that point.
 """
 
-import os
-import subprocess
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 import pytest
 import qutip as qt
-from scipy.integrate import simpson
 from scipy.optimize import minimize_scalar
 
-ROOT = Path(os.environ.get("PROJECT_ROOT", Path(__file__).resolve().parents[2]))
-CLI = ROOT / "target" / "release" / "cavity-qed"
+import project_helpers
+from project_helpers import cavity_qed
+from qutip_helpers import DELTA_CP, G0, HBAR, KAPPA, close, correlation_coefficients, system
+from qutip_helpers import gauss_legendre_potential
+from qutip_helpers import hamiltonian as qutip_hamiltonian
 
-HBAR = 1.054571817e-34
 K_B = 1.380649e-23
 MASS = 132.905 * 1.66053906660e-27
 K = 2 * np.pi / 852.35e-9
 WAIST = 14e-6
-TWO_PI_MHZ = 2 * np.pi * 1e6
-G0, KAPPA, GAMMA = 110 * TWO_PI_MHZ, 14.2 * TWO_PI_MHZ, 2.6 * TWO_PI_MHZ
-DELTA_CP = (-47 - -125) * TWO_PI_MHZ  # wc - wp
-DELTA_AP = 125 * TWO_PI_MHZ  # wa - wp
 N_FOCK = 20
 
 # Drive on resonance per photon at the probe frequency: (kappa^2 + dcp^2)/kappa^2.
@@ -73,9 +67,6 @@ MAX_RESONANT_DRIVE = 20.0  # the converged range, photons on resonance
 TRAP_HEADER = (
     "drive,drive_reference,resonant_drive,fock_states,depth_uK,axial_MHz,radial_kHz,"
     "rho_peak_m,rho_peak_w0,transmission_peak"
-)
-COEFFICIENTS_HEADER = (
-    "g_over_g0,re_a,im_a,abs_a_sq,photons,excited,x_mean,diffusion_s,friction_s2,potential_J"
 )
 # The unit of each trap column's last printed digit.
 PRINTED_UNIT = {
@@ -92,18 +83,8 @@ def resonant(level):
     return level * PER_PROBE_PHOTON
 
 
-@lru_cache(maxsize=None)
-def system(n_fock):
-    a = qt.tensor(qt.destroy(n_fock), qt.qeye(2))
-    sm = qt.tensor(qt.qeye(n_fock), qt.destroy(2))
-    x = a.dag() * sm + sm.dag() * a
-    return a, sm, x, [np.sqrt(2 * KAPPA) * a, np.sqrt(2 * GAMMA) * sm]
-
-
 def hamiltonian(g, n_res, n_fock=N_FOCK):
-    a, sm, x, _ = system(n_fock)
-    eps = KAPPA * np.sqrt(n_res)
-    return DELTA_CP * a.dag() * a + DELTA_AP * sm.dag() * sm + g * x + eps * (a + a.dag())
+    return qutip_hamiltonian(g, n_res, n_fock)
 
 
 @lru_cache(maxsize=None)
@@ -125,15 +106,7 @@ def transmission(rho, n_res):
 
 @lru_cache(maxsize=None)
 def potential_at_g0(n_res):
-    nodes, weights = np.polynomial.legendre.leggauss(8)
-    panels = 4
-    h = G0 / panels
-    total = 0.0
-    for k in range(panels):
-        mid = (k + 0.5) * h
-        for x, w in zip(nodes, weights):
-            total += 0.5 * h * w * steady(mid + 0.5 * h * x, n_res)[3]
-    return HBAR * total
+    return gauss_legendre_potential(lambda g: steady(g, n_res)[3], panels=4)
 
 
 @lru_cache(maxsize=None)
@@ -160,16 +133,8 @@ def qutip_trap(n_res):
     }
 
 
-def run_cli(*args):
-    assert CLI.exists(), (
-        f"{CLI} is missing: build it with "
-        "`cargo build --release -p cavity-qed --features clap --bin cavity-qed`"
-    )
-    return subprocess.run([str(CLI), *args], capture_output=True, text=True)
-
-
 def trap_rows(drives, *extra):
-    out = run_cli("trap", "--drive", ",".join(map(str, drives)), *extra)
+    out = cavity_qed("trap", "--drive", ",".join(map(str, drives)), *extra)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.strip().splitlines()
     assert lines[0] == TRAP_HEADER
@@ -179,19 +144,7 @@ def trap_rows(drives, *extra):
 @lru_cache(maxsize=None)
 def coefficient_rows(level, gs):
     """The CSV rows of `coefficients` at a probe level and a tuple of g/g0 (cached)."""
-    out = run_cli(
-        "coefficients", "--drive", str(level), "--drive-reference", "probe",
-        "--g", ",".join(map(str, gs)),
-    )
-    assert out.returncode == 0, out.stderr
-    lines = out.stdout.strip().splitlines()
-    assert lines[0] == COEFFICIENTS_HEADER
-    return [dict(zip(lines[0].split(","), map(float, l.split(",")))) for l in lines[1:]]
-
-
-def close(ours, ref, rel, scale):
-    """|ours - ref| within rel of |ref|, or of the column's scale where ref is ~0."""
-    return abs(ours - ref) <= rel * max(abs(ref), 1e-6 * scale)
+    return project_helpers.coefficient_rows(level, gs, "--drive-reference", "probe")
 
 
 @pytest.fixture(scope="module")
@@ -267,18 +220,9 @@ def test_diffusion_and_friction_agree_with_qutip_correlations(level, f):
     _, _, x, c_ops = system(N_FOCK)
     h = hamiltonian(g, n_res)
     rho = qt.steadystate(h, c_ops)
-    xm = qt.expect(x, rho).real
     # The slowest decay rate of L here is 8.8e7/s (e^-44 by 0.5 us): what is left of
     # C(t) - <X>^2 at the end is the integrator's tolerance, ~1e-15 relative.
-    tau = np.linspace(0.0, 0.5e-6, 10001)
-    corr = qt.correlation_2op_1t(
-        h, rho, tau, c_ops, x, x, options={"atol": 1e-13, "rtol": 1e-11, "nsteps": 10**7}
-    )
-    assert abs(corr[-1] - xm**2) < 1e-9 * abs(xm**2) + 1e-12, "correlation has not decayed"
-    ref = {
-        "diffusion_s": simpson((corr - xm**2).real, x=tau),
-        "friction_s2": -2.0 * simpson(tau * corr.imag, x=tau),
-    }
+    ref = correlation_coefficients(h, rho, x, c_ops, np.linspace(0.0, 0.5e-6, 10001))
     row = coefficient_rows(level, tuple(HELD))[HELD.index(f)]
     for col, value in ref.items():
         assert abs(row[col] - value) <= 1e-5 * abs(value), (
@@ -297,7 +241,7 @@ def test_the_same_drive_on_resonance_gives_the_same_trap(probe_trap):
 
 
 def usage_error(*args):
-    out = run_cli(*args)
+    out = cavity_qed(*args)
     assert out.returncode == 2, f"status {out.returncode}: {out.stderr}"
     assert out.stdout == ""
     lines = out.stderr.strip().splitlines()

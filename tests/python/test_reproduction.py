@@ -8,7 +8,6 @@ within the interval's own spread) and every lifetime ratio with its p value, and
 per-set statistics (triggers, mean M, M', energy change).
 """
 
-import csv
 import json
 import math
 import subprocess
@@ -17,14 +16,16 @@ import numpy as np
 import pytest
 from scipy.stats import mannwhitneyu, norm
 
+from project_helpers import csv_dicts
+
 K_B = 1.380649e-23
 
 
 @pytest.fixture(scope="module")
-def reproduction(project_root, tmp_path_factory):
+def reproduction(project_root, composer_bin, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("reproduction")
     subprocess.run(
-        [str(project_root / "target" / "release" / "composer"), "reproduce",
+        [str(composer_bin), "reproduce",
          "--fraction", "0.02", "--jobs", "2",
          "--examples", str(project_root / "examples"),
          "--data", str(tmp / "data"), "--out", str(tmp / "out")],
@@ -39,14 +40,9 @@ def reproduction(project_root, tmp_path_factory):
             assert json.load(f) == results, name
         rows = {}
         for s in results["sets"]:
-            with open(tmp / "data" / name / s["id"] / "drops.csv", newline="") as f:
-                rows[s["id"]] = list(csv.DictReader(f))
+            rows[s["id"]] = csv_dicts(tmp / "data" / name / s["id"] / "drops.csv")
         readings.append((results, rows))
     return tmp, readings
-
-
-def num(x):
-    return float(x) if x != "" else None
 
 
 def late(group, r):

@@ -35,9 +35,8 @@ def slurm(project_root, tmp_path_factory):
     subprocess.run(["bash", str(project_root / "tests/slurm/stop.sh"), str(folder)])
 
 
-def composer(project_root, args, env, check=True):
-    r = subprocess.run([str(project_root / "target/release/composer"), *args], env=env,
-                       capture_output=True, text=True)
+def composer(composer_bin, args, env, check=True):
+    r = subprocess.run([str(composer_bin), *args], env=env, capture_output=True, text=True)
     if check:
         assert r.returncode == 0, r.stderr
     return r
@@ -59,12 +58,12 @@ def same_files(a, b):
         assert (a / f).read_bytes() == (b / f).read_bytes(), f"{f} differs"
 
 
-def test_array_of_four_shards_equals_one_process(project_root, slurm, tmp_path):
+def test_array_of_four_shards_equals_one_process(project_root, slurm, composer_bin, tmp_path):
     system = str(project_root / "examples/WaitCycle3D.mo")
     one, out = tmp_path / "one", tmp_path / "array"
-    composer(project_root, ["ensemble", system, "--drops", "400", "--seed", "21",
+    composer(composer_bin, ["ensemble", system, "--drops", "400", "--seed", "21",
                             "--out", str(one)], slurm)
-    r = composer(project_root, ["slurm", system, "--drops", "400", "--seed", "21",
+    r = composer(composer_bin, ["slurm", system, "--drops", "400", "--seed", "21",
                                 "--shards", "4", "--out", str(out), "--submit"], slurm)
     assert "4 array task(s) of 4" in r.stdout
     wait_for_jobs(slurm)
@@ -79,13 +78,13 @@ def test_array_of_four_shards_equals_one_process(project_root, slurm, tmp_path):
     assert all(x > 0 for x in overheads)
 
 
-def test_a_killed_task_is_rerun_alone(project_root, slurm, tmp_path):
+def test_a_killed_task_is_rerun_alone(project_root, slurm, composer_bin, tmp_path):
     # 2D drops are long enough (about 10 ms each) for a task to be caught running.
     system = str(project_root / "examples/WaitCycle2D.mo")
     out = tmp_path / "killed"
     args = ["slurm", system, "--drops", "400", "--seed", "3", "--shards", "4", "--out",
             str(out)]
-    composer(project_root, [*args, "--submit"], slurm)
+    composer(composer_bin, [*args, "--submit"], slurm)
     sub = json.loads((out / "slurm/submissions.jsonl").read_text().splitlines()[0])
     array, merge = sub["array_job"], sub["merge_job"]
     # Kill task 1 once it has started and written some rows.
@@ -101,27 +100,27 @@ def test_a_killed_task_is_rerun_alone(project_root, slurm, tmp_path):
     subprocess.run(["scancel", merge], env=slurm, check=True)
     wait_for_jobs(slurm)
     assert not (out / "drops.csv").exists(), "no merge after a failed task"
-    r = composer(project_root, ["merge", str(out)], slurm, check=False)
+    r = composer(composer_bin, ["merge", str(out)], slurm, check=False)
     assert r.returncode != 0 and "shard 1" in r.stderr and "incomplete" in r.stderr, r.stderr
-    r = composer(project_root, [*args, "--resume", "--submit"], slurm)
+    r = composer(composer_bin, [*args, "--resume", "--submit"], slurm)
     assert "1 array task(s) of 4 to run (the unfinished ones)" in r.stdout, r.stdout
     assert "#SBATCH --array=1\n" in (out / "slurm/array.sh").read_text()
     wait_for_jobs(slurm)
     one = tmp_path / "one"
-    composer(project_root, ["ensemble", system, "--drops", "400", "--seed", "3", "--out",
+    composer(composer_bin, ["ensemble", system, "--drops", "400", "--seed", "3", "--out",
                             str(one)], slurm)
     same_files(one, out)
 
 
-def test_a_sweep_of_two_points_by_two_shards(project_root, slurm, tmp_path):
+def test_a_sweep_of_two_points_by_two_shards(project_root, slurm, composer_bin, tmp_path):
     system = str(project_root / "examples/WaitCycle3D.mo")
     out, whole = tmp_path / "sweep", tmp_path / "whole"
     sweep = ["--set", "controller.lim=0.03,0.05"]
-    r = composer(project_root, ["slurm", system, "--drops", "60", "--shards", "2", "--out",
+    r = composer(composer_bin, ["slurm", system, "--drops", "60", "--shards", "2", "--out",
                                 str(out), *sweep, "--submit"], slurm)
     assert "4 array task(s) of 4" in r.stdout
     wait_for_jobs(slurm)
-    composer(project_root, ["ensemble", system, "--drops", "60", "--out", str(whole), *sweep],
+    composer(composer_bin, ["ensemble", system, "--drops", "60", "--out", str(whole), *sweep],
              slurm)
     for point in ["0_controller.lim=0.03", "1_controller.lim=0.05"]:
         same_files(whole / point, out / point)

@@ -11,10 +11,10 @@ from fmpy.ssp.ssd import read_ssd
 
 
 @pytest.mark.parametrize("system,sets", [("WaitCycle3D", ["seed=8"]), ("FrozenAtom", [])])
-def test_exported_ssd_validates_and_carries_the_system(project_root, tmp_path, system, sets):
-    composer = project_root / "target" / "release" / "composer"
+def test_exported_ssd_validates_and_carries_the_system(
+        project_root, fmu_dir, composer_bin, tmp_path, system, sets):
     out = tmp_path / f"{system}.ssp"
-    args = [str(composer), "export-ssp", str(project_root / "examples" / f"{system}.mo"),
+    args = [str(composer_bin), "export-ssp", str(project_root / "examples" / f"{system}.mo"),
             "-o", str(out)]
     for s in sets:
         args += ["--set", s]
@@ -25,7 +25,7 @@ def test_exported_ssd_validates_and_carries_the_system(project_root, tmp_path, s
     assert len(ssd.system.connections) == 5
     with zipfile.ZipFile(out) as z:
         for t in ["AtomCavity", "FeedbackController"]:
-            assert z.read(f"resources/{t}.fmu") == (project_root / "target" / "fmu" / f"{t}.fmu").read_bytes()
+            assert z.read(f"resources/{t}.fmu") == (fmu_dir / f"{t}.fmu").read_bytes()
         text = z.read("SystemStructure.ssd").decode()
     assert 'type="composer.experiment"><Experiment stepSize="1e-6"/>' in text
     if sets:

@@ -22,15 +22,15 @@ bounded by |ΔT_1|·(1 − α)^(k−1); the trigger happens at the same sample; 
 sequence is the same.
 """
 
-import csv
 import math
 import subprocess
 
 import numpy as np
-import pytest
 from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
+
+from project_helpers import csv_dicts
 
 
 class _Parameter:
@@ -66,25 +66,19 @@ def parameter_set(ssp, fmu_dir):
     return _ParameterSet(params)
 
 
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return rows
-
-
-def test_fmpy_runs_the_exported_ssp_as_the_jacobi_composer(project_root, tmp_path):
-    composer = project_root / "target" / "release" / "composer"
+def test_fmpy_runs_the_exported_ssp_as_the_jacobi_composer(
+        project_root, fmu_dir, composer_bin, tmp_path):
     system = project_root / "examples" / "FrozenAtom.mo"
     ssp = tmp_path / "FrozenAtom.ssp"
-    subprocess.run([str(composer), "export-ssp", str(system), "-o", str(ssp)], check=True,
+    subprocess.run([str(composer_bin), "export-ssp", str(system), "-o", str(ssp)], check=True,
                    capture_output=True)
     out = tmp_path / "jacobi.csv"
-    subprocess.run([str(composer), "run", str(ssp), "--jacobi", "--out", str(out)],
+    subprocess.run([str(composer_bin), "run", str(ssp), "--jacobi", "--out", str(out)],
                    check=True, capture_output=True)
-    ours = read_csv(out)
+    ours = csv_dicts(out)
     stop, h = 1e-3, 1e-6
     result = simulate_ssp(str(ssp), stop_time=stop, step_size=h,
-                          parameter_set=parameter_set(ssp, project_root / "target" / "fmu"))
+                          parameter_set=parameter_set(ssp, fmu_dir))
     n = min(len(result), len(ours) - 1)
     assert n >= 990, (len(result), len(ours))
     ours = ours[1:n + 1]   # row k + 1 of the composer is row k of fmpy (4.)

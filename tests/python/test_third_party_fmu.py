@@ -17,12 +17,13 @@ library of the `python3` on PATH) and loads the FMU again.
 
 import ctypes
 import os
-import pathlib
 import subprocess
 import sys
 import sysconfig
 
 import pytest
+
+from project_helpers import csv_table
 
 pytest.importorskip("pythonfmu")
 
@@ -97,7 +98,7 @@ def scaled_system(project_root, tmp_path_factory):
     return d / "WaitCycle3D.mo"
 
 
-def composer_run(project_root, fmu_dir, system, out, *args, env=None):
+def composer_run(composer_bin, fmu_dir, system, out, *args, env=None):
     """`composer run` with this interpreter's python3 first on PATH (composer asks it
     where libpython is)."""
     e = dict(os.environ)
@@ -105,35 +106,29 @@ def composer_run(project_root, fmu_dir, system, out, *args, env=None):
     e.pop("COMPOSER_LIBPYTHON", None)
     e.update(env or {})
     return subprocess.run(
-        [str(project_root / "target" / "release" / "composer"), "run", str(system),
+        [str(composer_bin), "run", str(system),
          "--fmu-path", str(system.parent), "--fmu-path", str(fmu_dir),
          "--set", f"seed={SEED}", "--out", str(out), *args],
         capture_output=True, text=True, env=e, timeout=120)
 
 
-def columns(path):
-    lines = pathlib.Path(path).read_text().splitlines()
-    header = lines[0].split(",")
-    return header, [[float(x) for x in line.split(",")] for line in lines[1:]]
-
-
 @pytest.fixture(scope="module")
-def plain(project_root, fmu_dir, tmp_path_factory):
+def plain(project_root, composer_bin, fmu_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("plain") / "plain.csv"
-    r = composer_run(project_root, fmu_dir, project_root / "examples" / "WaitCycle3D.mo", out,
+    r = composer_run(composer_bin, fmu_dir, project_root / "examples" / "WaitCycle3D.mo", out,
                      "--record", ",".join(RECORD))
     assert r.returncode == 0, r.stderr
     return out
 
 
 def test_a_pythonfmu_fmu_with_gain_1_leaves_the_loop_unchanged(
-        scaled_system, plain, project_root, fmu_dir, tmp_path):
+        scaled_system, plain, composer_bin, fmu_dir, tmp_path):
     out = tmp_path / "scaled.csv"
-    r = composer_run(project_root, fmu_dir, scaled_system, out,
+    r = composer_run(composer_bin, fmu_dir, scaled_system, out,
                      "--record", ",".join(RECORD + ["scaler.y"]))
     assert r.returncode == 0, r.stderr
     assert "triggered at" in r.stdout and "`plant` ended the run" in r.stdout, r.stdout
-    header, rows = columns(out)
+    header, rows = csv_table(out, float)
     assert header == ["time"] + RECORD + ["scaler.y"]
     # Without the scaler's column, the plain system's CSV, byte for byte.
     stripped = "".join(line.rsplit(",", 1)[0] + "\n" for line in out.read_text().splitlines())
@@ -143,22 +138,22 @@ def test_a_pythonfmu_fmu_with_gain_1_leaves_the_loop_unchanged(
     assert len({r[drive] for r in rows}) >= 2, "the drive never switched"
 
 
-def test_the_scaler_acts_with_another_gain(scaled_system, plain, project_root, fmu_dir, tmp_path):
+def test_the_scaler_acts_with_another_gain(scaled_system, plain, composer_bin, fmu_dir, tmp_path):
     out = tmp_path / "doubled.csv"
-    r = composer_run(project_root, fmu_dir, scaled_system, out,
+    r = composer_run(composer_bin, fmu_dir, scaled_system, out,
                      "--set", "scaler.gain=2", "--record", ",".join(RECORD + ["scaler.y"]))
     assert r.returncode == 0, r.stderr
-    header, rows = columns(out)
+    header, rows = csv_table(out, float)
     drive, y = header.index("controller.drive"), header.index("scaler.y")
     assert [r[y] for r in rows[1:]] == [2 * r[drive] for r in rows[:-1]]
-    _, plain_rows = columns(plain)
+    _, plain_rows = csv_table(plain, float)
     assert [r[:-1] for r in rows] != plain_rows
 
 
 def test_a_bad_composer_libpython_names_the_fix_and_writes_nothing(
-        scaled_system, project_root, fmu_dir, tmp_path):
+        scaled_system, composer_bin, fmu_dir, tmp_path):
     out = tmp_path / "never.csv"
-    r = composer_run(project_root, fmu_dir, scaled_system, out,
+    r = composer_run(composer_bin, fmu_dir, scaled_system, out,
                      env={"COMPOSER_LIBPYTHON": str(tmp_path / "libpython-missing.so")})
     assert r.returncode != 0
     for needle in ["DriveScaler.fmu", "needs libpython", "COMPOSER_LIBPYTHON",

@@ -7,8 +7,8 @@ and adds it up give bit-identical plant outputs, because the FMU snaps step size
 import numpy as np
 import pytest
 
-from fmpy import extract, read_model_description, simulate_fmu
-from fmi_helpers import Instance, stepped
+from fmpy import simulate_fmu
+from fmi_helpers import Instance, set_value, stepped
 
 H = 1e-6
 OUTPUTS = ["transmission", "transmission_ideal", "x", "y", "z", "rho", "rho_dot",
@@ -24,21 +24,9 @@ CASES = [
 
 
 @pytest.fixture(scope="module")
-def plant_fmu(fmu_dir):
-    path = fmu_dir / "AtomCavity.fmu"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run `cargo xtask fmu` first")
-    return str(path)
-
-
-@pytest.fixture(scope="module")
-def md(plant_fmu):
-    return read_model_description(plant_fmu)
-
-
-@pytest.fixture(scope="module")
-def unzipdir(plant_fmu, tmp_path_factory):
-    return extract(plant_fmu, unzipdir=str(tmp_path_factory.mktemp("timebase")))
+def fmu(plant_fmu):
+    """The FMU of conftest's md and unzipdir."""
+    return plant_fmu
 
 
 def constant_h_loop(md, unzipdir, t0, duration, start):
@@ -48,13 +36,7 @@ def constant_h_loop(md, unzipdir, t0, duration, start):
     with Instance(md, unzipdir) as inst:
         f = inst.fmu
         for name, value in start.items():
-            v = var[name]
-            if v.type == "Real":
-                f.setReal([v.valueReference], [float(value)])
-            elif v.type == "Boolean":
-                f.setBoolean([v.valueReference], [bool(value)])
-            else:
-                f.setInteger([v.valueReference], [int(value)])
+            set_value(f, var[name], value)
         inst.init(t0)
         vrs = [var[n].valueReference for n in OUTPUTS]
         reals = [var[n].valueReference for n in OUTPUTS if var[n].type == "Real"]
