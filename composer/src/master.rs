@@ -818,7 +818,7 @@ mod tests {
         assert_eq!(e.time, 1e-6);
         let text = e.to_string();
         assert!(
-            text.contains("component `b`: fmi2DoStep failed at t = 1e-6 s"),
+            text.contains("component `b`: fmi2DoStep failed at t = 1 µs"),
             "{text}"
         );
         assert!(text.contains("its last log line: x became NaN"), "{text}");

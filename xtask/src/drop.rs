@@ -3,28 +3,26 @@
 //! the FMI master and draws it: `drop.csv` and `drop.svg` in the current folder.
 
 use crate::run_checked;
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-pub fn run(root: &Path, args: &[String]) -> Result<()> {
-    let mut seed = "8".to_string();
-    let mut system = root.join("examples/WaitCycle3D.mo");
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--seed" => {
-                seed = it.next().context("--seed needs a value")?.clone();
-                if seed.parse::<u32>().is_err() {
-                    bail!("--seed {seed}: a whole number >= 0");
-                }
-            }
-            "--system" => system = PathBuf::from(it.next().context("--system needs a file")?),
-            other => {
-                bail!("xtask drop: unknown option {other}; options: --seed N, --system FILE.mo")
-            }
-        }
-    }
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The drop's random seed (the system's `seed` parameter)
+    #[arg(long, value_name = "N", default_value_t = 8)]
+    pub seed: u32,
+    /// The system file to run [default: examples/WaitCycle3D.mo]
+    #[arg(long, value_name = "FILE.mo")]
+    pub system: Option<PathBuf>,
+}
+
+pub fn run(root: &Path, args: &Args) -> Result<()> {
+    let system = args
+        .system
+        .clone()
+        .unwrap_or_else(|| root.join("examples/WaitCycle3D.mo"));
+    let seed = args.seed;
     let composer = crate::fmu::composer(root)?;
     run_checked(Command::new(&composer).arg("run").arg(&system).args([
         "--set",

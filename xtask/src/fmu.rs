@@ -52,7 +52,7 @@ const ALLOWED_LIBS: &[&str] = &[
     "libdl.so",
 ];
 
-pub fn run(root: &Path, _args: &[String]) -> Result<Vec<PathBuf>> {
+pub fn run(root: &Path) -> Result<Vec<PathBuf>> {
     if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
         bail!("cargo xtask fmu packages binaries/linux64 only; run it on x86_64 Linux");
     }
@@ -174,7 +174,7 @@ fn package(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
 /// Packages the FMUs and builds the composer binary; returns the binary's path (for the
 /// tasks that run it: `drop`, `reproduce`).
 pub fn composer(root: &Path) -> Result<PathBuf> {
-    run(root, &[])?;
+    run(root)?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     run_checked(std::process::Command::new(&cargo).current_dir(root).args([
         "build",

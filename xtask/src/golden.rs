@@ -10,7 +10,7 @@
 //!   packaged afresh, then the runs.
 
 use crate::fmu::FMUS;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
 /// The golden file of a model.
@@ -31,22 +31,24 @@ fn stale(root: &Path) -> Vec<String> {
         .collect()
 }
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Also package the FMUs afresh and rewrite the golden runs (composer/tests/golden/)
+    #[arg(long)]
+    pub update: bool,
+}
+
 /// `cargo xtask golden [--update]`.
-pub fn run(root: &Path, args: &[String]) -> Result<()> {
-    let update = match args {
-        [] => false,
-        [a] if a == "--update" => true,
-        _ => bail!("usage: cargo xtask golden [--update]"),
-    };
+pub fn run(root: &Path, args: &Args) -> Result<()> {
     model_descriptions(root)?;
-    if !update {
+    if !args.update {
         println!(
             "xtask: golden: the golden runs in composer/tests/golden/ are rewritten by \
              `cargo xtask golden --update`"
         );
         return Ok(());
     }
-    crate::fmu::run(root, &[])?;
+    crate::fmu::run(root)?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     crate::run_checked(
         std::process::Command::new(cargo)

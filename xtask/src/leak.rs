@@ -106,28 +106,34 @@ const VALGRIND_ARGS: &[&str] = &[
     "--num-callers=30",
 ];
 
-pub fn run(root: &Path, args: &[String]) -> Result<()> {
-    let mut quick = false;
-    let mut native_only = false;
-    let mut require_valgrind = false;
-    let mut no_build = false;
-    for a in args {
-        match a.as_str() {
-            "--quick" => quick = true,
-            "--native-only" => native_only = true,
-            "--require-valgrind" => require_valgrind = true,
-            "--no-build" => no_build = true,
-            other => bail!(
-                "leak-check: unknown option {other}; options: --quick, --native-only, \
-                 --require-valgrind, --no-build"
-            ),
-        }
-    }
+#[derive(Debug, Default, clap::Args)]
+pub struct Args {
+    /// Fewer cycles: well under a minute on two cores (what `cargo xtask test` runs)
+    #[arg(long)]
+    pub quick: bool,
+    /// The native part only: skip valgrind
+    #[arg(long)]
+    pub native_only: bool,
+    /// Fail when valgrind is not installed instead of skipping its part (for CI)
+    #[arg(long)]
+    pub require_valgrind: bool,
+    /// Check target/fmu/*.fmu as they are instead of running `cargo xtask fmu` first
+    #[arg(long)]
+    pub no_build: bool,
+}
+
+pub fn run(root: &Path, args: &Args) -> Result<()> {
+    let &Args {
+        quick,
+        native_only,
+        require_valgrind,
+        no_build,
+    } = args;
     let started = Instant::now();
     let fmus = if no_build {
         packaged_fmus(root)?
     } else {
-        crate::fmu::run(root, &[])?
+        crate::fmu::run(root)?
     };
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     run_checked(Command::new(&cargo).current_dir(root).args([

@@ -1,8 +1,11 @@
 //! Project tasks: `cargo xtask test` runs every test (Rust and the cross-tool Python
-//! suite); `cargo xtask fmu` builds and packages the FMUs into `target/fmu/`;
-//! `cargo xtask leak-check` cycles every FMU natively and under valgrind (see `leak.rs`).
+//! suite; `--fast` the quick tier for the edit loop); `cargo xtask fmu` builds and
+//! packages the FMUs into `target/fmu/`; `cargo xtask leak-check` cycles every FMU
+//! natively and under valgrind (see `leak.rs`). The command line is one [`Cli`] with a
+//! subcommand per task; each task's flags are its module's `Args`.
 
 use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -14,34 +17,43 @@ mod readme;
 mod reproduce;
 mod test;
 
+/// The project's tasks (run from anywhere in the workspace).
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Debug, Subcommand)]
+enum Task {
+    /// Run the test suite: lint, FMUs, Rust tests, leak check, Python (or one tier of it)
+    Test(test::Args),
+    /// One atom drop of the closed loop through the FMI master: drop.csv and drop.svg
+    Drop(drop::Args),
+    /// Build and package the FMUs into target/fmu/*.fmu
+    Fmu,
+    /// Rewrite modelDescription/golden/ from the declarations (--update: the golden runs too)
+    Golden(golden::Args),
+    /// Rewrite docs/fmus.md's variable tables from the declarations
+    Readme,
+    /// The reproduction report: docs/reproduction/ (extra arguments go to `composer reproduce`)
+    Reproduce(reproduce::Args),
+    /// Cycle every FMU natively and under valgrind: nothing may leak
+    LeakCheck(leak::Args),
+}
+
 fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let cli = Cli::parse();
     let root = workspace_root();
-    match args.first().map(String::as_str) {
-        Some("test") => test::run(&root, &args[1..]),
-        Some("fmu") => fmu::run(&root, &args[1..]).map(|_| ()),
-        Some("leak-check") => leak::run(&root, &args[1..]),
-        Some("golden") => golden::run(&root, &args[1..]),
-        Some("drop") => drop::run(&root, &args[1..]),
-        Some("readme") => readme::run(&root),
-        Some("reproduce") => reproduce::run(&root, &args[1..]),
-        _ => {
-            eprintln!(
-                "usage: cargo xtask <task>\n\n\
-                 tasks:\n  \
-                 test [--rust-only|--python-only|--no-lint|--no-leak-check] [-- PYTEST ARGS]\n\
-                 \x20                                                  run the whole test suite\n  \
-                 drop [--seed N] [--system FILE.mo]              one atom drop of the closed loop: drop.csv, drop.svg\n  \
-                 fmu                                              build target/fmu/*.fmu\n  \
-                 golden [--update]                                rewrite modelDescription/golden/ from the declarations;\n\
-                 \x20                                                  --update also the golden runs (composer/tests/golden/)\n  \
-                 readme                                           rewrite docs/fmus.md's variable tables from the declarations\n  \
-                 reproduce [ARGS]                                 the reproduction report: docs/reproduction/ (ARGS to composer reproduce)\n  \
-                 leak-check [--quick] [--native-only] [--require-valgrind] [--no-build]\n\
-                 \x20                                                  cycle every FMU natively and under valgrind: no leak"
-            );
-            std::process::exit(2);
-        }
+    match cli.task {
+        Task::Test(args) => test::run(&root, &args),
+        Task::Drop(args) => drop::run(&root, &args),
+        Task::Fmu => fmu::run(&root).map(|_| ()),
+        Task::Golden(args) => golden::run(&root, &args),
+        Task::Readme => readme::run(&root),
+        Task::Reproduce(args) => reproduce::run(&root, &args),
+        Task::LeakCheck(args) => leak::run(&root, &args),
     }
 }
 
@@ -63,4 +75,75 @@ pub fn run_checked(cmd: &mut Command) -> Result<()> {
         bail!("{shown} failed with {status}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod cli_tests {
+    use super::{Cli, Task};
+    use clap::{CommandFactory, Parser};
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("cargo xtask").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn test_flags_and_pytest_arguments() {
+        let Task::Test(a) = parse(&["test", "--no-lint", "--", "-k", "fmpy", "-x"])
+            .unwrap()
+            .task
+        else {
+            panic!("not test")
+        };
+        assert!(a.no_lint && !a.fast && !a.rust_only);
+        assert_eq!(a.pytest_args, ["-k", "fmpy", "-x"]);
+        assert!(parse(&["test", "--fast"]).is_ok());
+        assert!(parse(&["test", "--rust-only", "--python-only"]).is_err());
+        assert!(parse(&["test", "--fast", "--python-only"]).is_err());
+        assert!(parse(&["test", "--fast", "--", "-k", "x"]).is_err());
+        assert!(parse(&["test", "--bogus"]).is_err());
+    }
+
+    #[test]
+    fn drop_checks_its_seed() {
+        let Task::Drop(a) = parse(&["drop", "--seed", "12", "--system", "x.mo"])
+            .unwrap()
+            .task
+        else {
+            panic!("not drop")
+        };
+        assert_eq!(a.seed, 12);
+        assert_eq!(a.system.as_deref(), Some(std::path::Path::new("x.mo")));
+        assert!(parse(&["drop", "--seed", "-1"]).is_err());
+        assert!(parse(&["drop", "--seed"]).is_err());
+    }
+
+    #[test]
+    fn reproduce_passes_its_arguments_through() {
+        let Task::Reproduce(a) = parse(&["reproduce", "--fraction", "0.1", "--reading", "probe"])
+            .unwrap()
+            .task
+        else {
+            panic!("not reproduce")
+        };
+        assert_eq!(a.args, ["--fraction", "0.1", "--reading", "probe"]);
+    }
+
+    #[test]
+    fn leak_check_flags() {
+        let Task::LeakCheck(a) = parse(&["leak-check", "--quick", "--no-build"])
+            .unwrap()
+            .task
+        else {
+            panic!("not leak-check")
+        };
+        assert!(a.quick && a.no_build && !a.native_only && !a.require_valgrind);
+        assert!(parse(&["golden", "--update"]).is_ok());
+        assert!(parse(&["golden", "--bogus"]).is_err());
+        assert!(parse(&["fmu", "--bogus"]).is_err());
+    }
 }

@@ -10,7 +10,18 @@ use anyhow::Result;
 use std::path::Path;
 use std::process::Command;
 
-pub fn run(root: &Path, args: &[String]) -> Result<()> {
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Arguments for `composer reproduce` (e.g. `--fraction 0.1`; see `composer reproduce --help`)
+    #[arg(
+        value_name = "ARGS",
+        trailing_var_arg = true,
+        allow_hyphen_values = true
+    )]
+    pub args: Vec<String>,
+}
+
+pub fn run(root: &Path, args: &Args) -> Result<()> {
     let composer = crate::fmu::composer(root)?;
     let revision = Command::new("git")
         .current_dir(root)
@@ -24,6 +35,6 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         Command::new(&composer)
             .current_dir(root)
             .args(["reproduce", "--revision", &revision])
-            .args(args),
+            .args(&args.args),
     )
 }
