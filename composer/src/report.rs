@@ -166,20 +166,11 @@ fn survival(path: &Path, dwells: &[(f64, bool)]) -> DrawResult {
         .y_desc("fraction trapped")
         .draw()
         .map_err(draw_err)?;
-    // Kaplan–Meier: a loss lowers the curve by 1/(atoms still at risk); a censored atom
-    // (still trapped at the stop time) only leaves the risk set.
-    let mut points = vec![(0.0, 1.0)];
-    let mut s = 1.0;
-    let mut at_risk = d.len() as f64;
-    for &(t, censored) in &d {
-        let x = t * 1e6;
-        points.push((x, s));
-        if !censored {
-            s *= 1.0 - 1.0 / at_risk;
-        }
-        at_risk -= 1.0;
-        points.push((x, s));
-    }
+    // A censored atom is one still trapped at the stop time.
+    let points: Vec<(f64, f64)> = crate::stats::kaplan_meier(&d)
+        .into_iter()
+        .map(|(t, s)| (t * 1e6, s))
+        .collect();
     chart
         .draw_series(LineSeries::new(points, &BLUE))
         .map_err(draw_err)?;

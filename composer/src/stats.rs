@@ -48,6 +48,26 @@ pub fn lifetime(dwells: &[(f64, bool)]) -> Estimate {
     }
 }
 
+/// Kaplan–Meier survival of `dwells` ((time, censored) each; a censored one is still
+/// there at its time) as the corners of its step curve from (0, 1): at each time, in
+/// order, the value before and after it. A loss lowers the curve by 1/(those still at
+/// risk); a censored one only leaves the risk set.
+pub fn kaplan_meier(dwells: &[(f64, bool)]) -> Vec<(f64, f64)> {
+    let mut d = dwells.to_vec();
+    d.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut points = vec![(0.0, 1.0)];
+    let (mut s, mut at_risk) = (1.0f64, d.len() as f64);
+    for (t, censored) in d {
+        points.push((t, s));
+        if !censored {
+            s *= 1.0 - 1.0 / at_risk;
+        }
+        at_risk -= 1.0;
+        points.push((t, s));
+    }
+    points
+}
+
 /// Binomial fraction k/n with its standard error.
 pub fn fraction(k: usize, n: usize) -> Estimate {
     let p = k as f64 / n as f64;
@@ -182,6 +202,28 @@ pub fn quantile(values: &[f64], q: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kaplan_meier_by_hand() {
+        // Four atoms: lost at 1 and 3, still there at 2 (censored) and lost at 4. S falls
+        // to 3/4 at 1; the censored one leaves 2 at risk, so S = 3/4 · 1/2 at 3, then 0.
+        let km = kaplan_meier(&[(3.0, false), (1.0, false), (4.0, false), (2.0, true)]);
+        assert_eq!(
+            km,
+            [
+                (0.0, 1.0),
+                (1.0, 1.0),
+                (1.0, 0.75),
+                (2.0, 0.75),
+                (2.0, 0.75),
+                (3.0, 0.75),
+                (3.0, 0.375),
+                (4.0, 0.375),
+                (4.0, 0.0)
+            ]
+        );
+        assert_eq!(kaplan_meier(&[]), [(0.0, 1.0)]);
+    }
 
     #[test]
     fn mann_whitney_by_hand() {

@@ -124,23 +124,15 @@ fn survival(path: &Path, title: &str, series: &[(String, Vec<(f64, bool)>)]) -> 
         .map_err(err)?;
     for (k, (name, dwells)) in series.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
-        let mut d = dwells.clone();
-        d.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut points = vec![(0.0, 1.0)];
-        let (mut s, mut at_risk) = (1.0f64, d.len() as f64);
-        for &(t, censored) in &d {
-            let x = t * 1e3;
-            points.push((x, s.max(1e-3)));
-            if !censored {
-                s *= 1.0 - 1.0 / at_risk;
-            }
-            at_risk -= 1.0;
-            points.push((x, s.max(1e-3)));
-        }
+        // On the log axis the curve stops at its floor, 1e-3.
+        let points: Vec<(f64, f64)> = crate::stats::kaplan_meier(dwells)
+            .into_iter()
+            .map(|(t, s)| (t * 1e3, s.max(1e-3)))
+            .collect();
         chart
             .draw_series(LineSeries::new(points, colour.stroke_width(2)))
             .map_err(err)?
-            .label(format!("{name} (n = {})", d.len()))
+            .label(format!("{name} (n = {})", dwells.len()))
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
             });
