@@ -43,13 +43,13 @@ import subprocess
 
 import pytest
 
-fmpy = pytest.importorskip("fmpy")
+import fmpy  # noqa: E402  (pinned in tests/requirements.txt: a missing fmpy fails)
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 import fmi_helpers  # noqa: E402
-from project_helpers import COMPOSER_BUILD, bits, csv_table, release_binary  # noqa: E402
+from project_helpers import bits, csv_table  # noqa: E402
 
 # --- What the composer's messages and flags are expected to contain. Adjust here. ---
 
@@ -76,13 +76,6 @@ OSC_STARTS = {"k": 12.0, "substeps": 7, "F": 0.25, "damped": True}
 
 
 # --- Running the composer ---
-
-
-@pytest.fixture(scope="module")
-def composer_bin(project_root):
-    """conftest's composer_bin, but skipping (not failing) where composer is not built: the
-    FMUs' own checks against fmpy still run."""
-    return release_binary("composer", COMPOSER_BUILD, project_root, missing=pytest.skip)
 
 
 class Run:
