@@ -90,15 +90,22 @@ impl Drop for Instance {
 pub const MAX_STRING_VALUE: usize = 16 << 20;
 
 /// How a string the FMU returned is broken, for an error message.
-fn bad_string(s: &ForeignStr) -> String {
-    match s {
-        ForeignStr::Null => "a NULL string".into(),
-        ForeignStr::Unreadable(address) => {
-            format!("a string pointer into unreadable memory ({address:#x})")
-        }
-        ForeignStr::Text { .. } => {
-            format!("a string without a NUL in its first {MAX_STRING_VALUE} bytes")
-        }
+/// A string an FMU returned, copied (invalid UTF-8 replaced), or what is wrong with it:
+/// a NULL pointer, one into unreadable memory, or no NUL in its first
+/// [`MAX_STRING_VALUE`] bytes.
+fn returned_string(p: fmi2String) -> std::result::Result<String, String> {
+    match foreign_str::read(p, MAX_STRING_VALUE) {
+        ForeignStr::Text {
+            bytes,
+            truncated: false,
+        } => Ok(String::from_utf8_lossy(&bytes).into_owned()),
+        ForeignStr::Null => Err("a NULL string".into()),
+        ForeignStr::Unreadable(address) => Err(format!(
+            "a string pointer into unreadable memory ({address:#x})"
+        )),
+        ForeignStr::Text { .. } => Err(format!(
+            "a string without a NUL in its first {MAX_STRING_VALUE} bytes"
+        )),
     }
 }
 
@@ -368,19 +375,11 @@ impl Instance {
         })?;
         vrs.iter()
             .zip(&raw)
-            .map(|(&vr, &p)| match foreign_str::read(p, MAX_STRING_VALUE) {
-                ForeignStr::Text {
-                    bytes,
-                    truncated: false,
-                } => Ok(String::from_utf8_lossy(&bytes).into_owned()),
-                bad => Err(Error::Protocol {
+            .map(|(&vr, &p)| {
+                returned_string(p).map_err(|bad| Error::Protocol {
                     call: CALL,
-                    what: format!(
-                        "returned success but {} for {}",
-                        bad_string(&bad),
-                        self.variable_label(vr)
-                    ),
-                }),
+                    what: format!("returned success but {bad} for {}", self.variable_label(vr)),
+                })
             })
             .collect()
     }
@@ -602,16 +601,14 @@ impl Instance {
             // SAFETY: as for get_status.
             unsafe { (f.get_string_status)(c, kind, v) }
         })?;
-        v.map(|p| match foreign_str::read(p, MAX_STRING_VALUE) {
-            ForeignStr::Null => Ok(String::new()),
-            ForeignStr::Text {
-                bytes,
-                truncated: false,
-            } => Ok(String::from_utf8_lossy(&bytes).into_owned()),
-            bad => Err(Error::Protocol {
+        v.map(|p| {
+            if p.is_null() {
+                return Ok(String::new());
+            }
+            returned_string(p).map_err(|bad| Error::Protocol {
                 call: CALL,
-                what: format!("returned success but {}", bad_string(&bad)),
-            }),
+                what: format!("returned success but {bad}"),
+            })
         })
         .transpose()
     }
