@@ -9,6 +9,7 @@
 //! or was built for it.
 
 use crate::params::{ParameterError, Parameters};
+use crate::store;
 use crate::surface::CoefficientSurface;
 use crate::table::CoefficientTable;
 use std::collections::HashMap;
@@ -25,9 +26,10 @@ pub const CAPACITY: usize = 64;
 /// of drives. Tables still used by a live plant outlive the cache.
 pub const SURFACES: usize = 4;
 
-type Key = [u64; 10];
+/// What a table is a function of (the mass does not enter it).
+pub(crate) type Key = [u64; 10];
 
-fn key(p: &Parameters, drive: f64, intervals: usize) -> Key {
+pub(crate) fn key(p: &Parameters, drive: f64, intervals: usize) -> Key {
     [
         p.g0.to_bits(),
         p.kappa.to_bits(),
@@ -51,7 +53,8 @@ fn cache() -> &'static Mutex<HashMap<Key, Slot>> {
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
-/// The table for `drive` with `intervals` grid intervals, built once per process.
+/// The table for `drive` with `intervals` grid intervals, built once per process (or read
+/// from the table store, [`crate::store`], when one is named).
 ///
 /// The mass does not enter a table, so it is not part of the key.
 pub fn shared_table(
@@ -67,7 +70,12 @@ pub fn shared_table(
         map.entry(key(p, drive, intervals)).or_default().clone()
     };
     fill(&slot, || {
-        CoefficientTable::with_intervals(p, drive, intervals).map(Arc::new)
+        if let Some(stored) = store::load(p, drive, intervals) {
+            return Ok(Arc::new(stored));
+        }
+        let built = CoefficientTable::with_intervals(p, drive, intervals)?;
+        store::save(p, &built);
+        Ok(Arc::new(built))
     })
     .clone()
 }
@@ -121,6 +129,15 @@ pub fn shared_surface(
     Ok(s)
 }
 
+/// Empties both caches and frees their storage; tables and surfaces still held elsewhere
+/// (by a live plant) live on. For a library about to be unloaded (an FMU binary at
+/// `dlclose`), whose statics would otherwise take the only pointers to that memory with
+/// them.
+pub fn release() {
+    *cache().lock().unwrap_or_else(|e| e.into_inner()) = HashMap::new();
+    *surfaces().lock().unwrap_or_else(|e| e.into_inner()) = HashMap::new();
+}
+
 /// Tables held by the cache of [`shared_table`] now (at most [`CAPACITY`]).
 pub fn cached_tables() -> usize {
     cache().lock().unwrap_or_else(|e| e.into_inner()).len()
@@ -130,8 +147,13 @@ pub fn cached_tables() -> usize {
 mod tests {
     use super::*;
 
+    /// The tests below that release the caches or compare entries by pointer run one at
+    /// a time.
+    static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
     #[test]
     fn the_same_key_gives_the_same_table_and_errors_are_kept() {
+        let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
         let p = Parameters::default();
         let a = shared_table(&p, 0.05, 64).unwrap();
         let b = shared_table(&p, 0.05, 64).unwrap();
@@ -139,5 +161,24 @@ mod tests {
         let c = shared_table(&p, 0.05, 65).unwrap();
         assert!(!Arc::ptr_eq(&a, &c));
         assert_eq!(shared_table(&p, -1.0, 64).unwrap_err().name, "drive");
+    }
+
+    #[test]
+    fn release_empties_the_caches_and_a_held_table_lives_on() {
+        let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+        let p = Parameters {
+            kappa: Parameters::default().kappa * 1.5,
+            ..Parameters::default()
+        };
+        let held = shared_table(&p, 0.05, 16).unwrap();
+        let before = held.at(0.5 * p.g0);
+        release();
+        assert_eq!(held.at(0.5 * p.g0), before);
+        let again = shared_table(&p, 0.05, 16).unwrap();
+        assert!(
+            !Arc::ptr_eq(&held, &again),
+            "the released entry was rebuilt"
+        );
+        assert_eq!(again.at(0.5 * p.g0), before);
     }
 }

@@ -11,8 +11,6 @@
 
 pub mod banded;
 pub mod cache;
-#[cfg(feature = "clap")]
-pub mod cli;
 pub mod detection;
 pub mod drop;
 pub mod fock;
@@ -22,6 +20,7 @@ pub mod maps;
 pub mod params;
 pub mod plant;
 pub mod steady;
+pub mod store;
 pub mod surface;
 pub mod table;
 pub mod trap;

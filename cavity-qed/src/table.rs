@@ -81,7 +81,7 @@ pub struct CoefficientTable {
     /// Per interval: the four polynomial coefficients (in t ∈ \[0, 1\]) of each quantity,
     /// power-major: `\[power * LANES + quantity\]`, quantities in the order x_mean,
     /// diffusion, friction, excited, Re⟨a⟩, Im⟨a⟩, abs_a_sq, photons, potential.
-    coef: Vec<[f64; 4 * LANES]>,
+    coef: Vec<Interval>,
 }
 
 fn hermite(f0: f64, d0: f64, f1: f64, d1: f64, h: f64) -> [f64; 4] {
@@ -236,6 +236,29 @@ impl CoefficientTable {
     #[inline]
     pub(crate) fn len(&self) -> usize {
         self.coef.len()
+    }
+
+    /// A table from its stored parts (the table store's reader), if they are consistent:
+    /// `intervals` + 2 intervals, a positive finite scale.
+    pub(crate) fn from_parts(
+        drive: f64,
+        intervals: usize,
+        per_g: f64,
+        fock: FockChoice,
+        coef: Vec<Interval>,
+    ) -> Option<Self> {
+        (coef.len() == intervals + PAST_END && per_g.is_finite() && per_g > 0.0).then_some(Self {
+            drive,
+            intervals,
+            per_g,
+            fock,
+            coef,
+        })
+    }
+
+    /// Every interval's coefficients, in grid order (the table store's writer).
+    pub(crate) fn coefficients(&self) -> &[Interval] {
+        &self.coef
     }
 
     /// The polynomial coefficients of interval `k` (see the layout of `coef`).

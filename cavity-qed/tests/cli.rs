@@ -1,6 +1,6 @@
 //! The `cavity-qed` command line: output format and error handling.
 
-use cavity_qed::cli::Outcome;
+use cli_support::Outcome;
 use std::process::Command;
 
 fn run(args: &[&str]) -> (i32, String, String) {

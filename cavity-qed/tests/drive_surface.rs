@@ -12,6 +12,7 @@ use cavity_qed::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 #[test]
 fn coefficients_at_random_drives_and_couplings_match_direct_solves() {
@@ -36,14 +37,23 @@ fn coefficients_at_random_drives_and_couplings_match_direct_solves() {
     ]);
     // Worst errors: ⟨X⟩, |⟨a⟩|², ⟨σ†σ⟩, ⟨a⟩, ⟨a†a⟩, U (of the largest magnitude over g at
     // that drive), D̃ pointwise, β̃ (of the largest).
-    let mut worst = [0f64; 8];
-    let mut worst_at = [0f64; 8];
-    for (d, &drive) in drives.iter().enumerate() {
+    // The couplings of each drive drawn first, in order, so the drives can be checked in
+    // parallel (each is independent: 31 direct solves and its table).
+    let cases: Vec<(usize, f64, Vec<f64>)> = drives
+        .iter()
+        .enumerate()
+        .map(|(d, &drive)| {
+            let mut points: Vec<f64> = (0..=10).map(|i| p.g0 * i as f64 / 10.0).collect();
+            points.extend((0..20).map(|_| p.g0 * rng.gen_range(-1.0..1.0)));
+            (d, drive, points)
+        })
+        .collect();
+    let check = |&(d, drive, ref points): &(usize, f64, Vec<f64>)| -> [(f64, f64); 8] {
+        let mut worst = [0f64; 8];
+        let mut worst_at = [0f64; 8];
         let table = surface.at_drive(drive).unwrap();
         assert!(!table.is_node());
         let mut s = Solver::new(choose_fock(&p, drive).unwrap().fock_states);
-        let mut points: Vec<f64> = (0..=10).map(|i| p.g0 * i as f64 / 10.0).collect();
-        points.extend((0..20).map(|_| p.g0 * rng.gen_range(-1.0..1.0)));
         let exact: Vec<_> = points
             .iter()
             .map(|&g| s.solve(&Rates::new(&p, g, drive)).unwrap())
@@ -94,22 +104,34 @@ fn coefficients_at_random_drives_and_couplings_match_direct_solves() {
         }
         // U against the table at this drive built directly (the reference the former
         // one-table-per-drive plant used), at a few drives (each is a table build).
-        if d % 4 != 0 {
-            continue;
-        }
-        let direct = shared_table(&p, drive, DEFAULT_INTERVALS).unwrap();
-        let u_scale = direct.potential_at(p.g0).abs();
-        for &g in &points {
-            let err = (table.potential_at(g) - direct.potential_at(g)).abs() / u_scale;
-            if err > worst[5] {
-                worst[5] = err;
-                worst_at[5] = drive;
+        if d % 4 == 0 {
+            let direct = shared_table(&p, drive, DEFAULT_INTERVALS).unwrap();
+            let u_scale = direct.potential_at(p.g0).abs();
+            for &g in points {
+                let err = (table.potential_at(g) - direct.potential_at(g)).abs() / u_scale;
+                if err > worst[5] {
+                    worst[5] = err;
+                    worst_at[5] = drive;
+                }
+                assert!(
+                    err < 1e-6,
+                    "U at drive {drive}, g/g0 = {}: {err:e}",
+                    g / p.g0
+                );
             }
-            assert!(
-                err < 1e-6,
-                "U at drive {drive}, g/g0 = {}: {err:e}",
-                g / p.g0
-            );
+        }
+        std::array::from_fn(|i| (worst[i], worst_at[i]))
+    };
+    let per_drive: Vec<[(f64, f64); 8]> = cases.par_iter().map(check).collect();
+    // The worst over all drives, the first drive that reached it (as a serial loop).
+    let mut worst = [0f64; 8];
+    let mut worst_at = [0f64; 8];
+    for w in &per_drive {
+        for (i, &(err, at)) in w.iter().enumerate() {
+            if err > worst[i] {
+                worst[i] = err;
+                worst_at[i] = at;
+            }
         }
     }
     // The README's accuracy line is this output

@@ -373,3 +373,36 @@ fn a_long_communication_step_conserves_energy_as_well_as_many_short_ones() {
     eprintln!("energy drift over 1 ms: 1 us steps {short:e}, one 1 ms step {long:e}");
     assert!(short < 1e-4 && long < 1e-4, "{short:e}, {long:e}");
 }
+
+#[test]
+fn after_the_escape_a_step_at_another_drive_changes_nothing_reported() {
+    let p = PlantParameters {
+        seed: 3,
+        ..at_rest(MotionMode::ThreeD, [0.0, 2e-6, 0.0], [0.0, 0.0, 0.3])
+    };
+    let mut plant = Plant::new(p, 0.3).unwrap();
+    let escaped = (0..20_000).any(|_| plant.step(0.3, DT).unwrap() != SampleOutcome::Continue);
+    assert!(escaped && plant.escaped(), "the atom escapes within 20 ms");
+    let report = |p: &Plant| {
+        let l = p.local();
+        (
+            p.position(),
+            p.velocity(),
+            p.excited(),
+            l.force,
+            p.potential_energy(),
+            p.total_energy(),
+            p.sample(),
+        )
+    };
+    let at_escape = format!("{:?}", report(&plant));
+    assert_eq!(
+        plant.step(0.05, DT).unwrap(),
+        SampleOutcome::Escaped { fraction: 0.0 }
+    );
+    assert_eq!(format!("{:?}", report(&plant)), at_escape);
+    assert!(
+        plant.step(-1.0, DT).is_err(),
+        "a drive out of range is still refused"
+    );
+}

@@ -1,33 +1,27 @@
-//! The co-simulation composer: system files in a Modelica subset ([`system`]), a
-//! fixed-step master over abstract slaves ([`master`]) with FMI 2.0 CS FMUs as slaves
-//! ([`fmi_slave`], [`run`]), ensembles of atom drops reduced to the paper's statistics
-//! ([`drops`], [`observe`], [`report`]), swept over parameters ([`sweep`]), sharded and
-//! merged ([`merge`]) and run on Slurm ([`slurm`]), the reproduction report
-//! ([`reproduce`]), plots of runs ([`plot`]), SSP export ([`ssp`]) and the golden
-//! regression runs ([`golden`]).
+//! The composer: runs co-simulation systems of FMUs ([`cosim_system::System`] on the
+//! master of [`cosim_master`]).
 //!
-//! [`closed_loop`] couples the plant and the controller in process (the code inside the
-//! two FMUs, without FMI): the reference the FMI path is tested against, bit for bit.
+//! * [`run`]: one run, recorded as CSV ([`record`], [`csv`]) and summed up in one
+//!   line, to which a study adds what it reads at the end ([`run::EndReport`]);
+//! * [`ensemble`]: many runs, one per seed, each reduced to a row by an
+//!   [`ensemble::Observer`] (what a study computes per run); [`final_values`] is the
+//!   observer for any system (every output's last value);
+//! * [`sweep`]: ensembles over the product of swept parameter values;
+//! * [`merge`] and [`slurm`]: ensembles split into shards, run as a Slurm job array, and
+//!   joined again byte for byte.
+//!
+//! Nothing here knows a model: the paper's study (its drops, statistics and report) plugs
+//! in through these traits from its own crate.
 #![forbid(unsafe_code)]
 
-pub mod closed_loop;
-pub mod drops;
-pub mod fmi_slave;
-pub mod golden;
-pub mod human;
-pub mod master;
+pub mod arrow_ipc;
+pub mod build;
+pub mod csv;
+pub mod ensemble;
+pub mod final_values;
 pub mod merge;
-pub mod observe;
-pub mod plot;
-pub mod python_fmu;
-pub mod report;
-pub mod reproduce;
+pub mod record;
 pub mod run;
+pub mod sink;
 pub mod slurm;
-pub mod ssp;
-pub mod ssp_import;
-pub mod stats;
 pub mod sweep;
-pub mod system;
-
-pub use closed_loop::{run_drop, DropRecord, LoopConfig, Setting};

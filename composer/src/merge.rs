@@ -7,9 +7,22 @@
 //! shard's `ensemble.json`); a shard that is incomplete, holds a drop twice or a drop
 //! outside its range. A sweep's folder (`DIR/sweep.json`) merges every point.
 
-use crate::drops::{read_rows, DropRow, Manifest, HEADER};
+use crate::ensemble::{read_rows, Manifest, Row, ROWS};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// Why shards cannot be merged, and what to do.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct MergeError(pub String);
+
+/// A merged ensemble: its manifest, the header of its rows and the rows in drop order.
+#[derive(Clone, Debug)]
+pub struct Merged {
+    pub manifest: Manifest,
+    pub header: String,
+    pub rows: Vec<Row>,
+}
 
 /// The shard folders `shard-K` of `dir`, by K.
 fn shard_folders(dir: &Path) -> Result<BTreeMap<u64, PathBuf>, String> {
@@ -45,32 +58,45 @@ fn read_manifest(dir: &Path) -> Result<Manifest, String> {
         .map_err(|e| format!("{}: not an ensemble.json: {e}", path.display()))
 }
 
-/// Names a range of drops compactly: `3, 7..9`.
+/// The runs of consecutive numbers in sorted `numbers`: `[3, 7, 8, 9]` is 3..=3, 7..=9.
+pub fn consecutive_runs(numbers: &[u64]) -> Vec<std::ops::RangeInclusive<u64>> {
+    let mut runs: Vec<std::ops::RangeInclusive<u64>> = Vec::new();
+    for &n in numbers {
+        match runs.last_mut() {
+            Some(r) if *r.end() + 1 == n => *r = *r.start()..=n,
+            _ => runs.push(n..=n),
+        }
+    }
+    runs
+}
+
+/// Names drops compactly for a person: `3, 7..=9`, at most 8 runs and then `…`.
 fn ranges(drops: &[u64]) -> String {
-    let mut parts: Vec<String> = Vec::new();
-    let mut i = 0;
-    while i < drops.len() {
-        let mut j = i;
-        while j + 1 < drops.len() && drops[j + 1] == drops[j] + 1 {
-            j += 1;
-        }
-        parts.push(if i == j {
-            drops[i].to_string()
-        } else {
-            format!("{}..={}", drops[i], drops[j])
-        });
-        i = j + 1;
-        if parts.len() == 8 && i < drops.len() {
-            parts.push("…".into());
-            break;
-        }
+    let runs = consecutive_runs(drops);
+    let mut parts: Vec<String> = runs
+        .iter()
+        .take(8)
+        .map(|r| {
+            if r.start() == r.end() {
+                r.start().to_string()
+            } else {
+                format!("{}..={}", r.start(), r.end())
+            }
+        })
+        .collect();
+    if runs.len() > 8 {
+        parts.push("…".into());
     }
     parts.join(", ")
 }
 
 /// Merges the shards of the ensemble in `dir`: writes `ensemble.json` and `drops.csv`
 /// there and returns the manifest and the rows (for the report).
-pub fn merge(dir: &Path) -> Result<(Manifest, Vec<DropRow>), String> {
+pub fn merge(dir: &Path) -> Result<Merged, MergeError> {
+    merge_shards(dir).map_err(MergeError)
+}
+
+fn merge_shards(dir: &Path) -> Result<Merged, String> {
     let shards = shard_folders(dir)?;
     if shards.is_empty() {
         return Err(format!(
@@ -160,12 +186,26 @@ pub fn merge(dir: &Path) -> Result<(Manifest, Vec<DropRow>), String> {
             ranges(&extra)
         ));
     }
-    let mut rows: BTreeMap<u64, DropRow> = BTreeMap::new();
+    let mut rows: BTreeMap<u64, Row> = BTreeMap::new();
+    let mut header: Option<(PathBuf, String)> = None;
     for (k, path, m) in &manifests {
-        let csv = path.join("drops.csv");
+        let csv = path.join(ROWS);
         let range = m.range();
         let mut seen = std::collections::BTreeSet::new();
-        for row in read_rows(&csv).map_err(|e| e.to_string())? {
+        let (this_header, these_rows) = read_rows(&csv).map_err(|e| e.to_string())?;
+        match &header {
+            None => header = Some((csv.clone(), this_header)),
+            Some((first, h)) if *h != this_header => {
+                return Err(format!(
+                    "{} and {} have different columns: shards of one ensemble are observed \
+                     alike; rerun the odd shard",
+                    first.display(),
+                    csv.display()
+                ))
+            }
+            Some(_) => {}
+        }
+        for row in these_rows {
             if !range.contains(&row.drop) {
                 return Err(format!(
                     "{}: drop {} is outside shard {k}'s drops {}..{}",
@@ -211,10 +251,11 @@ pub fn merge(dir: &Path) -> Result<(Manifest, Vec<DropRow>), String> {
     let text = serde_json::to_string_pretty(&whole).expect("a manifest encodes") + "\n";
     let path = dir.join("ensemble.json");
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut csv = String::from(HEADER);
+    let header = header.map(|h| h.1).unwrap_or_default();
+    let mut csv = header.clone();
     csv.push('\n');
     for row in rows.values() {
-        csv.push_str(&row.to_csv());
+        csv.push_str(&row.text);
         csv.push('\n');
     }
     let tmp = dir.join("drops.csv.tmp");
@@ -234,13 +275,17 @@ pub fn merge(dir: &Path) -> Result<(Manifest, Vec<DropRow>), String> {
             }
         }
     }
-    Ok((whole, rows.into_values().collect()))
+    Ok(Merged {
+        manifest: whole,
+        header,
+        rows: rows.into_values().collect(),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::drops::Shard;
+    use crate::ensemble::Shard;
 
     #[test]
     fn shards_split_the_drops_contiguously_and_completely() {

@@ -7,7 +7,8 @@
 //! the FMU folders and the output folder must be on a file system every node sees. The
 //! composer writes nothing of Slurm's own; it only calls `sbatch`.
 
-use crate::drops::{read_rows, Shard};
+use crate::ensemble::{read_rows, Shard, ROWS};
+use crate::merge::consecutive_runs;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -158,7 +159,7 @@ impl Job {
                 .range(self.drops);
                 let want = range.end - range.start;
                 !dir.join("ensemble.json").exists()
-                    || read_rows(&dir.join("drops.csv")).map_or(true, |rows| {
+                    || read_rows(&dir.join(ROWS)).map_or(true, |(_, rows)| {
                         let mut d: Vec<u64> = rows.iter().map(|r| r.drop).collect();
                         d.sort_unstable();
                         d.dedup();
@@ -169,12 +170,12 @@ impl Job {
     }
 
     /// Writes both scripts into `out/slurm/`; returns their paths.
-    pub fn write(&self, array: &str) -> Result<(PathBuf, PathBuf), String> {
+    pub fn write(&self, array: &str) -> Result<(PathBuf, PathBuf), SlurmError> {
         let dir = self.slurm_dir();
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let write = |name: &str, text: String| -> Result<PathBuf, String> {
+        std::fs::create_dir_all(&dir).map_err(|e| SlurmError(format!("{}: {e}", dir.display())))?;
+        let write = |name: &str, text: String| -> Result<PathBuf, SlurmError> {
             let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))?;
+            std::fs::write(&p, text).map_err(|e| SlurmError(format!("{}: {e}", p.display())))?;
             Ok(p)
         };
         Ok((
@@ -186,25 +187,30 @@ impl Job {
 
 /// Slurm's `--array` list of `tasks`: ranges `0-7`, or single tasks and ranges `1,4-6`.
 pub fn array_list(tasks: &[u64]) -> String {
-    let mut parts = Vec::new();
-    let mut i = 0;
-    while i < tasks.len() {
-        let mut j = i;
-        while j + 1 < tasks.len() && tasks[j + 1] == tasks[j] + 1 {
-            j += 1;
-        }
-        parts.push(if i == j {
-            tasks[i].to_string()
-        } else {
-            format!("{}-{}", tasks[i], tasks[j])
-        });
-        i = j + 1;
-    }
-    parts.join(",")
+    consecutive_runs(tasks)
+        .iter()
+        .map(|r| {
+            if r.start() == r.end() {
+                r.start().to_string()
+            } else {
+                format!("{}-{}", r.start(), r.end())
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
+/// Why the scripts could not be written or submitted.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct SlurmError(pub String);
+
 /// Runs `sbatch --parsable ARGS SCRIPT`; returns the job id.
-pub fn sbatch(script: &Path, args: &[String]) -> Result<String, String> {
+pub fn sbatch(script: &Path, args: &[String]) -> Result<String, SlurmError> {
+    submit(script, args).map_err(SlurmError)
+}
+
+fn submit(script: &Path, args: &[String]) -> Result<String, String> {
     let out = std::process::Command::new("sbatch")
         .arg("--parsable")
         .args(args)

@@ -9,10 +9,8 @@
 //!
 //! The points are ordered as nested loops, the first swept assignment outermost. Each
 //! point is a list of plain assignments (`name=value`), applied with
-//! [`crate::system::System::set`] like any `--set`. Commas inside parentheses or braces
+//! [`cosim_system::System::set`] like any `--set`. Commas inside parentheses or braces
 //! of an expression (`max(a, b)`) do not split the value.
-
-use std::fmt;
 
 /// One `--set` with every value it takes.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,19 +22,21 @@ pub struct Axis {
 }
 
 /// A mistake in a sweep assignment.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("--set `{assignment}`: {message}")]
 pub struct SweepError {
     pub assignment: String,
     pub message: String,
 }
 
-impl fmt::Display for SweepError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "--set `{}`: {}", self.assignment, self.message)
-    }
+/// `sweep.json` that cannot be written or read.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {error}", path.display())]
+pub struct LayoutError {
+    pub path: std::path::PathBuf,
+    #[source]
+    pub error: std::io::Error,
 }
-
-impl std::error::Error for SweepError {}
 
 /// The most points a sweep may have: a guard against a mistyped step (`0:1e-9:1`).
 pub const MAX_POINTS: usize = 10_000;
@@ -191,8 +191,11 @@ pub struct LayoutPoint {
 }
 
 /// Writes `dir/sweep.json` for `points`.
-pub fn write_layout(dir: &std::path::Path, points: &[Point]) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+pub fn write_layout(dir: &std::path::Path, points: &[Point]) -> Result<(), LayoutError> {
+    std::fs::create_dir_all(dir).map_err(|error| LayoutError {
+        path: dir.to_owned(),
+        error,
+    })?;
     let layout = Layout {
         points: points
             .iter()
@@ -209,19 +212,71 @@ pub fn write_layout(dir: &std::path::Path, points: &[Point]) -> Result<(), Strin
     let tmp = dir.join(format!("sweep.json.{}.tmp", std::process::id()));
     std::fs::write(&tmp, text)
         .and_then(|()| std::fs::rename(&tmp, &path))
-        .map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|error| LayoutError { path, error })
 }
 
 /// Reads `dir/sweep.json`, if the folder holds a sweep.
-pub fn read_layout(dir: &std::path::Path) -> Result<Option<Layout>, String> {
+pub fn read_layout(dir: &std::path::Path) -> Result<Option<Layout>, LayoutError> {
     let path = dir.join("sweep.json");
     match std::fs::read(&path) {
         Ok(bytes) => serde_json::from_slice(&bytes)
             .map(Some)
-            .map_err(|e| format!("{}: {e}", path.display())),
+            .map_err(|e| LayoutError {
+                path,
+                error: e.into(),
+            }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("{}: {e}", path.display())),
+        Err(error) => Err(LayoutError { path, error }),
     }
+}
+
+/// Writes `dir/sweep.csv`: one row per point of a sweep: its index, its folder, the
+/// value of each swept name, then the study's `cells` under its `columns`; returns its
+/// path.
+pub fn write_table(
+    dir: &std::path::Path,
+    columns: &str,
+    points: &[(Point, String, String)],
+) -> Result<std::path::PathBuf, LayoutError> {
+    let names: Vec<&str> = points.first().map_or(Vec::new(), |(p, _, _)| {
+        p.swept
+            .iter()
+            .map(|a| a.split_once('=').map_or(a.as_str(), |x| x.0))
+            .collect()
+    });
+    let mut text = format!(
+        "point,folder,{}{}{columns}\n",
+        names.join(","),
+        if names.is_empty() { "" } else { "," }
+    );
+    // A value with a comma or a quote is quoted, as RFC 4180 has it.
+    let field = |v: &str| {
+        if v.contains([',', '"']) {
+            format!("\"{}\"", v.replace('"', "\"\""))
+        } else {
+            v.to_string()
+        }
+    };
+    for (p, folder, cells) in points {
+        let values: Vec<String> = p
+            .swept
+            .iter()
+            .map(|a| field(a.split_once('=').map_or("", |x| x.1)))
+            .collect();
+        text.push_str(&format!(
+            "{},{},{}{}{cells}\n",
+            p.index,
+            field(folder),
+            values.join(","),
+            if values.is_empty() { "" } else { "," },
+        ));
+    }
+    let path = dir.join("sweep.csv");
+    std::fs::write(&path, text).map_err(|error| LayoutError {
+        path: path.clone(),
+        error,
+    })?;
+    Ok(path)
 }
 
 /// The points of the sweep of `assignments` (a single point when nothing is swept).

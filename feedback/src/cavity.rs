@@ -170,16 +170,25 @@ fn key(p: &Parameters, drive: f64) -> Key {
 /// for it instead of building the same map twice.
 type Slot = Arc<OnceLock<Result<Arc<TransmissionMap>, Error>>>;
 
+fn maps() -> &'static Mutex<HashMap<Key, Slot>> {
+    static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
+    CACHE.get_or_init(Default::default)
+}
+
+/// Empties the map cache of [`shared_map`] and the physics' table caches under it,
+/// freeing their storage (maps still held by a controller live on): for a library about
+/// to be unloaded, see `cavity_qed::cache::release`.
+pub fn release_caches() {
+    *maps().lock().unwrap_or_else(|e| e.into_inner()) = HashMap::new();
+    cavity_qed::cache::release();
+}
+
 /// The map of T(ρ) for `drive` \[photons in the empty cavity on resonance\] with the cavity `cavity` ([`TABLE_SAMPLES`] on
 /// [0, [`TABLE_RHO_MAX_WAISTS`] w0], inverted on its outer branch), built once per
 /// process and shared; an error (no level named) is kept as well.
 pub fn shared_map(cavity: &Parameters, drive: f64) -> Result<Arc<TransmissionMap>, Error> {
-    static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
     let slot = {
-        let mut map = CACHE
-            .get_or_init(Default::default)
-            .lock()
-            .unwrap_or_else(|e| e.into_inner());
+        let mut map = maps().lock().unwrap_or_else(|e| e.into_inner());
         if map.len() >= CAPACITY {
             map.clear();
         }

@@ -163,6 +163,12 @@ pub trait Model: Sized + Send + 'static {
     /// Restores a state written by [`Model::save_state`]; `self` is a fresh instance.
     /// Malformed bytes must give an error ([`crate::state::decode`] does).
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
+
+    /// Frees what the model keeps process-wide beside its instances (memo caches of
+    /// tables, say). Called when the FMU binary is unloaded (`dlclose`) with no instance
+    /// alive, never at process exit; without it each load of the binary would leave its
+    /// caches' heap behind. The default keeps nothing.
+    fn release_process_caches() {}
 }
 
 /// The modelDescription of `M`, generated from its declarations and the start values of

@@ -77,28 +77,9 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
-    #[error("{} is not a readable zip archive (an .fmu must be one): {message}", path.display())]
-    Zip { path: PathBuf, message: String },
-    #[error(
-        "{}: the entry {entry:?} {why}; refusing to extract the archive",
-        archive.display()
-    )]
-    UnsafeEntry {
-        archive: PathBuf,
-        entry: String,
-        why: &'static str,
-    },
-    #[error(
-        "{}: {}{what}; refusing to extract the archive",
-        archive.display(),
-        if entry.is_empty() { "the archive ".to_string() } else { format!("the entry {entry:?} ") }
-    )]
-    TooLarge {
-        archive: PathBuf,
-        /// The entry, or empty for the archive as a whole.
-        entry: String,
-        what: String,
-    },
+    /// The archive could not be unpacked: not a zip, an unsafe entry, beyond the limits.
+    #[error(transparent)]
+    Archive(#[from] fmu_archive::ArchiveError),
     #[error("{}: {message}", path.display())]
     ModelDescription { path: PathBuf, message: String },
     #[error(

@@ -39,12 +39,12 @@ mod foreign_str;
 mod instance;
 mod library;
 mod logger;
-mod temp_folder;
 
 pub use archive::{copy_limited, unpack, Archive, CopyError, Limits, PLATFORM};
 pub use error::{status_name, Error, RawStatus, Result, Status};
 pub use fmi2_sys as sys;
 pub use fmu::{find_cdylib, Fmu};
+pub use fmu_archive::ArchiveError;
 pub use instance::{FmuState, Instance, InstanceOptions, MAX_STRING_VALUE};
 pub use library::{is_loaded, preload_global};
 pub use logger::{clear_unclaimed_log, unclaimed_log, LogRecord, UNCLAIMED_LOG_CAPACITY};

@@ -2,6 +2,7 @@
 //! is wrong, and nothing is written outside the private folder. (Loading and running a
 //! real FMU is tested with the example FMU, in `fmi2-export/example-fmu/tests/import.rs`.)
 
+use fmi2_import::ArchiveError;
 use fmi2_import::{Archive, Error, Fmu};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -35,7 +36,7 @@ fn an_entry_that_would_escape_the_folder_is_refused_and_named() {
         );
         let e = Archive::extract(&path).unwrap_err();
         assert!(
-            matches!(&e, Error::UnsafeEntry { entry, .. } if *entry == name),
+            matches!(&e, Error::Archive(ArchiveError::UnsafeEntry { entry, .. }) if *entry == name),
             "{e}"
         );
         assert!(e.to_string().contains(&name), "{e}");
@@ -103,7 +104,7 @@ fn files_that_are_not_archives_or_not_libraries_are_errors() {
     let path = dir.path().join("text.fmu");
     std::fs::write(&path, "not a zip").unwrap();
     let e = Fmu::open(&path).unwrap_err();
-    assert!(matches!(e, Error::Zip { .. }), "{e}");
+    assert!(matches!(e, Error::Archive(ArchiveError::Zip { .. })), "{e}");
 
     let path = archive(
         dir.path(),

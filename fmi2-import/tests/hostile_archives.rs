@@ -5,6 +5,7 @@
 //! The limits of an extraction are [`Limits::DEFAULT`]: 10 000 entries, 1 GiB unpacked,
 //! 16 MiB of modelDescription.xml.
 
+use fmi2_import::ArchiveError;
 use fmi2_import::{Archive, Error, Fmu, Limits};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -47,7 +48,10 @@ fn a_truncated_archive_is_not_a_readable_zip() {
         let cut = dir.path().join(format!("cut{keep}.fmu"));
         std::fs::write(&cut, &bytes[..keep]).unwrap();
         let e = Archive::extract(&cut).unwrap_err();
-        assert!(matches!(e, Error::Zip { .. }), "{keep}: {e}");
+        assert!(
+            matches!(e, Error::Archive(ArchiveError::Zip { .. })),
+            "{keep}: {e}"
+        );
         let m = e.to_string();
         assert!(
             m.contains(&*cut.display().to_string()) && m.contains("not a readable zip archive"),
@@ -77,7 +81,7 @@ fn a_corrupted_entry_is_named() {
     std::fs::write(&path, &bytes).unwrap();
     let e = Archive::extract(&path).unwrap_err();
     let m = e.to_string();
-    assert!(matches!(e, Error::Zip { .. }), "{m}");
+    assert!(matches!(e, Error::Archive(ArchiveError::Zip { .. })), "{m}");
     assert!(
         m.contains("corrupt.fmu") && m.contains("resources/data.bin"),
         "{m}"
@@ -100,7 +104,10 @@ fn parent_and_absolute_entries_write_nothing_outside() {
             &[("modelDescription.xml", xml().as_bytes()), (&name, b"x")],
         );
         let e = Archive::extract(&path).unwrap_err();
-        assert!(matches!(&e, Error::UnsafeEntry { .. }), "{name}: {e}");
+        assert!(
+            matches!(&e, Error::Archive(ArchiveError::UnsafeEntry { .. })),
+            "{name}: {e}"
+        );
         assert!(e.to_string().contains("escape.fmu"), "{e}");
         for place in [
             std::env::temp_dir(),
@@ -125,7 +132,10 @@ fn a_symlink_entry_is_refused() {
     zip.finish().unwrap();
     let e = Archive::extract(&path).unwrap_err();
     let m = e.to_string();
-    assert!(matches!(e, Error::UnsafeEntry { .. }), "{m}");
+    assert!(
+        matches!(e, Error::Archive(ArchiveError::UnsafeEntry { .. })),
+        "{m}"
+    );
     assert!(
         m.contains("link.fmu") && m.contains("resources/passwd") && m.contains("symbolic link"),
         "{m}"
@@ -166,7 +176,10 @@ fn a_zip_bomb_is_refused_above_the_documented_limit() {
     std::fs::write(&path, &bytes).unwrap();
     let e = Archive::extract(&path).unwrap_err();
     let m = e.to_string();
-    assert!(matches!(e, Error::TooLarge { .. }), "{m}");
+    assert!(
+        matches!(e, Error::Archive(ArchiveError::TooLarge { .. })),
+        "{m}"
+    );
     assert!(
         m.contains("declared.fmu")
             && m.contains("resources/zeros.bin")
@@ -187,7 +200,11 @@ fn a_zip_bomb_is_refused_above_the_documented_limit() {
     let e = Archive::extract_with(&path, &limits).unwrap_err();
     let m = e.to_string();
     assert!(
-        matches!(e, Error::TooLarge { .. } | Error::Zip { .. }),
+        matches!(
+            e,
+            Error::Archive(ArchiveError::TooLarge { .. })
+                | Error::Archive(ArchiveError::Zip { .. })
+        ),
         "{m}"
     );
     assert!(m.contains("lying.fmu"), "{m}");
@@ -206,7 +223,7 @@ fn a_zip_bomb_is_refused_above_the_documented_limit() {
     );
     let e = Archive::extract_with(&path, &limits).unwrap_err();
     assert!(
-        matches!(&e, Error::TooLarge { entry, .. } if entry == "d.bin"),
+        matches!(&e, Error::Archive(ArchiveError::TooLarge { entry, .. }) if entry == "d.bin"),
         "{e}"
     );
 
@@ -229,7 +246,7 @@ fn a_zip_bomb_is_refused_above_the_documented_limit() {
     let path = archive(dir.path(), "bigxml", &[("modelDescription.xml", &big)]);
     let e = Archive::extract(&path).unwrap_err();
     assert!(
-        matches!(&e, Error::TooLarge { entry, .. } if entry == "modelDescription.xml"),
+        matches!(&e, Error::Archive(ArchiveError::TooLarge { entry, .. }) if entry == "modelDescription.xml"),
         "{e}"
     );
 }

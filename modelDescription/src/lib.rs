@@ -18,11 +18,13 @@
 #![forbid(unsafe_code)]
 
 mod guid;
+mod integer_enums;
 mod read;
 mod structure;
 mod types;
 mod units;
 mod validate;
+pub mod value;
 mod write;
 
 pub use guid::fnv1a_128;
@@ -31,6 +33,7 @@ pub use structure::{DependencyKind, ModelStructure, Unknown};
 pub use types::*;
 pub use units::{known_units, si_unit};
 pub use validate::{outside_range, ValidationError};
+pub use value::Value;
 pub use write::escape_attr;
 
 /// The modelDescription of the export layer's test model, `Fmi2Example.fmu`, as its golden

@@ -14,7 +14,7 @@ import subprocess
 import numpy as np
 import pytest
 
-COMPOSER_BUILD = "cargo build --release -p composer --bins"
+COMPOSER_BUILD = "cargo build --release -p composer-cli --bins"
 CAVITY_QED_BUILD = "cargo build --release -p cavity-qed --features clap --bin cavity-qed"
 
 # --- Where things are ---
@@ -61,6 +61,24 @@ def num(text):
 def bits(x) -> bytes:
     """The bits of the double `x` (a float or its text), for exact comparisons."""
     return struct.pack("<d", float(x))
+
+
+def cell_is(cell: str, value) -> bool:
+    """A cell of the composer's CSV against a value another reader returned: Booleans as
+    0/1, Integers exactly, Reals bit for bit."""
+    if isinstance(value, bool):
+        return cell == ("1" if value else "0")
+    if isinstance(value, int):
+        return int(cell) == value
+    return bits(cell) == bits(value)
+
+
+def composer(composer_bin, *args, check=True) -> subprocess.CompletedProcess:
+    """`composer ARGS`, its output captured; with `check`, it must succeed."""
+    run = subprocess.run([str(composer_bin), *map(str, args)], capture_output=True, text=True)
+    if check:
+        assert run.returncode == 0, run.stderr
+    return run
 
 
 # --- The physics core's CLI ---

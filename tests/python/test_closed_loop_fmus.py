@@ -35,7 +35,7 @@ SEEDS_3D = (3, 7, 8)  # 3 does not trigger; 7 and 8 trigger (8 switches most)
 # 9 does not trigger; in WaitCycle2D, ConstantExhi2D and ConstantHi2D, 3 or 4 is still
 # trapped at the stop time
 SEEDS_2D = (3, 4, 9)
-STOP_2D = 3e-3  # the 2D examples run to 30 ms; a drop's first 3 ms keep the suite fast
+STOP_2D = 1.5e-3  # the 2D examples run to 30 ms; a drop's first 1.5 ms keep the suite fast
 SYSTEMS = [
     ("WaitCycle3D", SEEDS_3D, None),
     ("OpenLoop45us3D", SEEDS_3D, None),

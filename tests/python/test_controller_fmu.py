@@ -298,6 +298,42 @@ def test_misuse_is_an_error_not_a_crash(md, unzipdir, vr):
         assert "h = 1.5e-6 s" in inst.last() and "dt = 1e-6 s" in inst.last(), inst.last()
 
 
+def test_outputs_read_in_initialization_mode_are_what_the_first_step_sees(md, unzipdir, vr):
+    """Every output is `initial="calculated"`, readable in Initialization Mode (libcosim
+    and Ecos read every connected output there): the values fmi2ExitInitializationMode
+    gives from what is set by then, and reading them changes nothing that follows."""
+    getters = {"Real": "getReal", "Integer": "getInteger", "Enumeration": "getInteger",
+               "Boolean": "getBoolean"}
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+
+    def read(f):
+        return {v.name: getattr(f, getters[v.type])([v.valueReference])[0] for v in outputs}
+
+    transmission = np.random.default_rng(5).uniform(0.0, 0.4, 300)
+
+    def session(read_in_init):
+        with Instance(md, unzipdir) as inst:
+            f = inst.fmu
+            f.setupExperiment(startTime=0.0)
+            f.enterInitializationMode()
+            early = None
+            if read_in_init:
+                first = read(f)
+                # A parameter set after a read moves what the next read sees.
+                f.setReal([vr["n_exlo"]], [0.1])
+                early = read(f)
+                assert (first["drive"], early["drive"]) == (0.05, 0.1)
+            else:
+                f.setReal([vr["n_exlo"]], [0.1])
+            f.exitInitializationMode()
+            return early, read(f), run(inst, vr, transmission)
+
+    early, after, rows = session(read_in_init=True)
+    assert early == after
+    again = session(read_in_init=False)[2]
+    assert all(np.array_equal(rows[n], again[n]) for n in rows)
+
+
 def test_bad_parameter_fails_initialisation_with_its_name(md, unzipdir, vr):
     with Instance(md, unzipdir) as inst:
         inst.fmu.setReal([vr["slope_window"]], [40.5e-6])

@@ -15,6 +15,9 @@ import pytest
 
 from project_helpers import csv_dicts, num
 
+# One worker runs this file: its tests share one ensemble.
+pytestmark = pytest.mark.xdist_group("ensemble_summary")
+
 
 @pytest.fixture(scope="module")
 def ensemble(project_root, composer_bin, tmp_path_factory):

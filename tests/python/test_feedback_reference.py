@@ -14,28 +14,24 @@ and requires agreement to 1e-12 relative. 200 000 samples is long enough that an
 the O(1) running sums would show.
 """
 
-import os
-import shutil
 import subprocess
 
 import numpy as np
 import pytest
 
-from project_helpers import check_lfilter, polyfit_floor, rc, slope_tolerance, window_slopes
+from project_helpers import (check_lfilter, polyfit_floor, rc, release_binary, slope_tolerance,
+                             window_slopes)
 
 
 @pytest.fixture(scope="module")
 def run(project_root, tmp_path_factory):
-    cargo = shutil.which("cargo")
-    if cargo is None:
-        pytest.skip("cargo not found")
+    # The example as the test tiers' one workspace build made it (`cargo run -p feedback`
+    # would resolve other features and rebuild the physics).
+    example = release_binary("examples/reference_run",
+                             "cargo build --release -p feedback --example reference_run",
+                             project_root)
     out = tmp_path_factory.mktemp("feedback") / "run.bin"
-    subprocess.run(
-        [cargo, "run", "--quiet", "--release", "-p", "feedback", "--example", "reference_run", "--", str(out)],
-        cwd=project_root,
-        check=True,
-        env=os.environ.copy(),
-    )
+    subprocess.run([str(example), str(out)], check=True)
     raw = np.fromfile(out, dtype="<f8")
     dt, fc, fc_trig, threshold, n, k0 = raw[:6]
     rows = raw[6:].reshape(-1, 6)

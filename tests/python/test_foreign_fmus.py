@@ -24,7 +24,7 @@ see foreign_fmus.py) imitate what other exporters ship:
   DefaultExperiment tolerance 1e-5.
 
 The fmpy reference is fmpy.fmi2.FMU2Slave driven as `composer run` drives its FMUs
-(composer/src/master.rs, run.rs): every FMU instantiated with the system's start values,
+(cosim-master/src/lib.rs, composer/src/build.rs): every FMU instantiated with the system's start values,
 fmi2SetupExperiment(tolerance, t0, stop), initialisation, the first CSV row read right
 after it, then doStep(t0 + n h, h) with the constant h for n = 0 .. N-1 in the declared
 order (Gauss-Seidel: an input takes its source's output just before its FMU steps), one
@@ -201,7 +201,7 @@ class Reference:
 
 
 def steps_of(start, stop, h):
-    """composer/src/master.rs, Experiment::steps."""
+    """cosim-master/src/lib.rs, Experiment::steps."""
     return math.floor((stop - start) / h * (1.0 + 1e-12))
 
 

@@ -93,6 +93,25 @@ def test_escape_through_the_low_level_api(md, unzipdir, vr):
         assert "the atom escaped" in inst.messages()
 
 
+def test_with_end_at_escape_false_the_plant_keeps_stepping_with_its_outputs_frozen(plant_fmu):
+    """For hosts that ignore fmi2Discard: the same drop as the default run, then fmi2OK
+    steps with `escaped` true and every output as it was at the escape."""
+    args = dict(stop_time=2e-3, output_interval=H, output=OUTPUTS)
+    start = {"drive": 0.05, "seed": 2}
+    ended = simulate_fmu(plant_fmu, start_values=start, **args)
+    kept = simulate_fmu(plant_fmu, start_values={**start, "end_at_escape": False}, **args)
+    assert kept["time"][-1] == pytest.approx(2e-3) and ended["time"][-1] < 1e-3
+    n = len(ended)
+    assert kept[:n - 1].tobytes() == ended[:n - 1].tobytes()
+    # fmpy records the step that ended the run at fmi2LastSuccessfulTime, the escape
+    # itself; kept, the same step ends at its communication point, with the same outputs.
+    assert ended["time"][n - 1] <= kept["time"][n - 1]
+    assert [kept[o][n - 1] for o in OUTPUTS] == [ended[o][n - 1] for o in OUTPUTS]
+    assert kept["escaped"][n - 1] and np.all(kept["escaped"][n - 1:])
+    for name in OUTPUTS:
+        assert np.all(kept[name][n - 1:] == kept[name][n - 1]), name
+
+
 def cli_row(drive, g_over_g0):
     """The `cavity-qed coefficients` row at one drive and g/g0 (a direct steady-state solve)."""
     return coefficient_rows(drive, [g_over_g0])[0]
@@ -214,6 +233,49 @@ def test_fmu_state_restore_and_serialization_reproduce_the_run(md, unzipdir, vr)
         f.setFMUstate(s)
         assert continue_run(f) == first
         f.freeFMUstate(s)
+
+
+INITIAL = ["transmission", "transmission_ideal", "x", "y", "z", "rho", "rho_dot", "vx", "vy",
+           "vz", "coupling", "excited", "kinetic_energy", "potential_energy", "total_energy"]
+
+
+def test_outputs_read_in_initialization_mode_are_what_the_first_step_sees(md, unzipdir, vr):
+    """FMI 2.0 lets a host read `initial="calculated"` outputs in Initialization Mode (as
+    libcosim and Ecos do for every connected output); they are the plant that
+    fmi2ExitInitializationMode makes from what is set by then, bit for bit."""
+    refs = [vr[n] for n in INITIAL]
+
+    def run(read_in_init):
+        with Instance(md, unzipdir) as inst:
+            f = inst.fmu
+            f.setupExperiment(startTime=0.0)
+            f.enterInitializationMode()
+            f.setInteger([vr["seed"]], [11])
+            early = None
+            if read_in_init:
+                first = f.getReal(refs)
+                # A parameter set after a read moves what the next read sees: another
+                # seed draws another start.
+                f.setInteger([vr["seed"]], [12])
+                early = (f.getReal(refs), f.getInteger([vr["fock_states"]]),
+                         f.getBoolean([vr["escaped"]]))
+                assert first[refs.index(vr["x"])] != early[0][refs.index(vr["x"])]
+            else:
+                f.setInteger([vr["seed"]], [12])
+            f.exitInitializationMode()
+            after = (f.getReal(refs), f.getInteger([vr["fock_states"]]),
+                     f.getBoolean([vr["escaped"]]))
+            rows = [after[0]]
+            for k in range(50):
+                assert stepped(f, k * H, H)
+                rows.append(f.getReal(refs))
+            return early, after, rows
+
+    early, after, rows = run(read_in_init=True)
+    assert early == after
+    assert not after[2][0] and after[1][0] > 0
+    # Reading in Initialization Mode changes nothing that follows.
+    assert run(read_in_init=False)[2] == rows
 
 
 def test_misuse_is_an_error_not_a_crash(md, unzipdir, vr):

@@ -18,6 +18,9 @@ from scipy.stats import mannwhitneyu, norm
 
 from project_helpers import csv_dicts
 
+# One worker runs this file: its tests share one partial reproduction (a minute).
+pytestmark = pytest.mark.xdist_group("reproduction")
+
 K_B = 1.380649e-23
 
 

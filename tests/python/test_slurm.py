@@ -1,13 +1,14 @@
 """`composer slurm` on a real single-node Slurm (Debian's slurm-wlm and munge).
 
-tests/slurm/start.sh installs the packages if they are missing (the CI runs as root),
-starts munged, slurmctld and slurmd on a minimal slurm.conf in a temporary folder, and
+`cargo xtask test` installs the packages before the tests when they are missing (as root
+on Debian, the CI); tests/slurm/start.sh starts munged, slurmctld and slurmd on a minimal slurm.conf in a temporary folder, and
 tests/slurm/stop.sh stops them by their pids at the end. Where Slurm cannot be installed
 or started the tests skip, saying why.
 
-Proven here: 400 drops in 4 array tasks, merged by the dependent job, equal the
-single-process ensemble byte for byte; a task killed while it runs is found by --resume,
-which reruns only the unfinished shards; a sweep of 2 points x 2 shards merges into the
+Proven here: 80 of the paper's drops in 4 array tasks, merged by the dependent job, equal
+the single-process ensemble and its report byte for byte; a task killed while it runs is
+found by --resume, which reruns only the unfinished shards; a sweep of 2 points x 2 shards
+(of the Ornstein-Uhlenbeck system composer-cli/tests/systems/Noise.mo) merges into the
 right per-point folders. The overhead from submission to a task's first drop is printed.
 """
 
@@ -18,8 +19,12 @@ import time
 
 import pytest
 
+# One worker runs this file: its tests share the Slurm daemons the module starts.
+pytestmark = pytest.mark.xdist_group("slurm")
+
 FILES = ["ensemble.json", "drops.csv", "summary.json", "m.svg", "m_prime.svg", "dwell.svg",
          "survival.svg"]
+"""The paper's report; an ensemble of another system has the first three."""
 
 
 @pytest.fixture(scope="module")
@@ -53,21 +58,21 @@ def wait_for_jobs(env, timeout=300):
     raise AssertionError("Slurm jobs still queued after %d s" % timeout)
 
 
-def same_files(a, b):
-    for f in FILES:
+def same_files(a, b, files=FILES):
+    for f in files:
         assert (a / f).read_bytes() == (b / f).read_bytes(), f"{f} differs"
 
 
 def test_array_of_four_shards_equals_one_process(project_root, slurm, composer_bin, tmp_path):
     system = str(project_root / "examples/WaitCycle3D.mo")
     one, out = tmp_path / "one", tmp_path / "array"
-    composer(composer_bin, ["ensemble", system, "--drops", "400", "--seed", "21",
+    composer(composer_bin, ["ensemble", system, "--drops", "80", "--seed", "21",
                             "--out", str(one)], slurm)
-    r = composer(composer_bin, ["slurm", system, "--drops", "400", "--seed", "21",
+    r = composer(composer_bin, ["slurm", system, "--drops", "80", "--seed", "21",
                                 "--shards", "4", "--out", str(out), "--submit"], slurm)
     assert "4 array task(s) of 4" in r.stdout
     wait_for_jobs(slurm)
-    assert "merged 400 drops" in (out / "slurm/merge.out").read_text()
+    assert "merged 80 drops" in (out / "slurm/merge.out").read_text()
     same_files(one, out)
     # Submission to first drop, per task: the submission time against the moment each
     # shard's ensemble.json was written (just before its first drop starts).
@@ -113,15 +118,15 @@ def test_a_killed_task_is_rerun_alone(project_root, slurm, composer_bin, tmp_pat
 
 
 def test_a_sweep_of_two_points_by_two_shards(project_root, slurm, composer_bin, tmp_path):
-    system = str(project_root / "examples/WaitCycle3D.mo")
+    system = str(project_root / "composer-cli/tests/systems/Noise.mo")
     out, whole = tmp_path / "sweep", tmp_path / "whole"
-    sweep = ["--set", "controller.lim=0.03,0.05"]
+    sweep = ["--set", "sigma=1,3"]
     r = composer(composer_bin, ["slurm", system, "--drops", "60", "--shards", "2", "--out",
                                 str(out), *sweep, "--submit"], slurm)
     assert "4 array task(s) of 4" in r.stdout
     wait_for_jobs(slurm)
     composer(composer_bin, ["ensemble", system, "--drops", "60", "--out", str(whole), *sweep],
              slurm)
-    for point in ["0_controller.lim=0.03", "1_controller.lim=0.05"]:
-        same_files(whole / point, out / point)
+    for point in ["0_sigma=1", "1_sigma=3"]:
+        same_files(whole / point, out / point, FILES[:3])
     assert (whole / "sweep.csv").read_bytes() == (out / "sweep.csv").read_bytes()

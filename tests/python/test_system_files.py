@@ -1,6 +1,6 @@
 """The shipped system files stay genuine Modelica: rumoca, an independent Modelica
 compiler (PyPI `rumoca`, pinned in tests/requirements.txt), must parse every `.mo` under
-`examples/` and every ```modelica block of composer/SYSTEM_LANGUAGE.md without a
+`examples/` and every ```modelica block of cosim-system/SYSTEM_LANGUAGE.md without a
 diagnostic.
 
 `rumoca.format` parses only (it raises on any syntax error); `rumoca.validate_source`
@@ -20,7 +20,7 @@ def system_files(root):
 
 
 def doc_blocks(root):
-    text = (root / "composer" / "SYSTEM_LANGUAGE.md").read_text()
+    text = (root / "cosim-system" / "SYSTEM_LANGUAGE.md").read_text()
     return re.findall(r"```modelica\n(.*?)```", text, re.S)
 
 

@@ -1,23 +1,17 @@
 #!/usr/bin/env bash
 # Starts a single-node Slurm on this machine for the tests: munged, slurmctld and slurmd on
-# a minimal slurm.conf in the folder $1 (created). Installs Debian's slurm-wlm and munge
-# first if they are missing (the CI runs as root). Prints `SLURM_CONF=...` on success; the
+# a minimal slurm.conf in the folder $1 (created). Debian's slurm-wlm and munge must be
+# installed (`cargo xtask test` installs them as root). Prints `SLURM_CONF=...` on success; the
 # daemons' pids are in $1/*.pid, and tests/slurm/stop.sh $1 stops them.
-# Exit 3: Slurm cannot be installed or started here (the tests then skip, saying why).
+# Exit 3: Slurm is not installed or cannot be started here (the tests then skip, saying why).
 set -euo pipefail
 dir=$(realpath -m "$1")
 mkdir -p "$dir/state" "$dir/spool"
 
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
-    if [ "$(id -u)" != 0 ] || ! command -v apt-get >/dev/null; then
-        echo "slurm-wlm and munge are not installed, and this is not a root Debian shell" >&2
-        exit 3
-    fi
-    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
-        --no-install-recommends slurm-wlm munge; } >"$dir/apt.log" 2>&1 || {
-        echo "apt-get install slurm-wlm munge failed (see $dir/apt.log)" >&2
-        exit 3
-    }
+    # `cargo xtask test` installs them before the tests (xtask/src/setup.rs).
+    echo "slurm-wlm and munge are not installed (cargo xtask test installs them as root on Debian)" >&2
+    exit 3
 fi
 if [ "$(id -u)" != 0 ]; then
     echo "starting munged and slurmd needs root" >&2

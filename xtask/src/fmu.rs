@@ -8,6 +8,12 @@
 //!
 //! The XML comes from the same `model_description` table the binary is compiled
 //! against, so the GUID in the archive is the one the binary checks in fmi2Instantiate.
+//!
+//! `--integer-enums` writes the same binaries with the table's enumerations declared as
+//! Integer (`ModelDescription::with_integer_enumerations`), in
+//! `target/fmu/integer-enums/`, for hosts that read no Enumeration variable (libcosim,
+//! Ecos); the binary answers to both GUIDs. The full test tier packages both forms
+//! (the cross-tool tests run the Integer form in libcosim and Ecos), `--fast` the first.
 
 use crate::run_checked;
 use anyhow::{bail, Context, Result};
@@ -52,7 +58,78 @@ const ALLOWED_LIBS: &[&str] = &[
     "libdl.so",
 ];
 
+/// How an archive's modelDescription declares the enumerations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// As FMI 2.0 Enumerations (`target/fmu/`).
+    Enumerations,
+    /// As Integer variables with the items in their description
+    /// (`target/fmu/integer-enums/`).
+    IntegerEnums,
+}
+
+impl Form {
+    /// The folder this form's archives go to.
+    pub fn dir(self, root: &Path) -> PathBuf {
+        let fmu = root.join("target").join("fmu");
+        match self {
+            Form::Enumerations => fmu,
+            Form::IntegerEnums => fmu.join("integer-enums"),
+        }
+    }
+
+    fn table(self, md: &ModelDescription) -> ModelDescription {
+        match self {
+            Form::Enumerations => md.clone(),
+            Form::IntegerEnums => md.with_integer_enumerations(),
+        }
+    }
+}
+
+/// `cargo xtask fmu`'s flags.
+#[derive(clap::Args, Debug, Default)]
+pub struct Args {
+    /// Write the FMUs with their enumerations declared as Integer (the items in each
+    /// variable's description), in target/fmu/integer-enums/, for hosts that read no
+    /// Enumeration variable (libcosim, Ecos); the binaries are the same
+    #[arg(long)]
+    pub integer_enums: bool,
+}
+
+/// `cargo xtask fmu [--integer-enums]`.
+pub fn task(root: &Path, args: &Args) -> Result<()> {
+    let form = if args.integer_enums {
+        Form::IntegerEnums
+    } else {
+        Form::Enumerations
+    };
+    build_and_package(root, &[form]).map(drop)
+}
+
+/// Builds the FMU crates (`cargo build --release -p …`, their own features) and
+/// packages them with their enumerations as Enumerations.
 pub fn run(root: &Path) -> Result<Vec<PathBuf>> {
+    build_and_package(root, &[Form::Enumerations])
+}
+
+fn build_and_package(root: &Path, forms: &[Form]) -> Result<Vec<PathBuf>> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut build = Command::new(&cargo);
+    build.current_dir(root).args(["build", "--release"]);
+    for spec in FMUS {
+        build.args(["-p", spec.crate_name]);
+    }
+    package(root, Some(&mut build), forms)
+}
+
+/// Packages the FMU libraries already in `target/release` (as the test tiers' one
+/// workspace build left them), without building, in each of `forms`.
+pub fn package_built(root: &Path, forms: &[Form]) -> Result<Vec<PathBuf>> {
+    package(root, None, forms)
+}
+
+/// Validates the tables, runs `build` (if any), then writes each archive in each form.
+fn package(root: &Path, build: Option<&mut Command>, forms: &[Form]) -> Result<Vec<PathBuf>> {
     if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
         bail!("cargo xtask fmu packages binaries/linux64 only; run it on x86_64 Linux");
     }
@@ -70,18 +147,16 @@ pub fn run(root: &Path) -> Result<Vec<PathBuf>> {
         }
     }
 
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut build = Command::new(&cargo);
-    build.current_dir(root).args(["build", "--release"]);
-    for spec in FMUS {
-        build.args(["-p", spec.crate_name]);
+    if let Some(build) = build {
+        run_checked(build)?;
     }
-    run_checked(&mut build)?;
 
     let target_dir = target_dir(root);
-    let out_dir = root.join("target").join("fmu");
-    std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
-
+    for &form in forms {
+        let out_dir = form.dir(root);
+        std::fs::create_dir_all(&out_dir)
+            .with_context(|| format!("creating {}", out_dir.display()))?;
+    }
     let mut written = Vec::new();
     for (spec, md) in &tables {
         let lib = target_dir
@@ -95,10 +170,15 @@ pub fn run(root: &Path) -> Result<Vec<PathBuf>> {
             );
         }
         check_links(&lib)?;
-        let fmu = out_dir.join(format!("{}.fmu", md.model_name));
-        package(md, &lib, &fmu).with_context(|| format!("packaging {}", fmu.display()))?;
-        eprintln!("xtask: wrote {} (GUID {})", fmu.display(), md.guid());
-        written.push(fmu);
+        for &form in forms {
+            let out_dir = form.dir(root);
+            let md = form.table(md);
+            let fmu = out_dir.join(format!("{}.fmu", md.model_name));
+            write_archive(&md, &lib, &fmu)
+                .with_context(|| format!("packaging {}", fmu.display()))?;
+            eprintln!("xtask: wrote {} (GUID {})", fmu.display(), md.guid());
+            written.push(fmu);
+        }
     }
     Ok(written)
 }
@@ -147,7 +227,7 @@ fn check_links(lib: &Path) -> Result<()> {
 }
 
 /// Writes the archive. Timestamps are fixed so the same inputs give the same bytes.
-fn package(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
+fn write_archive(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
     use zip::write::SimpleFileOptions;
     let binary = std::fs::read(lib).with_context(|| format!("reading {}", lib.display()))?;
     let tmp = fmu.with_extension("fmu.tmp");
@@ -181,7 +261,7 @@ pub fn composer(root: &Path) -> Result<PathBuf> {
         "--release",
         "--quiet",
         "-p",
-        "composer",
+        "composer-cli",
         "--bins",
     ]))?;
     Ok(root.join("target/release/composer"))

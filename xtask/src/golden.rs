@@ -5,7 +5,7 @@
 //!   a unit, a start value, a description) shows up in review. A test fails when they are
 //!   stale; `cargo xtask golden` rewrites them.
 //! * Runs: the CSVs of `composer::golden::CASES` (hash, row count, every 50th row) in
-//!   `composer/tests/golden/`, checked by `composer/tests/golden_runs.rs`. `cargo xtask
+//!   `paper-study/tests/golden/`, checked by `paper-study/tests/golden_runs.rs`. `cargo xtask
 //!   golden --update` rewrites both kinds: the modelDescription files, then the FMUs
 //!   packaged afresh, then the runs.
 
@@ -33,7 +33,7 @@ fn stale(root: &Path) -> Vec<String> {
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Also package the FMUs afresh and rewrite the golden runs (composer/tests/golden/)
+    /// Also package the FMUs afresh and rewrite the golden runs (paper-study/tests/golden/)
     #[arg(long)]
     pub update: bool,
 }
@@ -43,7 +43,7 @@ pub fn run(root: &Path, args: &Args) -> Result<()> {
     model_descriptions(root)?;
     if !args.update {
         println!(
-            "xtask: golden: the golden runs in composer/tests/golden/ are rewritten by \
+            "xtask: golden: the golden runs in paper-study/tests/golden/ are rewritten by \
              `cargo xtask golden --update`"
         );
         return Ok(());
@@ -57,7 +57,7 @@ pub fn run(root: &Path, args: &Args) -> Result<()> {
                 "test",
                 "--release",
                 "-p",
-                "composer",
+                "paper-study",
                 "--test",
                 "golden_runs",
                 "--",
@@ -66,7 +66,7 @@ pub fn run(root: &Path, args: &Args) -> Result<()> {
             ])
             .env("COMPOSER_GOLDEN_UPDATE", "1"),
     )?;
-    println!("xtask: golden: rewrote composer/tests/golden/; review the diff");
+    println!("xtask: golden: rewrote paper-study/tests/golden/; review the diff");
     Ok(())
 }
 

@@ -13,10 +13,13 @@
 //! 2. **valgrind memcheck, fewer cycles** (it runs the plant ~50× slower):
 //!    `--leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1`, so
 //!    a definite or indirect leak, or any invalid read/write/free, fails the run. Nothing
-//!    is suppressed. cavity-qed's process-wide coefficient caches (`shared_table`, `shared_surface`,
-//!    immutable, `OnceLock` + `Arc`) live until exit by design and shows up as "possibly
-//!    lost" (hashbrown's table pointer points into its allocation) or "still reachable",
-//!    a constant amount independent of the cycle count; neither kind fails the run.
+//!    is suppressed. The models' process-wide caches (cavity-qed's tables and surfaces,
+//!    the controller's T(ρ) maps) are freed when a binary is unloaded with no instance
+//!    alive (`Model::release_process_caches`, from fmi2-export's `.fini_array` hook), so
+//!    the host's dlopen/dlclose rounds leave nothing; those of the load kept until exit
+//!    show up as "possibly lost" (hashbrown's table pointer points into its allocation)
+//!    or "still reachable", a constant amount independent of the cycle count; neither
+//!    kind fails the run.
 //!    Before the FMUs, a self-test runs the host with `--leak-on-purpose` and requires
 //!    valgrind to report it and exit non-zero, so a broken checker cannot pass silently.
 //!
@@ -25,8 +28,8 @@
 //! unless `--require-valgrind` is given (CI should pass it).
 //!
 //! `--quick` (used by `cargo xtask test`) runs fewer cycles: well under a minute on two
-//! cores. `--no-build` checks `target/fmu/*.fmu` as they are instead of running
-//! `cargo xtask fmu` first. Logs go to `target/leak-check/`.
+//! cores. `--no-build` checks `target/fmu/*.fmu` with `target/release/fmu-host` as they
+//! are instead of building them first. Logs go to `target/leak-check/`.
 
 use crate::run_checked;
 use anyhow::{bail, Context, Result};
@@ -117,7 +120,8 @@ pub struct Args {
     /// Fail when valgrind is not installed instead of skipping its part (for CI)
     #[arg(long)]
     pub require_valgrind: bool,
-    /// Check target/fmu/*.fmu as they are instead of running `cargo xtask fmu` first
+    /// Check target/fmu/*.fmu and target/release/fmu-host as they are instead of building
+    /// them first
     #[arg(long)]
     pub no_build: bool,
 }
@@ -135,16 +139,24 @@ pub fn run(root: &Path, args: &Args) -> Result<()> {
     } else {
         crate::fmu::run(root)?
     };
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    run_checked(Command::new(&cargo).current_dir(root).args([
-        "build",
-        "--release",
-        "-p",
-        "fmu-host",
-    ]))?;
     let host = crate::fmu::target_dir(root)
         .join("release")
         .join("fmu-host");
+    if no_build {
+        anyhow::ensure!(
+            host.is_file(),
+            "{} is missing: build it with `cargo build --release -p fmu-host` (or drop --no-build)",
+            host.display()
+        );
+    } else {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        run_checked(Command::new(&cargo).current_dir(root).args([
+            "build",
+            "--release",
+            "-p",
+            "fmu-host",
+        ]))?;
+    }
     let logs = root.join("target").join("leak-check");
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
 

@@ -15,6 +15,7 @@ mod golden;
 mod leak;
 mod readme;
 mod reproduce;
+mod setup;
 mod test;
 
 /// The project's tasks (run from anywhere in the workspace).
@@ -32,7 +33,7 @@ enum Task {
     /// One atom drop of the closed loop through the FMI master: drop.csv and drop.svg
     Drop(drop::Args),
     /// Build and package the FMUs into target/fmu/*.fmu
-    Fmu,
+    Fmu(fmu::Args),
     /// Rewrite modelDescription/golden/ from the declarations (--update: the golden runs too)
     Golden(golden::Args),
     /// Rewrite docs/fmus.md's variable tables from the declarations
@@ -46,10 +47,19 @@ enum Task {
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let root = workspace_root();
+    // One table store for every process a task starts (the test tiers run hundreds that
+    // build the same coefficient tables), unless the caller named one. Set before any
+    // thread starts.
+    if std::env::var_os(cavity_qed::store::ENV).is_none() {
+        std::env::set_var(
+            cavity_qed::store::ENV,
+            crate::fmu::target_dir(&root).join("table-cache"),
+        );
+    }
     match cli.task {
         Task::Test(args) => test::run(&root, &args),
         Task::Drop(args) => drop::run(&root, &args),
-        Task::Fmu => fmu::run(&root).map(|_| ()),
+        Task::Fmu(args) => fmu::task(&root, &args),
         Task::Golden(args) => golden::run(&root, &args),
         Task::Readme => readme::run(&root),
         Task::Reproduce(args) => reproduce::run(&root, &args),

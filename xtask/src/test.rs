@@ -1,38 +1,49 @@
 //! `cargo xtask test`: the whole test suite, as CI runs it.
 //!
+//! -. the system packages the tiers use (valgrind, Slurm and munge), installed with
+//!    apt-get when missing on a root Debian shell (see [`crate::setup`]);
 //! 0. `cargo fmt --check` and `cargo clippy -- -D warnings` over the workspace (skip with
 //!    `--no-lint`);
-//! 1. the FMUs, packaged by `cargo xtask fmu` (the composer's tests run the example
+//! 1. one release build of the whole workspace: libraries, binaries, tests, examples
+//!    ([`build`]);
+//! 2. the FMUs packaged from it into `target/fmu/` (the composer's tests run the example
 //!    systems through them);
-//! 2. `cargo test --workspace --release` (release: the statistical and time-integration
-//!    tests are heavy, and the FMUs are built in the same profile, so nothing compiles twice);
-//! 3. `cargo xtask leak-check --quick` (with the Rust part; skip with `--no-leak-check`):
-//!    every FMU cycled natively and under valgrind, under a minute on two cores (skipped
-//!    with a message where valgrind is not installed: `apt-get install -y valgrind`);
-//! 4. the project's pinned Python environment in `.venv` (created from
+//! 3. `cargo test --workspace --release` (release: the statistical and time-integration
+//!    tests are heavy);
+//! 4. `cargo xtask leak-check --quick --no-build` (with the Rust part; skip with
+//!    `--no-leak-check`): every FMU cycled natively and under valgrind, under a minute on
+//!    two cores (the valgrind half skipped with a message where valgrind could not be
+//!    installed);
+//! 5. the project's pinned Python environment in `.venv` (created from
 //!    `tests/requirements.txt` when missing or when the requirements changed);
-//! 5. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest.
+//! 6. the cross-tool tests in `tests/python` (QuTiP, fmpy, scipy/numpy) under pytest, one
+//!    worker per core (pytest-xdist; files that share a costly fixture on one worker).
 //!
-//! `cargo xtask test --fast` is the tier for the edit loop: 1, then 2 with the tests in
-//! [`SLOW`] skipped (and `--no-fail-fast`, so one run shows every failing binary); no
+//! Every process of a tier shares one table store (`target/table-cache`, see
+//! `cavity_qed::store`; xtask's `main` names it): a coefficient table is built once per
+//! suite, not once per process that needs it.
+//!
+//! `cargo xtask test --fast` is the tier for the edit loop: 1, 2, then 3 with the tests
+//! in [`SLOW`] skipped (and `--no-fail-fast`, so one run shows every failing binary); no
 //! lint, no leak check, no Python. Release, not debug: warm, the debug build runs the
 //! same selection in 5 min 18 s (the RK4 friction test alone takes 202 s unoptimised),
 //! release in about half a minute, and the FMUs need the release build anyway.
 //!
 //! Every tier ends with one line of the wall time of each stage and the total.
 
+use crate::fmu::Form;
 use crate::run_checked;
 use anyhow::{bail, Context, Result};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 #[derive(Debug, Default, clap::Args)]
 #[command(after_help = "Every tier ends with the wall time of each stage and the total.")]
 pub struct Args {
-    /// The edit-loop tier (about 25 s warm): the FMUs, then `cargo test --workspace
-    /// --release` without the slow and statistical tests (SLOW in xtask/src/test.rs); no
-    /// lint, no leak check, no Python
+    /// The edit-loop tier (about 20 s warm on 2 cores): the FMUs, then `cargo test
+    /// --workspace --release` without the slow and statistical tests (SLOW in
+    /// xtask/src/test.rs); no lint, no leak check, no Python
     #[arg(long, conflicts_with_all = ["python_only", "pytest_args"])]
     pub fast: bool,
     /// The Rust tiers only: lint, FMUs, Rust tests, leak check (no Python)
@@ -67,9 +78,102 @@ fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
+/// The one build of every tier: each library (the FMUs' cdylibs among them), binary, test
+/// and example of the workspace in release, with the features `cargo test --workspace`
+/// resolves. The FMUs are packaged from it, the tests, the leak check's host and the
+/// binaries the Python tests run are its own, so nothing compiles twice (building the
+/// FMU crates alone, as `cargo xtask fmu` does, resolves fewer features and would
+/// rebuild their whole dependency tree).
+fn build(root: &Path) -> Result<()> {
+    run_checked(Command::new(cargo()).current_dir(root).args([
+        "build",
+        "--workspace",
+        "--release",
+        "--lib",
+        "--bins",
+        "--tests",
+        "--examples",
+    ]))
+}
+
 /// The tiers `cargo xtask test` runs without `--fast` (see the module docs).
 fn full(root: &Path, args: &Args, stages: &mut Stages) -> Result<()> {
     let (rust, python) = (!args.python_only, !args.rust_only);
+    let leak_check = rust && !args.no_leak_check;
+    // The system packages and the Python environment come from the network and keep a
+    // core only part of the time, so they are prepared beside the lint, the build and
+    // the Rust tests; the tier waits for them before the first stage that needs them,
+    // and always before it returns (an apt-get cut off would leave dpkg half done).
+    let prepare = {
+        let root = root.to_path_buf();
+        std::thread::spawn(move || -> Result<(Option<PathBuf>, Duration)> {
+            let started = Instant::now();
+            crate::setup::system_packages(leak_check, python)?;
+            let venv = if python {
+                Some(ensure_venv(&root)?)
+            } else {
+                None
+            };
+            Ok((venv, started.elapsed()))
+        })
+    };
+    let compiled = compile_and_test(root, args, stages);
+    let prepared = stages.run("setup (wait)", || {
+        let (venv, took) = prepare
+            .join()
+            .map_err(|_| anyhow::anyhow!("the setup thread panicked"))??;
+        eprintln!(
+            "xtask: setup (system packages, .venv) took {} beside the other stages",
+            readable(took)
+        );
+        Ok(venv)
+    });
+    compiled?;
+    let venv = prepared?;
+    if leak_check {
+        stages.run("leak check", || {
+            crate::leak::run(
+                root,
+                &crate::leak::Args {
+                    quick: true,
+                    no_build: true,
+                    ..Default::default()
+                },
+            )
+        })?;
+    }
+    // The cross-tool tests last, so the run ends on pytest's summary line.
+    if let Some(py) = venv {
+        stages.run("python", || {
+            // One worker per core, at most four (each cross-tool test is single-threaded
+            // Python, or a composer process of its own); a later `-n` among the user's
+            // arguments wins.
+            let workers = std::thread::available_parallelism().map_or(2, |n| n.get().min(4));
+            let mut pytest = Command::new(&py);
+            pytest
+                .current_dir(root)
+                .args(["-m", "pytest", "tests/python", "-q", "-rs"])
+                .args(["-n", &workers.to_string(), "--dist", "loadgroup"])
+                .args(&args.pytest_args)
+                .env("PROJECT_ROOT", root);
+            // One BLAS/OpenMP thread per worker: with a worker per core, numpy's and
+            // QuTiP's own threads only oversubscribe the cores (the QuTiP files took
+            // 102 s with them, 84 s without, on two workers and two cores). A value the
+            // user set is kept.
+            for var in ["OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"] {
+                if std::env::var_os(var).is_none() {
+                    pytest.env(var, "1");
+                }
+            }
+            run_checked(&mut pytest)
+        })?;
+    }
+    Ok(())
+}
+
+/// The full tier's lint, build, FMUs and Rust tests.
+fn compile_and_test(root: &Path, args: &Args, stages: &mut Stages) -> Result<()> {
+    let rust = !args.python_only;
     let cargo = cargo();
     if rust && !args.no_lint {
         stages.run("lint", || {
@@ -92,9 +196,12 @@ fn full(root: &Path, args: &Args, stages: &mut Stages) -> Result<()> {
             ]))
         })?;
     }
+    stages.run("build", || build(root))?;
     // The FMUs, once, for the composer's FMI tests, the leak check and the cross-tool
-    // tests.
-    stages.run("fmu", || crate::fmu::run(root).map(drop))?;
+    // tests (the Integer form for libcosim and Ecos).
+    stages.run("fmu", || {
+        crate::fmu::package_built(root, &[Form::Enumerations, Form::IntegerEnums]).map(drop)
+    })?;
     if rust {
         stages.run("rust tests", || {
             run_checked(Command::new(&cargo).current_dir(root).args([
@@ -102,40 +209,6 @@ fn full(root: &Path, args: &Args, stages: &mut Stages) -> Result<()> {
                 "--workspace",
                 "--release",
             ]))
-        })?;
-    }
-    if rust && !args.no_leak_check {
-        stages.run("leak check", || {
-            crate::leak::run(
-                root,
-                &crate::leak::Args {
-                    quick: true,
-                    no_build: true,
-                    ..Default::default()
-                },
-            )
-        })?;
-    }
-    // The cross-tool tests last, so the run ends on pytest's summary line.
-    if python {
-        stages.run("python", || {
-            run_checked(Command::new(&cargo).current_dir(root).args([
-                "build",
-                "--release",
-                "-p",
-                "cavity-qed",
-                "-p",
-                "composer",
-                "--bins",
-            ]))?;
-            let py = ensure_venv(root)?;
-            let mut pytest = Command::new(&py);
-            pytest
-                .current_dir(root)
-                .args(["-m", "pytest", "tests/python", "-q", "-rs"])
-                .args(&args.pytest_args)
-                .env("PROJECT_ROOT", root);
-            run_checked(&mut pytest)
         })?;
     }
     Ok(())
@@ -152,87 +225,54 @@ struct Slow {
 /// The tests `--fast` leaves out, in one place: those that take seconds (whole ensembles,
 /// shards and example systems run through the composer binary, direct solves at
 /// thousands of drives) and the statistical ones over many samples. Each comment gives
-/// its wall time in `cargo test --release` (two test threads on two cores, warm) and
-/// what it spends it on.
+/// its wall time in `cargo test --release` (two test threads on two cores, warm, the
+/// table store warm unless it says otherwise) and what it spends it on.
 const SLOW: &[Slow] = &[
-    // -- composer: ensembles and shards of real drops through the composer binary --
-    // 135 s: shards of 30-drop ensembles run before each refusal of `composer merge`.
+    // -- composer: the paper's drops through the composer binary --
+    // 7 s: 24 drops of the 3D closed loop against the in-process loop, and their report.
     Slow {
-        target: "composer/tests/shards.rs",
-        test: "merge_refuses_what_it_cannot_join",
+        target: "composer-cli/tests/ensemble.rs",
+        test: "the_papers_drops_equal_the_in_process_loop_and_get_its_report",
     },
-    // 127 s: a sweep of ensembles, sharded and merged point by point.
+    // 9 s: 8 drops run whole and as two shards, merged into the paper's report.
     Slow {
-        target: "composer/tests/shards.rs",
-        test: "a_sweep_merges_point_by_point",
-    },
-    // 41 s: an ensemble run whole and as shards, compared byte for byte.
-    Slow {
-        target: "composer/tests/shards.rs",
-        test: "merged_shards_are_one_run_byte_for_byte",
-    },
-    // 16 s: Slurm scripts for a sharded ensemble, and a resubmission of unfinished shards.
-    Slow {
-        target: "composer/tests/shards.rs",
-        test: "slurm_scripts_and_resubmitting_only_unfinished_shards",
-    },
-    // 86 s: a sweep, each point a whole ensemble.
-    Slow {
-        target: "composer/tests/ensemble.rs",
-        test: "a_sweep_runs_each_point_as_its_own_ensemble",
-    },
-    // 77 s: the same ensemble on one and two jobs, and interrupted and resumed.
-    Slow {
-        target: "composer/tests/ensemble.rs",
-        test: "the_same_files_for_one_and_two_jobs_and_after_an_interrupted_run",
-    },
-    // 37 s: an ensemble with trajectories, each rerun as a single drop.
-    Slow {
-        target: "composer/tests/ensemble.rs",
-        test: "trajectories_are_the_drops_of_the_rows",
-    },
-    // 26 s: an ensemble's rows against the same drops run in process.
-    Slow {
-        target: "composer/tests/ensemble.rs",
-        test: "rows_equal_the_in_process_drops",
-    },
-    // 13 s: runs two whole ensembles between the refusals.
-    Slow {
-        target: "composer/tests/ensemble.rs",
-        test: "mistakes_are_refused_before_any_drop_runs",
+        target: "composer-cli/tests/shards.rs",
+        test: "the_papers_drops_merge_into_its_report",
     },
     // -- composer: example systems run through the FMUs --
     // 37 s: an SSP export of the closed loop run against its .mo file.
     Slow {
-        target: "composer/tests/ssp_import.rs",
+        target: "composer-cli/tests/ssp_import.rs",
         test: "an_exported_system_runs_bit_for_bit_as_its_mo_file",
     },
     // 35 s: every 3D example through the FMI master against the in-process loop.
     Slow {
-        target: "composer/tests/fmi_master.rs",
+        target: "paper-study/tests/fmi_master.rs",
         test: "closed_loop_3d_examples_match_the_in_process_loop",
     },
     // 17 s: the same for the 2D examples.
     Slow {
-        target: "composer/tests/fmi_master.rs",
+        target: "paper-study/tests/fmi_master.rs",
         test: "two_d_examples_match_the_in_process_loop",
     },
     // 15 s each: the golden runs, and one of them twice.
     Slow {
-        target: "composer/tests/golden_runs.rs",
+        target: "paper-study/tests/golden_runs.rs",
         test: "golden_runs_have_not_moved",
     },
     Slow {
-        target: "composer/tests/golden_runs.rs",
+        target: "paper-study/tests/golden_runs.rs",
         test: "the_same_run_twice_is_the_same_csv",
     },
     // -- cavity-qed: direct steady-state solves --
-    // 78 s: 46 drives × 31 couplings solved directly against the surface.
+    // 17 s: 47 drives × 31 couplings solved directly against the surface (the drives in
+    // parallel).
     Slow {
         target: "cavity-qed/tests/drive_surface.rs",
         test: "coefficients_at_random_drives_and_couplings_match_direct_solves",
     },
-    // 41 s: tables at 10⁴ distinct drives.
+    // 0.1 s with the table store warm; with it cold, the surface's 48 node tables are
+    // built here (about 90 s of CPU, once per suite).
     Slow {
         target: "cavity-qed/tests/drive_surface.rs",
         test: "ten_thousand_distinct_drives_do_not_grow_the_caches",
@@ -298,16 +338,19 @@ const SLOW: &[Slow] = &[
     },
     // 0.5 s: the trigger rate of many drops, within 4 standard errors.
     Slow {
-        target: "composer/tests/closed_loop.rs",
+        target: "paper-study/tests/closed_loop.rs",
         test: "at_the_defaults_drops_trigger_on_atoms_not_on_noise_at_the_papers_rate",
     },
 ];
 
-/// `--fast`: package the FMUs (about 4 s when nothing changed; several composer tests run
-/// the example systems through them), then `cargo test --workspace --release` with the
+/// `--fast`: the one build, the FMUs packaged from it (several composer tests run the
+/// example systems through them), then `cargo test --workspace --release` with the
 /// [`SLOW`] tests skipped.
 fn fast(root: &Path, stages: &mut Stages) -> Result<()> {
-    stages.run("fmu", || crate::fmu::run(root).map(drop))?;
+    stages.run("build", || build(root))?;
+    stages.run("fmu", || {
+        crate::fmu::package_built(root, &[Form::Enumerations]).map(drop)
+    })?;
     stages.run("rust tests", || {
         let mut cmd = Command::new(cargo());
         cmd.current_dir(root).args([
@@ -403,7 +446,7 @@ fn readable(t: Duration) -> String {
 }
 
 /// Makes sure `.venv` exists and holds exactly `tests/requirements.txt`; returns its python.
-fn ensure_venv(root: &Path) -> Result<std::path::PathBuf> {
+fn ensure_venv(root: &Path) -> Result<PathBuf> {
     let venv = root.join(".venv");
     let python = venv.join("bin").join("python");
     let requirements = root.join("tests").join("requirements.txt");

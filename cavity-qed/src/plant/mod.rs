@@ -215,10 +215,13 @@ impl Plant {
                 )
             })?,
         };
-        self.set_drive(drive)?;
         if self.escaped {
+            // The atom is gone: the drive is checked but not taken, so everything the
+            // plant reports stays as it was at the escape.
+            self.p.cavity.checked_resonant_drive(drive)?;
             return Ok(SampleOutcome::Escaped { fraction: 0.0 });
         }
+        self.set_drive(drive)?;
         let (a_sum, taken, escaped) = match self.p.motion {
             MotionMode::Frozen => (C64::new(self.local.a[0], self.local.a[1]), 1, false),
             MotionMode::TwoD => self.integrate::<true>(dt, substeps),

@@ -135,6 +135,19 @@ fn start_values_reach_the_model_and_time_is_exact() {
 }
 
 #[test]
+fn the_binary_answers_to_its_table_with_enumerations_as_integer_too() {
+    // One binary, two modelDescriptions (`cargo xtask fmu --integer-enums`): the
+    // enumeration `method` set through fmi2SetInteger either way.
+    let int = model_description().with_integer_enumerations();
+    assert_ne!(int.guid(), fmu().guid());
+    let (f, log) = Inst::try_new(&int.guid(), 1);
+    let f = f.unwrap_or_else(|| panic!("instantiated with the Integer form's GUID: {log:?}"));
+    assert_eq!(f.set_int("method", 1), OK);
+    f.init(0.0);
+    assert_eq!(f.int("method"), 1);
+}
+
+#[test]
 fn instantiate_rejects_wrong_guid_and_type_with_a_log_line() {
     let (f, log) = Inst::try_new("{00000000-0000-0000-0000-000000000000}", 1);
     assert!(f.is_none());

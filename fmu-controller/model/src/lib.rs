@@ -596,4 +596,9 @@ impl Model for FeedbackController {
         };
         Ok(())
     }
+
+    /// The T(ρ) maps and the coefficient tables under them, cached process-wide.
+    fn release_process_caches() {
+        feedback::cavity::release_caches();
+    }
 }

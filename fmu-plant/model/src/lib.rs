@@ -16,6 +16,7 @@ use fmi2_export::variables::{FmiEnum, ModelInfo, Rows, Variability, Variable};
 use fmi2_export::StepOutcome;
 use fmi2_export::{enum_field, field, state, InstanceContext, Logger, Model, ModelError};
 use serde::{Deserialize, Serialize};
+use std::cell::{Ref, RefCell};
 
 /// The `Motion` enumeration of the modelDescription.
 pub const MOTION: FmiEnum<MotionMode> = FmiEnum {
@@ -56,6 +57,10 @@ pub struct Settings {
     /// Draw the start from [`Settings::distribution`] (else `plant.position`/`velocity`).
     pub drop: bool,
     pub distribution: DropDistribution,
+    /// What the atom's escape does: end the run (fmi2Discard with fmi2Terminated), or,
+    /// false, keep stepping with the atom gone (`escaped` true, the outputs frozen,
+    /// fmi2OK), for hosts that do not handle fmi2Discard.
+    pub end_at_escape: bool,
 }
 
 impl Default for Settings {
@@ -68,6 +73,7 @@ impl Default for Settings {
                 drop: None,
                 ..plant
             },
+            end_at_escape: true,
         }
     }
 }
@@ -90,16 +96,75 @@ pub struct AtomCavity {
     drive: f64,
     plant: Option<Plant>,
     fock_states: i32,
+    /// Before fmi2ExitInitializationMode: the plant that it would make from the
+    /// parameters and the drive set so far, built when a host reads an output in
+    /// Initialization Mode (the outputs are `initial="calculated"` InitialUnknowns, which
+    /// FMI 2.0 lets a host read there), rebuilt when they change, and taken over by
+    /// [`Model::setup`] when they have not.
+    provisional: RefCell<Option<Provisional>>,
+}
+
+/// A plant built in Initialization Mode, with the settings and drive it was built from.
+#[derive(Debug)]
+struct Provisional {
+    settings: Settings,
+    drive: f64,
+    plant: Plant,
+}
+
+impl Provisional {
+    fn is_for(&self, settings: &Settings, drive: f64) -> bool {
+        self.settings == *settings && self.drive.to_bits() == drive.to_bits()
+    }
+}
+
+/// The plant the outputs are read from: the running one, or the provisional one.
+enum PlantRef<'a> {
+    Running(&'a Plant),
+    Provisional(Ref<'a, Plant>),
+}
+
+impl std::ops::Deref for PlantRef<'_> {
+    type Target = Plant;
+    fn deref(&self) -> &Plant {
+        match self {
+            PlantRef::Running(p) => p,
+            PlantRef::Provisional(p) => p,
+        }
+    }
 }
 
 impl AtomCavity {
-    fn plant(&self) -> Result<&Plant, ModelError> {
-        self.plant.as_ref().ok_or_else(|| {
-            ModelError::new(
-                "the plant's outputs are computed at fmi2ExitInitializationMode; read them \
-                 after initialization",
-            )
-        })
+    /// The plant the outputs describe: after initialisation the running one; in
+    /// Initialization Mode the one fmi2ExitInitializationMode would make now, so a read
+    /// there gives the values the first step sees.
+    fn plant(&self) -> Result<PlantRef<'_>, ModelError> {
+        if let Some(p) = &self.plant {
+            return Ok(PlantRef::Running(p));
+        }
+        let stale = self
+            .provisional
+            .borrow()
+            .as_ref()
+            .is_none_or(|p| !p.is_for(&self.settings, self.drive));
+        if stale {
+            let plant = self.new_plant()?;
+            *self.provisional.borrow_mut() = Some(Provisional {
+                settings: self.settings.clone(),
+                drive: self.drive,
+                plant,
+            });
+        }
+        Ok(PlantRef::Provisional(Ref::map(
+            self.provisional.borrow(),
+            |p| &p.as_ref().expect("built above").plant,
+        )))
+    }
+
+    /// The plant of the parameters and the drive set now.
+    fn new_plant(&self) -> Result<Plant, ModelError> {
+        Plant::new(self.settings.plant_parameters(), self.drive)
+            .map_err(|e| ModelError::new(format!("{e}; set it before fmi2ExitInitializationMode")))
     }
 }
 
@@ -189,6 +254,8 @@ impl Model for AtomCavity {
                 .describe("Grid intervals of the coefficient tables over g in [0, g0]"),
             v.boolean(29, "dissipation", field!(settings.plant.dissipation)).parameter()
                 .describe("Friction and momentum diffusion on (false: conservative motion in the mean force and gravity)"),
+            v.boolean(32, "end_at_escape", field!(settings.end_at_escape)).parameter()
+                .describe("The atom's escape ends the run (fmi2Discard, fmi2Terminated true); false: the plant keeps stepping with the atom gone, escaped true and the outputs frozen, for hosts that do not handle fmi2Discard"),
             v.real(30, "drive", field!(drive)).input().range(0.0, cavity_qed::params::MAX_DRIVE)
                 .describe("Drive: photons in the empty cavity, on resonance (n = (epsilon/kappa)^2) or at the probe frequency as drive_reference says; any value whose resonant n is in [0, 20] (at the probe frequency [0, 0.642] at the paper's parameters); coefficients interpolated between tabulated drives, exact at the paper's 0.05, 0.15, 0.3, 0.6 under either reading; held over each communication step: a drive that changes within a step is the host's to split into shorter steps"),
             v.real_fn(40, "transmission", |m| Ok(m.plant()?.sample().transmission)).output()
@@ -228,10 +295,14 @@ impl Model for AtomCavity {
             v.real_fn(58, "total_energy", |m| Ok(m.plant()?.total_energy())).output().unit("J")
                 .describe("Total energy m|v|^2/2 + U(g) + m g_grav y (kinetic, dipole for the drive in force, gravity)"),
             v.boolean_fn(57, "escaped", |m| Ok(m.plant()?.escaped())).output()
-                .describe("The atom has left the mode or hit a mirror (the run ends)"),
+                .describe("The atom has left the mode or hit a mirror (the run ends there unless end_at_escape is false)"),
             v.integer_fn(61, "drive_reference_code", |m| Ok(cavity::DRIVE_REFERENCE.to_fmi(m.settings.plant.cavity.drive_reference))).output().variability(Variability::Discrete)
                 .describe("drive_reference as its Integer value (1 resonance, 2 probe), for the controller's plant_drive_reference: a controller that counts drive levels differently then refuses to step"),
-            v.integer_fn(60, "fock_states", |m| m.plant().map(|_| m.fock_states)).calculated_parameter()
+            v.integer_fn(60, "fock_states", |m| m.plant().map(|p| match p {
+                // Chosen at initialisation, for the start drive (not the drive now).
+                PlantRef::Running(_) => m.fock_states,
+                PlantRef::Provisional(p) => p.coefficients().fock().fock_states as i32,
+            })).calculated_parameter()
                 .describe("Fock truncation N chosen by convergence for the start drive (between tabulated drives: the largest of the interpolation nodes)"),
         ]);
         rows
@@ -243,6 +314,7 @@ impl Model for AtomCavity {
             drive: DRIVE_START,
             plant: None,
             fock_states: 0,
+            provisional: RefCell::new(None),
         }
     }
 
@@ -253,9 +325,12 @@ impl Model for AtomCavity {
         log: &Logger,
     ) -> Result<(), ModelError> {
         let params = self.settings.plant_parameters();
-        let plant = Plant::new(params, self.drive).map_err(|e| {
-            ModelError::new(format!("{e}; set it before fmi2ExitInitializationMode"))
-        })?;
+        // The plant a read in Initialization Mode built, if nothing changed since: it is
+        // the one built here (unstepped, from the same parameters and seed).
+        let plant = match self.provisional.get_mut().take() {
+            Some(p) if p.is_for(&self.settings, self.drive) => p.plant,
+            _ => self.new_plant()?,
+        };
         self.fock_states = plant.coefficients().fock().fock_states as i32;
         let [x, y, z] = plant.position();
         let [vx, vy, vz] = plant.velocity();
@@ -276,20 +351,30 @@ impl Model for AtomCavity {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Logger) -> Result<StepOutcome, ModelError> {
-        let drive = self.drive;
+        let (drive, end_at_escape) = (self.drive, self.settings.end_at_escape);
         let plant = self
             .plant
             .as_mut()
             .ok_or_else(|| ModelError::new("fmi2DoStep before initialization"))?;
+        let was_escaped = plant.escaped();
         match plant
             .step(drive, h)
             .map_err(|e| ModelError::new(e.to_string()))?
         {
             SampleOutcome::Continue => Ok(StepOutcome::Continue),
+            // The atom is gone (a step after the escape comes only with end_at_escape =
+            // false): the step changed nothing, and the escape was logged when it came.
+            SampleOutcome::Escaped { .. } if was_escaped => Ok(StepOutcome::Continue),
             SampleOutcome::Escaped { fraction } => {
                 let at_time = t + fraction * h;
                 let [x, y, z] = plant.position();
                 let rho = plant.rho();
+                if !end_at_escape {
+                    log.event_with(|| format!(
+                        "the atom escaped at t = {at_time:.9e} s (r = ({x:.4e}, {y:.4e}, {z:.4e}) m, rho = {rho:.4e} m): the plant keeps stepping with its outputs frozen (end_at_escape = false)"
+                    ));
+                    return Ok(StepOutcome::Continue);
+                }
                 log.event_with(|| format!(
                     "the atom escaped at t = {at_time:.9e} s (r = ({x:.4e}, {y:.4e}, {z:.4e}) m, rho = {rho:.4e} m): the run ends"
                 ));
@@ -325,5 +410,10 @@ impl Model for AtomCavity {
             }
         };
         Ok(())
+    }
+
+    /// The coefficient tables and surfaces cached process-wide (`cavity_qed::cache`).
+    fn release_process_caches() {
+        cavity_qed::cache::release();
     }
 }

@@ -1,11 +1,11 @@
 //! The command line: one clap struct per subcommand, each with only the flags it uses,
 //! and their validation into library values, with errors in the flags' own units.
 
-use cavity_qed::cli::{finite, finite_list, shown, Failure, List};
 use cavity_qed::params::DriveReference;
 use cavity_qed::params::MAX_DRIVE;
 use cavity_qed::{ParameterError, Parameters, AMU_KG, TWO_PI_MHZ};
 use clap::{Args, Parser, Subcommand};
+use cli_support::{finite, finite_list, shown, Failure, List};
 
 /// Steady states of the atom-cavity system of Lynn, Birnbaum & Kimble (2005) and what
 /// follows from them

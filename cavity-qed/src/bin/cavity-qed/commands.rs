@@ -2,7 +2,6 @@
 
 use crate::args::{self, CoefficientsArgs, Command, DetectionArgs, TimingArgs, TrapArgs};
 use crate::plot::{render, Panel, Series};
-use cavity_qed::cli::{print, shown, Failure};
 use cavity_qed::detection::{calibrate_efficiency, position_sensitivity};
 use cavity_qed::liouvillian::Rates;
 use cavity_qed::plant::DEFAULT_DETECTION_EFFICIENCY;
@@ -10,6 +9,7 @@ use cavity_qed::{
     antinode_map, choose_fock, AntinodeSample, CoefficientTable, Mode, Parameters, Solver, Trap,
     K_B,
 };
+use cli_support::{print, shown, Failure};
 use std::io::{BufWriter, Write};
 
 /// Runs one subcommand.
@@ -49,7 +49,7 @@ fn coefficients(a: &CoefficientsArgs) -> Result<(), Failure> {
         ));
     }
     if let Some(file) = &a.plot {
-        cavity_qed::cli::check_writable("--plot", file)?;
+        cli_support::check_writable("--plot", file)?;
     }
     let tables = tables(&a.cavity, &p, &drives)?;
     if let [table] = tables.as_slice() {

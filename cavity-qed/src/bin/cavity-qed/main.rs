@@ -14,7 +14,7 @@ mod args;
 mod commands;
 mod plot;
 
-use cavity_qed::cli;
+use cli_support as cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {

@@ -1,0 +1,685 @@
+//! One FMU instance: the FMI 2.0 CS state machine and every check, in safe Rust. The
+//! `ffi` module only converts C arguments and calls these methods.
+
+use crate::model::{InstanceContext, Logger, Model, ModelError, StepOutcome};
+use crate::state::{Frame, FORMAT_VERSION};
+use crate::time::SimClock;
+use crate::variables::{Access, Variable};
+use model_description::{Causality, VarKind, Variability};
+use std::ffi::CString;
+
+mod index;
+mod layer;
+mod log;
+mod machine;
+mod registry;
+mod status;
+
+pub(crate) use index::*;
+pub(crate) use layer::*;
+pub(crate) use log::*;
+pub use machine::*;
+pub(crate) use registry::*;
+pub use status::*;
+
+/// Identifies our instances behind the opaque fmi2Component pointer.
+pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
+
+/// One instance. `#[repr(C)]` keeps `magic` at offset 0 for the pointer check.
+#[repr(C)]
+pub struct Instance<M: Model> {
+    pub(crate) magic: u64,
+    pub(crate) log: LogTarget,
+    /// The model description, rows and index, shared by the process's instances of `M`.
+    shared: &'static Shared<M>,
+    /// Counts this instance among the live ones while `shared` is in use.
+    _live: Live,
+    ctx: InstanceContext,
+    layer: LayerState,
+    model: M,
+    /// Keeps the strings returned by fmi2GetString alive until the next call.
+    pub(crate) string_buffer: Vec<CString>,
+    /// The FMU states handed out and not freed yet; freed with the instance.
+    pub(crate) fmu_states: crate::ffi::FmuStates,
+}
+
+impl<M: Model> std::fmt::Debug for Instance<M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("model", &self.shared.md.model_name)
+            .field("instance_name", &self.ctx.instance_name)
+            .field("state", &self.layer.state)
+            .field("time", &self.layer.clock.now())
+            .finish_non_exhaustive()
+    }
+}
+
+/// The typed value an importer sets.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Value<'a> {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(&'a str),
+}
+
+impl<M: Model> Instance<M> {
+    /// Builds an instance after fmi2Instantiate's checks; `Err` is the message to log.
+    pub(crate) fn new(
+        guid: &str,
+        ctx: InstanceContext,
+        log: LogTarget,
+    ) -> Result<Box<Self>, (LogTarget, String)> {
+        let (shared, live) = shared::<M>();
+        let shared = match shared {
+            Ok(shared) => shared,
+            Err(message) => return Err((log, message.clone())),
+        };
+        if guid != shared.guid && guid != shared.integer_guid {
+            return Err((
+                log,
+                format!(
+                    "GUID mismatch: the importer passed {guid:?} but this binary of {} has \
+                     {:?} ({:?} with its enumerations as Integer); the modelDescription.xml \
+                     does not belong to this binary (rebuild the FMU with `cargo xtask fmu`)",
+                    shared.md.model_name, shared.guid, shared.integer_guid
+                ),
+            ));
+        }
+        let model = M::new(&ctx);
+        let inst = Box::new(Instance {
+            magic: INSTANCE_MAGIC,
+            log,
+            shared,
+            _live: live,
+            ctx,
+            layer: LayerState::initial(),
+            model,
+            string_buffer: Vec::new(),
+            fmu_states: Default::default(),
+        });
+        Ok(inst)
+    }
+
+    pub(crate) fn state(&self) -> State {
+        self.layer.state
+    }
+    pub(crate) fn set_state(&mut self, s: State) {
+        self.layer.state = s;
+    }
+
+    /// The row index of a value reference.
+    #[inline]
+    fn index_of(&self, vr: u32) -> Result<usize, Failure> {
+        self.shared.index.get(vr).ok_or_else(|| {
+            Failure::rejected(format!(
+                "unknown value reference {vr}: {} has no such variable (see its \
+                 modelDescription.xml)",
+                self.shared.md.model_name
+            ))
+        })
+    }
+
+    #[inline]
+    pub(crate) fn log_call(&self, f: impl FnOnce() -> String) {
+        if self.log.enabled("logCalls") {
+            self.log.log(Status::Ok, "logCalls", &f());
+        }
+    }
+
+    pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
+        for c in categories {
+            if !self.shared.md.log_categories.iter().any(|l| &l.name == c) {
+                let known: Vec<&str> = self
+                    .shared
+                    .md
+                    .log_categories
+                    .iter()
+                    .map(|l| l.name.as_str())
+                    .collect();
+                return Err(Failure::rejected(format!(
+                    "unknown log category {c:?}; this FMU has: {}",
+                    known.join(", ")
+                )));
+            }
+        }
+        self.log.logging_on = on;
+        self.log.categories = categories.to_vec();
+        Ok(Status::Ok)
+    }
+
+    pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        if !start.is_finite() {
+            return Err(Failure::rejected(format!(
+                "startTime = {start} must be finite"
+            )));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return Err(Failure::rejected(format!(
+                    "stopTime = {stop} must be finite and >= startTime = {start}"
+                )));
+            }
+        }
+        self.layer.start_time = start;
+        self.layer.stop_time = stop;
+        self.layer.clock = SimClock::new(start);
+        Ok(Status::Ok)
+    }
+
+    pub(crate) fn enter_initialization_mode(&mut self) -> CallResult {
+        self.layer.state = State::InitializationMode;
+        Ok(Status::Ok)
+    }
+
+    /// Runs `f` on the model with a [`Logger`] that sends its lines to the importer.
+    fn with_model<R>(&mut self, f: impl FnOnce(&mut M, &Logger) -> R) -> R {
+        // Disjoint borrows: the logger reads `self.log`, the model is `self.model`.
+        let Instance { model, log, .. } = self;
+        let sink = |m: &str| log.log(Status::Ok, "logEvents", m);
+        f(
+            model,
+            &Logger::with_enabled(&sink, log.enabled("logEvents")),
+        )
+    }
+
+    pub(crate) fn exit_initialization_mode(&mut self) -> CallResult {
+        let (start, stop) = (self.layer.start_time, self.layer.stop_time);
+        self.with_model(|model, log| model.setup(start, stop, log))
+            .map_err(Failure::model)?;
+        self.layer.state = State::StepComplete;
+        self.layer.clock = SimClock::new(start);
+        Ok(Status::Ok)
+    }
+
+    pub(crate) fn terminate(&mut self) -> CallResult {
+        self.layer.state = State::Terminated;
+        Ok(Status::Ok)
+    }
+
+    pub(crate) fn reset(&mut self) -> CallResult {
+        // A fresh model holds the start values (they are read from one).
+        self.model = M::new(&self.ctx);
+        self.layer = LayerState::initial();
+        Ok(Status::Ok)
+    }
+
+    /// Reads values through `get` after checking each VR's type (`kinds` are the
+    /// accepted [`kind`] bits, e.g. `kind::INTEGER | kind::ENUMERATION`).
+    #[inline(always)]
+    pub(crate) fn get<T>(
+        &self,
+        vrs: &[u32],
+        out: &mut [T],
+        kinds: u8,
+        fname: &str,
+        get: impl Fn(&Self, &Variable<M>) -> Result<T, ModelError>,
+    ) -> CallResult {
+        let shared = self.shared;
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let i = self.index_of(*vr)?;
+            if shared.quick[i].kind & kinds == 0 {
+                let sv = &shared.md.variables[i];
+                return Err(Failure::rejected(format!(
+                    "variable \"{}\" (value reference {vr}) is of type {}; read it with \
+                     fmi2Get{} instead of {fname}",
+                    sv.name,
+                    sv.kind.type_name(),
+                    getter_suffix(sv.kind.type_name())
+                )));
+            }
+            *slot = get(self, &shared.rows[i]).map_err(|e| {
+                Failure::rejected(format!(
+                    "reading \"{}\" (value reference {vr}): {e}",
+                    shared.md.variables[i].name
+                ))
+            })?;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Reads a Real row (the independent variable is the layer's clock).
+    pub(crate) fn read_real(&self, row: &Variable<M>) -> Result<f64, ModelError> {
+        match &row.access {
+            Access::Time => Ok(self.layer.clock.now()),
+            Access::Real(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
+    }
+    /// Reads an Integer or Enumeration row.
+    pub(crate) fn read_integer(&self, row: &Variable<M>) -> Result<i32, ModelError> {
+        match &row.access {
+            Access::Integer(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
+    }
+    /// Reads a Boolean row.
+    pub(crate) fn read_boolean(&self, row: &Variable<M>) -> Result<bool, ModelError> {
+        match &row.access {
+            Access::Boolean(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
+    }
+    /// Reads a String row.
+    pub(crate) fn read_string(&self, row: &Variable<M>) -> Result<String, ModelError> {
+        match &row.access {
+            Access::String(get, _) => get(&self.model),
+            other => Err(wrong_access(row, other)),
+        }
+    }
+    /// Checks every value, then sets them all (so a bad value sets none). `value` turns
+    /// the importer's C values into [`Value`]s in place: fmi2SetReal is on every step of
+    /// a master, so no per-call buffer is built.
+    #[inline(always)]
+    pub(crate) fn set<'a, T>(
+        &mut self,
+        vrs: &[u32],
+        values: &'a [T],
+        fname: &str,
+        value: impl Fn(&'a T) -> Value<'a>,
+    ) -> CallResult {
+        for (vr, x) in vrs.iter().zip(values) {
+            self.check_set(*vr, value(x), fname)?;
+        }
+        let shared = self.shared;
+        for (vr, x) in vrs.iter().zip(values) {
+            let i = shared.index.get(*vr).expect("checked by check_set");
+            let model = &mut self.model;
+            match (&shared.rows[i].access, value(x)) {
+                (Access::Real(_, Some(set)), Value::Real(x)) => set(model, x),
+                (Access::Integer(_, Some(set)), Value::Integer(x)) => set(model, x),
+                (Access::Boolean(_, Some(set)), Value::Boolean(x)) => set(model, x),
+                (Access::String(_, Some(set)), Value::String(x)) => set(model, x.to_owned()),
+                (other, _) => {
+                    return Err(Failure::rejected(format!(
+                        "setting \"{}\" (value reference {vr}): {}",
+                        shared.md.variables[i].name,
+                        wrong_access(&shared.rows[i], other)
+                    )))
+                }
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    #[inline(always)]
+    fn check_set(&self, vr: u32, value: Value, fname: &str) -> Result<(), Failure> {
+        let i = self.index_of(vr)?;
+        let state = self.layer.state;
+        if self.shared.quick[i].allows(value, state) {
+            return Ok(());
+        }
+        self.check_set_rules(i, vr, value, state, fname)
+    }
+
+    /// Every rule of a set, with the message of the one that fails.
+    #[cold]
+    fn check_set_rules(
+        &self,
+        i: usize,
+        vr: u32,
+        value: Value,
+        state: State,
+        fname: &str,
+    ) -> Result<(), Failure> {
+        let sv = &self.shared.md.variables[i];
+        // Built only on the error paths: a set is on every communication step of a master.
+        let who = || format!("variable \"{}\" (value reference {vr})", sv.name);
+        match (sv.causality, sv.variability) {
+            (_, Variability::Constant) => {
+                return Err(Failure::rejected(format!(
+                    "{} is a constant and cannot be set",
+                    who()
+                )))
+            }
+            (Causality::Parameter, Variability::Fixed) => {
+                if !matches!(state, State::Instantiated | State::InitializationMode) {
+                    return Err(Failure::rejected(format!(
+                        "{} is a fixed parameter: set it before \
+                         fmi2ExitInitializationMode (the instance is in state {state:?}), or \
+                         fmi2Reset the instance first",
+                        who()
+                    )));
+                }
+            }
+            (Causality::Parameter, _) | (Causality::Input, _) => {}
+            (c, _) => {
+                return Err(Failure::rejected(format!(
+                    "{} has causality \"{c}\" and cannot be set; only parameters and \
+                     inputs can",
+                    who()
+                )))
+            }
+        }
+        let bad_type = || {
+            Failure::rejected(format!(
+                "{} is of type {}; set it with fmi2Set{} instead of {fname}",
+                who(),
+                sv.kind.type_name(),
+                getter_suffix(sv.kind.type_name())
+            ))
+        };
+        match (&sv.kind, value) {
+            (VarKind::Real { min, max, .. }, Value::Real(x)) => {
+                if !x.is_finite() {
+                    return Err(Failure::rejected(format!(
+                        "{}: the value {x} is not finite; pass a finite number",
+                        who()
+                    )));
+                }
+                if let Some(range) = model_description::outside_range(x, *min, *max) {
+                    return Err(Failure::rejected(format!(
+                        "{}: the value {x} is outside its range {range}",
+                        who()
+                    )));
+                }
+            }
+            (VarKind::Integer { min, max, .. }, Value::Integer(x)) => {
+                if let Some(range) = model_description::outside_range(x, *min, *max) {
+                    return Err(Failure::rejected(format!(
+                        "{}: the value {x} is outside its range {range}",
+                        who()
+                    )));
+                }
+            }
+            (VarKind::Enumeration { type_name, .. }, Value::Integer(x)) => {
+                let e = self
+                    .shared
+                    .md
+                    .enumeration(type_name)
+                    .expect("validated at instantiation");
+                if !e.contains(x) {
+                    let items: Vec<String> = e
+                        .items
+                        .iter()
+                        .map(|i| format!("{}={}", i.name, i.value))
+                        .collect();
+                    return Err(Failure::rejected(format!(
+                        "{}: {x} is not an item of enumeration {type_name} ({})",
+                        who(),
+                        items.join(", ")
+                    )));
+                }
+            }
+            (VarKind::Boolean { .. }, Value::Boolean(_))
+            | (VarKind::String { .. }, Value::String(_)) => {}
+            _ => return Err(bad_type()),
+        }
+        Ok(())
+    }
+
+    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Failure::rejected(format!(
+                "communicationStepSize = {h} must be finite and > 0"
+            )));
+        }
+        let now = self.layer.clock.now();
+        // The same answer whatever the host (see `crate::time`).
+        let h = crate::time::snap_step(now, h);
+        if !self.layer.clock.matches(t) {
+            return Err(Failure::rejected(format!(
+                "currentCommunicationPoint = {t:e} s does not match the FMU's time {now:e} s \
+                 (difference {:e} s); call fmi2DoStep from the end of the previous step \
+                 (or restore an FMU state to go back)",
+                t - now
+            )));
+        }
+        let outcome = self
+            .with_model(|model, log| model.do_step(now, h, log))
+            .map_err(|e| {
+                Failure::model_message(format!(
+                    "step from t = {now:e} s with h = {h:e} s failed: {e}"
+                ))
+            })?;
+        let layer = &mut self.layer;
+        match outcome {
+            StepOutcome::Continue => {
+                layer.clock.advance(h);
+                Ok(Status::Ok)
+            }
+            StepOutcome::Terminated { at_time } => {
+                let end = now + h;
+                let at = if at_time.is_finite() {
+                    at_time.clamp(now, end)
+                } else {
+                    end
+                };
+                if crate::time::close(at, end) {
+                    layer.clock.advance(h);
+                } else {
+                    layer.clock.jump_to(at);
+                }
+                layer.terminated = true;
+                layer.state = State::StepFailed;
+                self.log.log(
+                    Status::Discard,
+                    "logStatusDiscard",
+                    &format!(
+                        "the model ended the simulation at t = {t:e} s (fmi2Terminated is true, \
+                         fmi2LastSuccessfulTime = {t:e} s)",
+                        t = layer.clock.now()
+                    ),
+                );
+                Ok(Status::Discard)
+            }
+        }
+    }
+
+    pub(crate) fn terminated(&self) -> bool {
+        self.layer.terminated
+    }
+    /// The FMU's time: steps that fail leave the clock where it was.
+    pub(crate) fn last_successful_time(&self) -> f64 {
+        self.layer.clock.now()
+    }
+
+    /// The complete serialised FMU state (see [`crate::state`]).
+    pub(crate) fn save(&self) -> Vec<u8> {
+        let mut model = Vec::new();
+        self.model.save_state(&mut model);
+        crate::state::seal(&Frame {
+            version: FORMAT_VERSION,
+            guid: self.shared.guid.clone(),
+            layer: self.layer,
+            model,
+        })
+    }
+
+    /// Parses and checks a serialised FMU state; returns the layer state and a model
+    /// loaded from it (a fresh instance, so a failure leaves `self` untouched).
+    fn parse(&self, bytes: &[u8]) -> Result<(LayerState, M), ModelError> {
+        let frame: Frame<LayerState> = crate::state::open(bytes)?;
+        if frame.guid != self.shared.guid {
+            return Err(ModelError::new(format!(
+                "the FMU state belongs to GUID {:?}, not to this FMU ({:?})",
+                frame.guid, self.shared.guid
+            )));
+        }
+        if frame.layer.state == State::Fatal {
+            return Err(ModelError::new(
+                "FMU state: saved in the Fatal state, which cannot be restored",
+            ));
+        }
+        let mut model = M::new(&self.ctx);
+        model.load_state(&frame.model)?;
+        Ok((frame.layer, model))
+    }
+
+    /// Checks a serialised state without applying it (fmi2DeSerializeFMUstate).
+    pub(crate) fn check_state(&self, bytes: &[u8]) -> CallResult {
+        self.parse(bytes)
+            .map_err(|e| Failure::rejected(e.message()))?;
+        Ok(Status::Ok)
+    }
+
+    /// Restores a serialised state (fmi2SetFMUstate).
+    pub(crate) fn restore(&mut self, bytes: &[u8]) -> CallResult {
+        let (layer, model) = self
+            .parse(bytes)
+            .map_err(|e| Failure::rejected(e.message()))?;
+        self.layer = layer;
+        self.model = model;
+        Ok(Status::Ok)
+    }
+}
+
+fn getter_suffix(type_name: &str) -> &'static str {
+    match type_name {
+        "Real" => "Real",
+        "Integer" | "Enumeration" => "Integer",
+        "Boolean" => "Boolean",
+        _ => "String",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Logger;
+    use crate::variables::{FmiEnum, ModelInfo, Rows};
+    use crate::{enum_field, field};
+    use std::sync::atomic::Ordering;
+
+    #[derive(Clone, Copy, PartialEq, Debug)]
+    enum Mode {
+        A,
+        B,
+    }
+
+    const MODE: FmiEnum<Mode> = FmiEnum {
+        name: "Mode",
+        description: "A test enumeration",
+        items: &[(Mode::A, "a", 1, "First"), (Mode::B, "b", 3, "Second")],
+    };
+
+    /// A model with a row of every kind the set rules tell apart.
+    #[derive(Debug)]
+    struct Probe {
+        p: f64,
+        q: f64,
+        u: f64,
+        n: i32,
+        k: i32,
+        mode: Mode,
+        flag: bool,
+        text: String,
+    }
+
+    impl Model for Probe {
+        const INFO: ModelInfo = ModelInfo {
+            name: "Probe",
+            description: "The set rules' test model",
+        };
+        fn variables() -> Vec<Variable<Self>> {
+            let v = Rows::<Self>::new();
+            vec![
+                v.time(0),
+                v.real(1, "p", field!(p)).parameter().range(-1.0, 2.0),
+                v.real(2, "q", field!(q)).tunable_parameter().min(0.0),
+                v.real(3, "u", field!(u)).input(),
+                v.integer(4, "n", field!(n)).parameter().range(-3.0, 5.0),
+                v.integer(5, "k", field!(k)).input(),
+                v.enumeration(6, "mode", &MODE, enum_field!(MODE, mode))
+                    .parameter(),
+                v.boolean(7, "flag", field!(flag)).input(),
+                v.string(8, "text", field!(text)).parameter(),
+                v.real_fn(9, "y", |m| Ok(m.u)).output(),
+                v.integer_fn(10, "count", |m| Ok(m.k)).output(),
+            ]
+        }
+        fn new(_ctx: &InstanceContext) -> Self {
+            Probe {
+                p: 0.0,
+                q: 1.0,
+                u: 0.0,
+                n: 0,
+                k: 0,
+                mode: Mode::A,
+                flag: false,
+                text: String::new(),
+            }
+        }
+        fn setup(&mut self, _: f64, _: Option<f64>, _: &Logger) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64, _: &Logger) -> Result<StepOutcome, ModelError> {
+            Ok(StepOutcome::Continue)
+        }
+        fn save_state(&self, _: &mut Vec<u8>) {}
+        fn load_state(&mut self, _: &[u8]) -> Result<(), ModelError> {
+            Ok(())
+        }
+    }
+
+    fn instance() -> Box<Instance<Probe>> {
+        let (shared, _live) = shared::<Probe>();
+        let guid = shared.as_ref().expect("a valid table").guid.clone();
+        let log = LogTarget {
+            logger: None,
+            env: std::ptr::null_mut(),
+            instance_name: CString::default(),
+            logging_on: false,
+            categories: Vec::new(),
+        };
+        match Instance::new(&guid, InstanceContext::default(), log) {
+            Ok(inst) => inst,
+            Err((_, message)) => panic!("{message}"),
+        }
+    }
+
+    #[test]
+    fn the_quick_set_check_admits_nothing_the_full_rules_reject() {
+        let mut inst = instance();
+        let reals = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN,
+            -2.0,
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            2.0,
+            2.5,
+            f64::MAX,
+        ];
+        let integers = [i32::MIN, -4, -3, 0, 1, 3, 5, 6, i32::MAX];
+        let mut values: Vec<Value> = reals.iter().map(|&x| Value::Real(x)).collect();
+        values.extend(integers.iter().map(|&x| Value::Integer(x)));
+        values.extend([Value::Boolean(true), Value::String("x")]);
+        let (mut admitted, mut rejected) = (0, 0);
+        for state in State::ALL {
+            inst.set_state(state);
+            let shared = inst.shared;
+            for (i, sv) in shared.md.variables.iter().enumerate() {
+                let vr = sv.value_reference;
+                for &v in &values {
+                    let quick = shared.quick[i].allows(v, state);
+                    let rules = inst.check_set_rules(i, vr, v, state, "fmi2Set*");
+                    assert!(
+                        !quick || rules.is_ok(),
+                        "{} = {v:?} in {state:?}: quick admits what the rules reject: {:?}",
+                        sv.name,
+                        rules
+                    );
+                    assert_eq!(inst.check_set(vr, v, "fmi2Set*"), rules);
+                    admitted += usize::from(quick);
+                    rejected += usize::from(rules.is_err());
+                }
+            }
+        }
+        assert!(admitted > 100 && rejected > 100, "{admitted} {rejected}");
+    }
+
+    #[test]
+    fn instances_share_one_table_and_keep_their_own_start_values() {
+        let mut a = instance();
+        let b = instance();
+        assert!(std::ptr::eq(a.shared, b.shared));
+        a.model.p = 1.5;
+        assert_eq!((instance().model.p, b.model.p), (0.0, 0.0));
+        assert!(LIVE.load(Ordering::Acquire) >= 2);
+    }
+}
