@@ -307,11 +307,11 @@ const SLOW: &[Slow] = &[
     // trajectories.
     Slow {
         target: "feedback/tests/model_based.rs",
-        test: "particle_filter_tracks_through_drive_switches_consistently",
+        test: "particle_filter_tracks_through_drive_switches_calibrated",
     },
     Slow {
         target: "feedback/tests/model_based.rs",
-        test: "particle_filter_is_unbiased_and_consistent_on_synthetic_trajectories",
+        test: "particle_filter_is_nearly_unbiased_and_calibrated_on_synthetic_trajectories",
     },
     Slow {
         target: "feedback/tests/model_based.rs",

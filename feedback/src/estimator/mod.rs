@@ -119,8 +119,9 @@ pub struct Estimate {
 pub enum Filter {
     /// The extended Kalman filter.
     Kalman(RadialEkf),
-    /// The particle filter.
-    Particles(Cloud),
+    /// The particle filter (boxed: the cloud with its working space is several times the
+    /// Kalman filter's size).
+    Particles(Box<Cloud>),
 }
 
 impl Filter {
@@ -201,7 +202,7 @@ impl Estimator {
     /// The filter's prior (at the trigger); `seed` seeds a particle cloud's random stream.
     pub fn prior(&self, seed: u64) -> Filter {
         if self.particles > 0 {
-            Filter::Particles(Cloud::prior(self.particles, seed))
+            Filter::Particles(Box::new(Cloud::prior(self.particles, seed)))
         } else {
             Filter::Kalman(RadialEkf::prior())
         }

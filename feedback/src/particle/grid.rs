@@ -1,0 +1,155 @@
+//! The model's tables resampled for the particle filter: one cache line per cell on a
+//! grid uniform in s = ρ², so the hot loop needs no square root and one memory access per
+//! particle for everything it looks up.
+
+use crate::estimator::{interp, LevelModel, RadialEkf, RadialModel};
+use crate::params::Level;
+
+/// Grid points in s = ρ² per table.
+pub(super) const GRID: usize = 4096;
+
+/// The last cell's index as a float: s beyond the grid is clamped to it.
+const LAST: f64 = (GRID - 1) as f64;
+
+/// One grid cell: a(ρ)/ρ \[1/µs²\] (a′(0) on the axis), √T \[√photons\], and the radial and
+/// tangential velocity-diffusion rates \[µm²/µs³\], each value followed by its increment to
+/// the next cell: one cache line holds all a particle needs.
+pub(super) type Cell = [f64; 8];
+
+/// One level's tables on a grid uniform in s = ρ² ∈ [0, ρ_max²] (µm and µs units); s
+/// beyond the grid is clamped to its last cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelGrid {
+    /// 1 / (grid step in s) \[1/µm²\].
+    inv_ds: f64,
+    /// The largest √T on the grid.
+    pub(super) sqrt_t_max: f64,
+    cells: Box<[Cell; GRID]>,
+}
+
+impl LevelGrid {
+    /// The tables of `m` resampled on a grid uniform in ρ².
+    pub fn new(m: &LevelModel) -> Self {
+        let s_max = m.rho_max() * m.rho_max();
+        let ds = s_max / (GRID - 1) as f64;
+        // The EKF's interpolation of the same tables, a(ρ)/ρ with its rule on the axis.
+        let value = |j: usize| {
+            let rho = (j.min(GRID - 1) as f64 * ds).sqrt();
+            let on_rho = |y: &[f64]| interp(y, rho / m.step).0;
+            [
+                RadialEkf::accel(m, rho).1,
+                on_rho(&m.transmission).max(0.0).sqrt(),
+                on_rho(&m.radial_diffusion),
+                on_rho(&m.tangential_diffusion),
+            ]
+        };
+        let cells: Vec<Cell> = (0..GRID)
+            .map(|j| {
+                let (v, next) = (value(j), value(j + 1));
+                std::array::from_fn(|q| {
+                    if q % 2 == 0 {
+                        v[q / 2]
+                    } else {
+                        next[q / 2] - v[q / 2]
+                    }
+                })
+            })
+            .collect();
+        LevelGrid {
+            inv_ds: 1.0 / ds,
+            sqrt_t_max: cells.iter().fold(0.0, |a, c| a.max(c[2])),
+            cells: cells.try_into().expect("GRID cells"),
+        }
+    }
+
+    /// The largest T on the grid \[photons\].
+    pub fn transmission_max(&self) -> f64 {
+        self.sqrt_t_max * self.sqrt_t_max
+    }
+
+    /// The cell of s = ρ² \[µm²\] and the fraction of the way to the next. Without a
+    /// branch, so that loops over particles vectorise: s beyond the grid is clamped to
+    /// the last cell with fraction 0 (its increments are 0 anyway).
+    #[inline(always)]
+    pub(super) fn at(&self, s: f64) -> (&Cell, f64) {
+        let (i, f) = self.locate(s);
+        (self.cell(i), f)
+    }
+
+    /// The index of the cell of s = ρ² \[µm²\] and the fraction, as [`LevelGrid::at`]:
+    /// the arithmetic half of a lookup, which vectorises apart from the memory half.
+    #[inline(always)]
+    pub(super) fn locate(&self, s: f64) -> (u32, f64) {
+        split((s * self.inv_ds).clamp(0.0, LAST))
+    }
+
+    /// Cell `i` (clamped to the grid).
+    #[inline(always)]
+    pub(super) fn cell(&self, i: u32) -> &Cell {
+        &self.cells[(i as usize).min(GRID - 1)]
+    }
+}
+
+/// ⌊u⌋ as an index and u − ⌊u⌋, for 0 ≤ u < 2³¹ (not NaN): exactly `u as u32`, but by
+/// bit operations on u + 2⁵² (which rounds u to the nearest integer) and one select, all
+/// of which vectorise; the saturating float-to-integer conversion is done lane by lane.
+#[inline(always)]
+pub(super) fn split(u: f64) -> (u32, f64) {
+    const SHIFT: f64 = 4_503_599_627_370_496.0; // 2⁵²
+    let shifted = u + SHIFT;
+    let nearest = shifted - SHIFT;
+    let (floor, bits) = if nearest > u {
+        (nearest - 1.0, shifted.to_bits() - 1)
+    } else {
+        (nearest, shifted.to_bits())
+    };
+    ((bits.wrapping_sub(SHIFT.to_bits())) as u32, u - floor)
+}
+
+/// The grids of every level of a [`RadialModel`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grids {
+    levels: [Option<LevelGrid>; 4],
+}
+
+impl Grids {
+    /// The grids of `model`'s levels.
+    pub fn new(model: &RadialModel) -> Self {
+        Grids {
+            levels: std::array::from_fn(|i| model.levels[i].as_ref().map(LevelGrid::new)),
+        }
+    }
+
+    /// `level`'s grid.
+    pub fn get(&self, level: Level) -> Option<&LevelGrid> {
+        self.levels[level.index()].as_ref()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split;
+
+    #[test]
+    fn split_is_the_truncating_conversion() {
+        let mut u = 0.0f64;
+        while u < 5000.0 {
+            for v in [u, u.next_up(), (u + 1.0).next_down()] {
+                let (i, f) = split(v);
+                assert_eq!((i, f), (v as u32, v - (v as u32) as f64), "{v:e}");
+            }
+            u += 0.371;
+        }
+        for v in [
+            0.0,
+            0.5,
+            1.0,
+            4095.0,
+            4_095.999_999_9,
+            8192.5,
+            2_147_483_647.0,
+        ] {
+            assert_eq!(split(v), (v as u32, v - (v as u32) as f64), "{v}");
+        }
+    }
+}

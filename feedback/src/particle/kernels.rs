@@ -1,0 +1,377 @@
+//! The filter's passes over the cloud, one loop each, written so that the compiler
+//! vectorises them: the particles' values side by side in arrays, no branch in a loop
+//! body (selects instead), table lookups as gathers, and sums kept in [`LANES`] partial
+//! sums (particle i adds into lane i mod [`LANES`], the lanes are added in order at the
+//! end).
+//!
+//! Each pass is compiled for the common SIMD extensions besides the baseline and chosen
+//! at run time (`multiversion`). None of them reassociates or contracts floating-point
+//! arithmetic (Rust never does without being asked), so every instruction set gives the
+//! same bits: an FMU's results do not depend on the processor it runs on.
+
+use super::grid::LevelGrid;
+use super::likelihood::{
+    exp_weight, likelihood_scale, ln_i0_entry, ln_i0_locate, ln_i0_minus_x_fast, ln_i0_table,
+    table_covers,
+};
+use super::REGULARISE_L;
+use super::REGULARISE_MIN_RHO;
+use crate::estimator::Estimate;
+use multiversion::multiversion;
+
+/// Partial sums per reduction: 8 doubles fill one AVX-512 register (two AVX2 ones).
+const LANES: usize = 8;
+
+/// The particle arrays \[µm, µm/µs, 1/µs²\], borrowed for one pass.
+pub(super) struct Arrays<'a> {
+    pub y: &'a mut [f64],
+    pub z: &'a mut [f64],
+    pub vy: &'a mut [f64],
+    pub vz: &'a mut [f64],
+    pub accel: &'a mut [f64],
+}
+
+/// The same, read only.
+pub(super) struct View<'a> {
+    pub y: &'a [f64],
+    pub z: &'a [f64],
+    pub vy: &'a [f64],
+    pub vz: &'a [f64],
+    pub accel: &'a [f64],
+}
+
+/// Per-particle terms of the sums of a pass (working space).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Terms {
+    rho: Vec<f64>,
+    rho_dot: Vec<f64>,
+    rho_dot_sq: Vec<f64>,
+    l: Vec<f64>,
+    rho_ddot: Vec<f64>,
+}
+
+impl Terms {
+    fn resize(&mut self, n: usize) {
+        for v in [
+            &mut self.rho,
+            &mut self.rho_dot,
+            &mut self.rho_dot_sq,
+            &mut self.l,
+            &mut self.rho_ddot,
+        ] {
+            v.resize(n, 0.0);
+        }
+    }
+}
+
+/// Σ v in [`LANES`] partial sums.
+#[inline(always)]
+fn lane_sum(v: &[f64]) -> f64 {
+    let mut lanes = [0.0; LANES];
+    let mut chunks = v.chunks_exact(LANES);
+    for c in &mut chunks {
+        for j in 0..LANES {
+            lanes[j] += c[j];
+        }
+    }
+    for (lane, x) in lanes.iter_mut().zip(chunks.remainder()) {
+        *lane += x;
+    }
+    lanes.iter().fold(0.0, |a, b| a + b)
+}
+
+/// max v (−∞ for none) in [`LANES`] partial maxima (the maximum is exact in any order).
+#[inline(always)]
+fn lane_max(v: &[f64]) -> f64 {
+    let mut lanes = [f64::NEG_INFINITY; LANES];
+    let mut chunks = v.chunks_exact(LANES);
+    for c in &mut chunks {
+        for j in 0..LANES {
+            lanes[j] = if c[j] > lanes[j] { c[j] } else { lanes[j] };
+        }
+    }
+    for (lane, &x) in lanes.iter_mut().zip(chunks.remainder()) {
+        *lane = if x > *lane { x } else { *lane };
+    }
+    lanes
+        .iter()
+        .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a })
+}
+
+/// a(ρ)/ρ at every particle's position on grid `g` (a drive switch, or the first sample).
+pub(super) fn look_up_accel(p: Arrays, g: &LevelGrid) {
+    let n = p.y.len();
+    let (ys, zs, acc) = (&p.y[..n], &p.z[..n], &mut p.accel[..n]);
+    for i in 0..n {
+        let (cell, f) = g.at(ys[i] * ys[i] + zs[i] * zs[i]);
+        acc[i] = cell[0] + f * cell[1];
+    }
+}
+
+/// Per-particle lookup positions of a pass: a table index and the fraction of the way
+/// to the next entry (working space).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Lookups {
+    index: Vec<u32>,
+    fraction: Vec<f64>,
+    /// Two values per particle computed beside the lookup.
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+/// A pass's view of [`Lookups`]: index, fraction, and the two values.
+type LookupSlices<'a> = (&'a mut [u32], &'a mut [f64], &'a mut [f64], &'a mut [f64]);
+
+impl Lookups {
+    fn resize(&mut self, n: usize) -> LookupSlices<'_> {
+        self.index.resize(n, 0);
+        for v in [&mut self.fraction, &mut self.a, &mut self.b] {
+            v.resize(n, 0.0);
+        }
+        (
+            &mut self.index[..n],
+            &mut self.fraction[..n],
+            &mut self.a[..n],
+            &mut self.b[..n],
+        )
+    }
+}
+
+/// One kick–drift step of `h` \[µs\] (the kick's a(ρ)/ρ the one at the position the last
+/// sample reached), then √T (into `sqrt_t`) and the next kick's a(ρ)/ρ at the new
+/// position, from grid `g`; `at` is working space. Two loops: the arithmetic (which
+/// vectorises), then the table reads.
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+    "x86_64+avx2+fma+avx+sse4.2"
+))]
+pub(super) fn advance(p: Arrays, g: &LevelGrid, h: f64, sqrt_t: &mut [f64], at: &mut Lookups) {
+    let n = p.y.len();
+    let (ys, zs, vys, vzs, acc, st) = (
+        &mut p.y[..n],
+        &mut p.z[..n],
+        &mut p.vy[..n],
+        &mut p.vz[..n],
+        &mut p.accel[..n],
+        &mut sqrt_t[..n],
+    );
+    let (index, fraction, _, _) = at.resize(n);
+    for i in 0..n {
+        let a = acc[i];
+        let vy = vys[i] + h * a * ys[i];
+        let vz = vzs[i] + h * a * zs[i];
+        let y = ys[i] + h * vy;
+        let z = zs[i] + h * vz;
+        (index[i], fraction[i]) = g.locate(y * y + z * z);
+        (ys[i], zs[i], vys[i], vzs[i]) = (y, z, vy, vz);
+    }
+    for i in 0..n {
+        let (cell, f) = (g.cell(index[i]), fraction[i]);
+        st[i] = cell[2] + f * cell[3];
+        acc[i] = cell[0] + f * cell[1];
+    }
+}
+
+/// Adds ln p(t | T) of the detected `t` \[photons\] (k = κηΔt) to every log-weight, at
+/// each particle's √T (`sqrt_t`; none above `sqrt_t_max`), then subtracts the largest;
+/// `at` is working space.
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+    "x86_64+avx2+fma+avx+sse4.2"
+))]
+pub(super) fn weigh(
+    log_w: &mut [f64],
+    sqrt_t: &[f64],
+    t: f64,
+    k: f64,
+    sqrt_t_max: f64,
+    at: &mut Lookups,
+) {
+    let tab = ln_i0_table();
+    // ln p(t | T) = −2kT + x + (ln I₀(x) − x), x = c√T (see `ln_likelihood`).
+    let c = likelihood_scale(t, k);
+    let two_k = 2.0 * k;
+    let n = log_w.len();
+    let (lws, st) = (&mut log_w[..n], &sqrt_t[..n]);
+    if table_covers(tab, c * sqrt_t_max) {
+        let (index, fraction, rest, _) = at.resize(n);
+        for i in 0..n {
+            let x = c * st[i];
+            rest[i] = -two_k * st[i] * st[i] + x;
+            (index[i], fraction[i]) = ln_i0_locate(tab, x);
+        }
+        for i in 0..n {
+            lws[i] += rest[i] + ln_i0_entry(tab, index[i], fraction[i]);
+        }
+    } else {
+        // A sample bright beyond any real one: the series where the table ends.
+        for i in 0..n {
+            let x = c * st[i];
+            lws[i] += -two_k * st[i] * st[i] + x + ln_i0_minus_x_fast(tab, x);
+        }
+    }
+    let best = lane_max(lws);
+    for lw in lws.iter_mut() {
+        *lw -= best;
+    }
+}
+
+/// The weights e^{log_w} (into `w`) and the cloud's weighted means of ρ, ρ̇, |ℓ| and ρ̈
+/// with the spread of ρ̇, SI units; `terms` is working space.
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+    "x86_64+avx2+fma+avx+sse4.2"
+))]
+pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64], terms: &mut Terms) -> Estimate {
+    let n = p.y.len();
+    terms.resize(n);
+    let (ys, zs, vys, vzs, acc, lws, ws) = (
+        &p.y[..n],
+        &p.z[..n],
+        &p.vy[..n],
+        &p.vz[..n],
+        &p.accel[..n],
+        &log_w[..n],
+        &mut w[..n],
+    );
+    let (t_rho, t_rd, t_rd2, t_l, t_a) = (
+        &mut terms.rho[..n],
+        &mut terms.rho_dot[..n],
+        &mut terms.rho_dot_sq[..n],
+        &mut terms.l[..n],
+        &mut terms.rho_ddot[..n],
+    );
+    for i in 0..n {
+        let wi = exp_weight(lws[i]);
+        let (y, z, vy, vz, a) = (ys[i], zs[i], vys[i], vzs[i], acc[i]);
+        let rho = (y * y + z * z).sqrt().max(1e-9);
+        // One division per particle.
+        let inv_rho = 1.0 / rho;
+        let rd = (y * vy + z * vz) * inv_rho;
+        let l = y * vz - z * vy;
+        ws[i] = wi;
+        t_rho[i] = wi * rho;
+        t_rd[i] = wi * rd;
+        t_rd2[i] = wi * rd * rd;
+        t_l[i] = wi * l.abs();
+        // ρ̈ = a(ρ) + ℓ²/ρ³ = (a/ρ)·ρ + ℓ²/ρ³.
+        t_a[i] = wi * (a * rho + l * l * (inv_rho * inv_rho * inv_rho));
+    }
+    // The largest weight is exp(0) = 1 in a valid cloud, so the sum is ≥ 1.
+    let sum_w = lane_sum(ws);
+    let rho_dot = lane_sum(t_rd) / sum_w;
+    Estimate {
+        rho: lane_sum(t_rho) / sum_w * 1e-6,
+        rho_dot,
+        rho_dot_sd: (lane_sum(t_rd2) / sum_w - rho_dot * rho_dot)
+            .max(0.0)
+            .sqrt(),
+        angular_momentum: lane_sum(t_l) / sum_w * 1e-6,
+        rho_ddot: lane_sum(t_a) / sum_w * 1e6,
+    }
+}
+
+/// (Σ w, Σ w²).
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+    "x86_64+avx2+fma+avx+sse4.2"
+))]
+pub(super) fn sum_and_sum_of_squares(w: &[f64]) -> (f64, f64) {
+    let mut lanes = ([0.0; LANES], [0.0; LANES]);
+    let mut chunks = w.chunks_exact(LANES);
+    for c in &mut chunks {
+        for j in 0..LANES {
+            lanes.0[j] += c[j];
+            lanes.1[j] += c[j] * c[j];
+        }
+    }
+    for (j, &x) in chunks.remainder().iter().enumerate() {
+        lanes.0[j] += x;
+        lanes.1[j] += x * x;
+    }
+    let total = |l: [f64; LANES]| l.iter().fold(0.0, |a, b| a + b);
+    (total(lanes.0), total(lanes.1))
+}
+
+/// The process noise of `span` \[µs\] (already scaled): a velocity kick of variance
+/// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it at each particle's ρ (grid `g`),
+/// from 2n standard normal draws (the radial ones first); `at` is working space.
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+    "x86_64+avx2+fma+avx+sse4.2"
+))]
+pub(super) fn kick(p: Arrays, g: &LevelGrid, span: f64, normals: &[f64], at: &mut Lookups) {
+    let n = p.y.len();
+    let (ys, zs, vys, vzs) = (&p.y[..n], &p.z[..n], &mut p.vy[..n], &mut p.vz[..n]);
+    let (n_r, n_t) = (&normals[..n], &normals[n..2 * n]);
+    let (index, fraction, d_r, d_t) = at.resize(n);
+    for i in 0..n {
+        (index[i], fraction[i]) = g.locate(ys[i] * ys[i] + zs[i] * zs[i]);
+    }
+    for i in 0..n {
+        let (cell, f) = (g.cell(index[i]), fraction[i]);
+        d_r[i] = cell[4] + f * cell[5];
+        d_t[i] = cell[6] + f * cell[7];
+    }
+    for i in 0..n {
+        let (y, z) = (ys[i], zs[i]);
+        let rho = (y * y + z * z).sqrt();
+        let inv_rho = 1.0 / rho;
+        // On the axis, any direction.
+        let on_axis = rho <= 0.0;
+        let ey = if on_axis { 1.0 } else { y * inv_rho };
+        let ez = if on_axis { 0.0 } else { z * inv_rho };
+        let kr = (span * d_r[i]).sqrt() * n_r[i];
+        let kt = (span * d_t[i]).sqrt() * n_t[i];
+        vys[i] += kr * ey - kt * ez;
+        vzs[i] += kr * ez + kt * ey;
+    }
+}
+
+/// After a resampling, the kernel shrinkage of Liu & West on |ℓ| (the angular momentum
+/// changes only by the slow tangential diffusion, so resampling alone would collapse it
+/// onto a few values): |ℓ|ᵢ → a|ℓ|ᵢ + (1 − a)·mean + h·sd·εᵢ with a = √(1 − h²), which
+/// keeps the cloud's mean and variance of |ℓ|; ε are n standard normal draws. The sign
+/// of ℓ and ρ, ρ̇ are kept; particles within [`REGULARISE_MIN_RHO`] of the axis are left
+/// alone. `terms` is working space.
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+    "x86_64+avx2+fma+avx+sse4.2"
+))]
+pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], terms: &mut Terms) {
+    let n = p.y.len();
+    terms.resize(n);
+    let (ys, zs, vys, vzs, eps) = (
+        &p.y[..n],
+        &p.z[..n],
+        &mut p.vy[..n],
+        &mut p.vz[..n],
+        &eps[..n],
+    );
+    let (ls, ms, m2s) = (
+        &mut terms.l[..n],
+        &mut terms.rho[..n],
+        &mut terms.rho_dot[..n],
+    );
+    for i in 0..n {
+        let l = ys[i] * vzs[i] - zs[i] * vys[i];
+        ls[i] = l;
+        ms[i] = l.abs();
+        m2s[i] = l.abs() * l.abs();
+    }
+    let mean = lane_sum(ms) / n as f64;
+    let sd = (lane_sum(m2s) / n as f64 - mean * mean).max(0.0).sqrt();
+    let h = REGULARISE_L;
+    let a = (1.0 - h * h).sqrt();
+    for i in 0..n {
+        let (y, z, l, m) = (ys[i], zs[i], ls[i], ms[i]);
+        let rho = (y * y + z * z).sqrt();
+        let target = (a * m + (1.0 - a) * mean + h * sd * eps[i]).abs();
+        // v_t = ℓ/ρ along t̂ = (−z, y)/ρ.
+        let dvt = (target - m) * l.signum() / rho;
+        let keep = rho < REGULARISE_MIN_RHO;
+        let (dvy, dvz) = (dvt * z / rho, dvt * y / rho);
+        vys[i] -= if keep { 0.0 } else { dvy };
+        vzs[i] += if keep { 0.0 } else { dvz };
+    }
+}

@@ -1,0 +1,314 @@
+//! The particle filter of the `model_based` strategy (`estimator_particles` > 0): the
+//! same model as the EKF of [`crate::estimator`] (the 2D motion at an antinode in the
+//! model's own potential, its momentum diffusion as process noise), but the posterior is
+//! a cloud of weighted particles instead of one Gaussian, and each sample is weighed by
+//! the detector's exact likelihood instead of a linearised Gaussian one.
+//!
+//! # Why
+//!
+//! T(ρ) peaks at ρ_peak ≈ 5 µm, and a trapped atom spends much of its time inside the
+//! peak: after a passage through it, or near the axis, the posterior has two branches
+//! (inside and outside the peak, with the same T and dT/dt). The EKF keeps one of them and
+//! is wrong, by several of its σ, in ≈ 6 % of synthetic runs at any instant. Particles keep
+//! both until the dynamics (the period and turning points differ) tell them apart.
+//!
+//! # The likelihood
+//!
+//! The detector (`cavity_qed::detection`) integrates the heterodyne current over Δt,
+//! I = √(2κη) ā + (ξ₁ + iξ₂)/√(2Δt), and reports t = (|I|² − 1/Δt)/(2κη). So
+//! w = |I|² is a noncentral χ² with two degrees of freedom: noncentrality a² = 2κηT and
+//! variance s² = 1/(2Δt) per quadrature, whose density gives, up to a term in t alone,
+//!
+//! ```text
+//! ln p(t | T) = −2kT + ln I₀(x),   x = √(8k(2kt + 1)) · √T,   k = κηΔt.
+//! ```
+//!
+//! At the paper's κ and η = 0.3, k = 27, so one sample of T ≈ 0.1 has x ≈ 12: far from
+//! Gaussian in its tails (the EKF clips innovations beyond 10 σ for that reason; here
+//! there is nothing to clip).
+//!
+//! # Per sample, and every four
+//!
+//! Per particle per sample: one kick–drift step, then one lookup on a grid uniform in
+//! s = ρ² (no square root on the hot path) that gives both √T at the new position and the
+//! next kick's a(ρ)/ρ (one cache line per cell), one lookup of ln I₀, and an exponential
+//! for the estimate; ≈ 41 ns in all (10.7 µs for 256 particles, 65× the paper's pipeline
+//! in the same bench run). Every [`NOISE_EVERY`] samples the process noise is added (the
+//! velocity variance the model's diffusion accumulates over those samples, two normal
+//! draws per particle), and the cloud is resampled (systematic) if its effective size
+//! fell below half, after which |ℓ| is regularised (Liu & West's kernel shrinkage): the
+//! angular momentum changes only by slow diffusion, and resampling alone collapsed it.
+
+mod grid;
+mod kernels;
+mod likelihood;
+mod normal;
+
+pub use grid::{Grids, LevelGrid};
+pub use likelihood::{exp_weight, ln_i0_minus_x, ln_likelihood};
+pub use normal::quantile as normal_quantile;
+
+use crate::estimator::Estimate;
+use crate::params::Level;
+use kernels::{Arrays, View};
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+
+/// Samples between process-noise kicks (and resampling checks). The model's velocity
+/// diffusion is ≈ 1.5e-5 (m/s)² per µs at the trap centre, so one kick is ≈ 0.008 m/s,
+/// against a posterior spread of ρ̇ of ≈ 0.05 m/s.
+pub const NOISE_EVERY: u32 = 4;
+
+/// The prior's spread of the tangential speed \[m/s\], |N(0, this²)|: wider than the EKF's
+/// (whose linearisation needs a tight start); particles can only go where the prior and
+/// the slow diffusion of ℓ put them.
+pub const PRIOR_SD_V_T: f64 = 0.1;
+
+/// Bandwidth h of the regularisation of |ℓ| after a resampling (a fraction of the
+/// cloud's spread; the shrinkage of Liu & West, see the module's documentation).
+pub const REGULARISE_L: f64 = 0.3;
+
+/// Particles closer to the axis than this \[µm\] are not regularised (ℓ/ρ is ill-defined).
+pub const REGULARISE_MIN_RHO: f64 = 0.5;
+
+/// Resample when the effective number of particles falls below this fraction.
+pub const RESAMPLE_BELOW: f64 = 0.5;
+
+/// Working space of the passes over the cloud: not part of the state, so every two
+/// compare equal.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    /// √T at each particle's new position.
+    sqrt_t: Vec<f64>,
+    /// Each particle's weight e^{log_w} (after the sample's normalisation).
+    w: Vec<f64>,
+    /// Per-particle terms of the estimate's sums.
+    terms: kernels::Terms,
+    /// Per-particle table positions.
+    at: kernels::Lookups,
+    /// Standard normal draws, and the generator's raw output behind them.
+    normals: Vec<f64>,
+    raw: Vec<u64>,
+    /// The resampling's picks, and a copy of one array being permuted.
+    pick: Vec<u32>,
+    old: Vec<f64>,
+}
+
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// The cloud: particles (y, z, v_y, v_z) \[µm, µm/µs\] in the transverse plane, their
+/// log-weights, and the filter's own random stream (process noise, resampling).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cloud {
+    /// y \[µm\].
+    pub y: Vec<f64>,
+    /// z \[µm\].
+    pub z: Vec<f64>,
+    /// v_y \[µm/µs\].
+    pub vy: Vec<f64>,
+    /// v_z \[µm/µs\].
+    pub vz: Vec<f64>,
+    /// a(ρ)/ρ at each particle's position under [`Cloud::accel_level`] \[1/µs²\]: the
+    /// next kick's, looked up with the transmission.
+    pub accel: Vec<f64>,
+    /// The level `accel` was looked up under (none before the first sample).
+    pub accel_level: Option<Level>,
+    /// Log-weights, up to a common constant (the largest is 0 after each sample).
+    pub log_w: Vec<f64>,
+    /// Samples since the last process-noise kick.
+    pub since_noise: u32,
+    /// The filter's random stream.
+    pub rng: Xoshiro256PlusPlus,
+    /// Working space of [`Cloud::step`] (not state).
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+impl Cloud {
+    /// `n` particles from the prior of [`crate::estimator`] for ρ and ρ̇, the tangential speed
+    /// from [`PRIOR_SD_V_T`], each placed on +y
+    /// (the model is symmetric under rotations about the axis), seeded with `seed`.
+    pub fn prior(n: usize, seed: u64) -> Self {
+        use crate::estimator::{PRIOR_RHO, PRIOR_RHO_DOT, PRIOR_SD_RHO, PRIOR_SD_RHO_DOT};
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut c = Cloud {
+            y: Vec::with_capacity(n),
+            z: vec![0.0; n],
+            vy: Vec::with_capacity(n),
+            vz: Vec::with_capacity(n),
+            accel: vec![0.0; n],
+            accel_level: None,
+            log_w: vec![0.0; n],
+            since_noise: 0,
+            rng: Xoshiro256PlusPlus::seed_from_u64(0),
+            scratch: Scratch::default(),
+        };
+        for _ in 0..n {
+            let g = |rng: &mut Xoshiro256PlusPlus| rng.sample::<f64, _>(StandardNormal);
+            c.y.push((PRIOR_RHO + PRIOR_SD_RHO * g(&mut rng)).abs().max(0.05));
+            c.vy.push(PRIOR_RHO_DOT + PRIOR_SD_RHO_DOT * g(&mut rng));
+            c.vz.push((PRIOR_SD_V_T * g(&mut rng)).abs());
+        }
+        c.rng = rng;
+        c
+    }
+
+    /// The number of particles.
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    /// Whether the cloud has no particles.
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+
+    /// Whether the cloud is usable: ≥ 1 particle, all arrays of one length, every value
+    /// finite, the largest log-weight 0 (as every step leaves it).
+    pub fn is_valid(&self) -> bool {
+        let n = self.y.len();
+        let arrays = [
+            &self.y,
+            &self.z,
+            &self.vy,
+            &self.vz,
+            &self.accel,
+            &self.log_w,
+        ];
+        n > 0
+            && arrays.iter().all(|v| v.len() == n)
+            && arrays.iter().all(|v| v.iter().all(|x| x.is_finite()))
+            && self.log_w.iter().all(|&w| w <= 0.0)
+            && self.log_w.contains(&0.0)
+            && self.since_noise < NOISE_EVERY
+    }
+
+    /// The particle arrays, borrowed for one pass.
+    fn arrays(&mut self) -> Arrays<'_> {
+        Arrays {
+            y: &mut self.y,
+            z: &mut self.z,
+            vy: &mut self.vy,
+            vz: &mut self.vz,
+            accel: &mut self.accel,
+        }
+    }
+
+    /// The particle arrays, read only.
+    fn view(&self) -> View<'_> {
+        View {
+            y: &self.y,
+            z: &self.z,
+            vy: &self.vy,
+            vz: &self.vz,
+            accel: &self.accel,
+        }
+    }
+
+    /// One sample: every particle moves `dt_us` \[µs\] under `level` (grid `g`, the level
+    /// in force during the sample) and is weighed by the likelihood of the detected `t`
+    /// \[photons\], with `k` = κηΔt; every [`NOISE_EVERY`] samples the process noise
+    /// (scaled by `process_noise`) and, if needed, a resampling. Returns the estimate.
+    pub fn step(
+        &mut self,
+        g: &LevelGrid,
+        level: Level,
+        dt_us: f64,
+        k: f64,
+        process_noise: f64,
+        t: f64,
+    ) -> Estimate {
+        let n = self.len();
+        let mut s = std::mem::take(&mut self.scratch);
+        s.sqrt_t.resize(n, 0.0);
+        s.w.resize(n, 0.0);
+        if self.accel_level != Some(level) {
+            // The first sample, or the drive switched: the kick is the new level's.
+            kernels::look_up_accel(self.arrays(), g);
+            self.accel_level = Some(level);
+        }
+        // 1. Kick, drift, and look up √T and the next kick's a(ρ)/ρ at the new position.
+        kernels::advance(self.arrays(), g, dt_us, &mut s.sqrt_t, &mut s.at);
+        // 2. The likelihood of t, and the normalisation (the largest log-weight 0).
+        kernels::weigh(&mut self.log_w, &s.sqrt_t, t, k, g.sqrt_t_max, &mut s.at);
+        // 3. The weights and the estimate.
+        let e = kernels::estimate(self.view(), &self.log_w, &mut s.w, &mut s.terms);
+        self.since_noise += 1;
+        if self.since_noise == NOISE_EVERY {
+            self.since_noise = 0;
+            self.resample_if_needed(&mut s);
+            self.kick(g, NOISE_EVERY as f64 * dt_us * process_noise, &mut s);
+        }
+        self.scratch = s;
+        e
+    }
+
+    /// The weighted means of ρ, ρ̇, |ℓ| and ρ̈ with the spread of ρ̇, SI units.
+    pub fn estimate(&self) -> Estimate {
+        let n = self.len();
+        let (mut w, mut terms) = (vec![0.0; n], kernels::Terms::default());
+        kernels::estimate(self.view(), &self.log_w, &mut w, &mut terms)
+    }
+
+    /// Systematic resampling when the effective number of particles is below
+    /// [`RESAMPLE_BELOW`] of the cloud's, from the weights in `s.w` (the last sample's).
+    fn resample_if_needed(&mut self, s: &mut Scratch) {
+        let n = self.len();
+        let (sum, sum_sq) = kernels::sum_and_sum_of_squares(&s.w);
+        if sum * sum >= RESAMPLE_BELOW * n as f64 * sum_sq {
+            return;
+        }
+        let step = sum / n as f64;
+        let mut next = self.rng.gen::<f64>() * step;
+        let mut acc = 0.0;
+        s.pick.clear();
+        for (j, &w) in s.w.iter().enumerate() {
+            acc += w;
+            while next < acc && s.pick.len() < n {
+                s.pick.push(j as u32);
+                next += step;
+            }
+        }
+        // Rounding can leave the last slot(s): fill with the last particle.
+        s.pick.resize(n, n as u32 - 1);
+        s.old.resize(n, 0.0);
+        for v in [
+            &mut self.y,
+            &mut self.z,
+            &mut self.vy,
+            &mut self.vz,
+            &mut self.accel,
+        ] {
+            s.old.copy_from_slice(v);
+            for (dst, &src) in v.iter_mut().zip(&s.pick) {
+                *dst = s.old[src as usize];
+            }
+        }
+        self.log_w.iter_mut().for_each(|w| *w = 0.0);
+        normal::fill(&mut self.rng, &mut s.raw, resized(&mut s.normals, n));
+        kernels::regularise_angular_momentum(self.arrays(), &s.normals, &mut s.terms);
+    }
+
+    /// The process noise of `span_us` \[µs\] (already scaled): a velocity kick of variance
+    /// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it, at each particle's ρ.
+    fn kick(&mut self, g: &LevelGrid, span_us: f64, s: &mut Scratch) {
+        if span_us == 0.0 {
+            return;
+        }
+        let n = self.len();
+        normal::fill(&mut self.rng, &mut s.raw, resized(&mut s.normals, 2 * n));
+        kernels::kick(self.arrays(), g, span_us, &s.normals, &mut s.at);
+    }
+}
+
+/// `v` resized to `n` (new entries 0).
+fn resized(v: &mut Vec<f64>, n: usize) -> &mut [f64] {
+    v.resize(n, 0.0);
+    &mut v[..]
+}
