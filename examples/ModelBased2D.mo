@@ -4,7 +4,8 @@
 // weighed by the detector's exact likelihood of the measured T). M' compares the windows
 // 15-215 us and 1015-1215 us after the trigger; the controller's rho_dot_est (the paper's
 // estimator) is still what M measures. estimator_particles = 0 runs the extended Kalman
-// filter instead (its mean dwell here 2.19 ms, the particle filter's 2.98 ms).
+// filter instead (mean dwell over seeds 1-2000: Kalman 14.1 ms, 256 particles 13.4 ms,
+// equal within their 0.37 ms standard errors; docs/physics.md).
 // The switching signal is the filter's rho_dot forecast 15 us ahead (rho_dot + rho_ddot *
 // 15 us), on a symmetric band (delta = 0): chosen for the Kalman filter on seeds 1-2000
 // from leads 10 and 15 us and bands lim = 0.02-0.07 m/s with delta = 0 or 0.03, checked on

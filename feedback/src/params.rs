@@ -230,9 +230,8 @@ pub struct Params {
     pub estimator_lead: f64,
     /// Particles of the model-based estimator's particle filter ([`crate::particle`]);
     /// 0 runs the extended Kalman filter ([`crate::estimator::RadialEkf`]) instead.
-    /// Default 256: in 2D closed loop (2000 drops) 64 / 128 / 256 / 512 particles gave a
-    /// mean dwell of 2.50 / 2.84 / 2.98 / 3.02 ms (the EKF 2.19 ms), at a step cost
-    /// proportional to the number.
+    /// Default 256. The step's cost is proportional to the number (≈ 6 ns a particle);
+    /// the mean dwell each gives is in docs/physics.md (the model-based section).
     pub estimator_particles: u32,
 }
 

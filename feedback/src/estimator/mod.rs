@@ -51,10 +51,9 @@
 //! - [`crate::particle::Cloud`] (`estimator_particles` > 0, default 256): a weighted cloud,
 //!   which keeps both branches until the dynamics tell them apart, weighed by the
 //!   detector's exact likelihood. On the same synthetic trajectories its ρ̇ error is
-//!   unbiased, 0.041–0.049 m/s rms, and consistent (NEES within its χ² bounds, tested);
-//!   in 2D closed loop it keeps atoms 1.36× as long as the EKF (README). Its step costs
-//!   ≈ 41 ns per particle per sample: 10.7 µs at 256, 65× the paper's pipeline in the
-//!   same bench run.
+//!   0.042–0.050 m/s rms with a small bias (≤ 0.17 of the rms) and a reported σ right by
+//!   coverage (tested), but heavy-tailed: a run in several hundred loses the true branch.
+//!   Its step costs ≈ 6 ns per particle per sample (1.90 µs at 256; [`crate::particle`]).
 //!
 //! Units inside are µm and µs (every state component O(1)).
 
