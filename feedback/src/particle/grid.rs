@@ -83,10 +83,12 @@ impl LevelGrid {
         split((s * self.inv_ds).clamp(0.0, LAST))
     }
 
-    /// Cell `i` (clamped to the grid).
+    /// Cell `i` (taken modulo the grid, which [`LevelGrid::locate`]'s indices are
+    /// inside: a mask, not a bounds check).
     #[inline(always)]
     pub(super) fn cell(&self, i: u32) -> &Cell {
-        &self.cells[(i as usize).min(GRID - 1)]
+        const { assert!(GRID.is_power_of_two()) };
+        &self.cells[i as usize & (GRID - 1)]
     }
 }
 

@@ -271,26 +271,34 @@ pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64], terms: &mut Terms)
     }
 }
 
+/// (Σ f(v), Σ f(v)²) in [`LANES`] partial sums.
+#[inline(always)]
+fn sum_and_sum_of_squares_inline(v: &[f64], f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let mut lanes = ([0.0; LANES], [0.0; LANES]);
+    let mut chunks = v.chunks_exact(LANES);
+    for c in &mut chunks {
+        for j in 0..LANES {
+            let x = f(c[j]);
+            lanes.0[j] += x;
+            lanes.1[j] += x * x;
+        }
+    }
+    for (j, &x) in chunks.remainder().iter().enumerate() {
+        let x = f(x);
+        lanes.0[j] += x;
+        lanes.1[j] += x * x;
+    }
+    let total = |l: [f64; LANES]| l.iter().fold(0.0, |a, b| a + b);
+    (total(lanes.0), total(lanes.1))
+}
+
 /// (Σ w, Σ w²).
 #[multiversion(targets(
     "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
     "x86_64+avx2+fma+avx+sse4.2"
 ))]
 pub(super) fn sum_and_sum_of_squares(w: &[f64]) -> (f64, f64) {
-    let mut lanes = ([0.0; LANES], [0.0; LANES]);
-    let mut chunks = w.chunks_exact(LANES);
-    for c in &mut chunks {
-        for j in 0..LANES {
-            lanes.0[j] += c[j];
-            lanes.1[j] += c[j] * c[j];
-        }
-    }
-    for (j, &x) in chunks.remainder().iter().enumerate() {
-        lanes.0[j] += x;
-        lanes.1[j] += x * x;
-    }
-    let total = |l: [f64; LANES]| l.iter().fold(0.0, |a, b| a + b);
-    (total(lanes.0), total(lanes.1))
+    sum_and_sum_of_squares_inline(w, |x| x)
 }
 
 /// The process noise of `span` \[µs\] (already scaled): a velocity kick of variance
@@ -338,33 +346,28 @@ pub(super) fn kick(p: Arrays, g: &LevelGrid, span: f64, normals: &[f64], at: &mu
     "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
     "x86_64+avx2+fma+avx+sse4.2"
 ))]
-pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], terms: &mut Terms) {
+pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f64>) {
     let n = p.y.len();
-    terms.resize(n);
-    let (ys, zs, vys, vzs, eps) = (
+    l.resize(n, 0.0);
+    let (ys, zs, vys, vzs, eps, ls) = (
         &p.y[..n],
         &p.z[..n],
         &mut p.vy[..n],
         &mut p.vz[..n],
         &eps[..n],
-    );
-    let (ls, ms, m2s) = (
-        &mut terms.l[..n],
-        &mut terms.rho[..n],
-        &mut terms.rho_dot[..n],
+        &mut l[..n],
     );
     for i in 0..n {
-        let l = ys[i] * vzs[i] - zs[i] * vys[i];
-        ls[i] = l;
-        ms[i] = l.abs();
-        m2s[i] = l.abs() * l.abs();
+        ls[i] = ys[i] * vzs[i] - zs[i] * vys[i];
     }
-    let mean = lane_sum(ms) / n as f64;
-    let sd = (lane_sum(m2s) / n as f64 - mean * mean).max(0.0).sqrt();
+    let (sum, sum_sq) = sum_and_sum_of_squares_inline(ls, f64::abs);
+    let mean = sum / n as f64;
+    let sd = (sum_sq / n as f64 - mean * mean).max(0.0).sqrt();
     let h = REGULARISE_L;
     let a = (1.0 - h * h).sqrt();
     for i in 0..n {
-        let (y, z, l, m) = (ys[i], zs[i], ls[i], ms[i]);
+        let (y, z, l) = (ys[i], zs[i], ls[i]);
+        let m = l.abs();
         let rho = (y * y + z * z).sqrt();
         let target = (a * m + (1.0 - a) * mean + h * sd * eps[i]).abs();
         // v_t = ℓ/ρ along t̂ = (−z, y)/ρ.

@@ -3,18 +3,25 @@
 
 use std::sync::OnceLock;
 
-/// The upper end of the ln I₀ table; beyond it the asymptotic series.
-const LN_I0_MAX: f64 = 256.0;
+/// Entries of the ln I₀ table (a power of two: lookups mask their index); it reaches
+/// x = 256 − 1/32, beyond it the asymptotic series.
+const LN_I0_ENTRIES: usize = 8192;
 /// Points per unit of x in the ln I₀ table.
 const LN_I0_PER_UNIT: f64 = 32.0;
 
-/// ln I₀(x) − x on [0, [`LN_I0_MAX`]]: each value with its increment to the next.
-pub(super) fn ln_i0_table() -> &'static [[f64; 2]] {
-    static T: OnceLock<Vec<[f64; 2]>> = OnceLock::new();
+/// The ln I₀ table: ln I₀(x) − x at x = j / [`LN_I0_PER_UNIT`], each value with its
+/// increment to the next.
+pub(super) type LnI0Table = [[f64; 2]; LN_I0_ENTRIES];
+
+/// The ln I₀ table, built once.
+pub(super) fn ln_i0_table() -> &'static LnI0Table {
+    static T: OnceLock<Box<LnI0Table>> = OnceLock::new();
     T.get_or_init(|| {
-        let n = (LN_I0_MAX * LN_I0_PER_UNIT) as usize;
         let v = |j: usize| ln_i0_minus_x(j as f64 / LN_I0_PER_UNIT);
-        (0..=n).map(|j| [v(j), v(j + 1) - v(j)]).collect()
+        let rows: Vec<[f64; 2]> = (0..LN_I0_ENTRIES)
+            .map(|j| [v(j), v(j + 1) - v(j)])
+            .collect();
+        rows.try_into().expect("LN_I0_ENTRIES rows")
     })
 }
 
@@ -60,7 +67,7 @@ pub fn ln_likelihood(t: f64, transmission: f64, k: f64) -> f64 {
 /// Whether every x ≤ `x_max` falls inside the ln I₀ table (then the branch-free
 /// [`ln_i0_minus_x_table`] serves the whole cloud).
 #[inline(always)]
-pub(super) fn table_covers(tab: &[[f64; 2]], x_max: f64) -> bool {
+pub(super) fn table_covers(tab: &LnI0Table, x_max: f64) -> bool {
     x_max * LN_I0_PER_UNIT < (tab.len() - 2) as f64
 }
 
@@ -68,7 +75,7 @@ pub(super) fn table_covers(tab: &[[f64; 2]], x_max: f64) -> bool {
 /// ln I₀(x) − x from the table, for 0 ≤ x inside it ([`table_covers`]; beyond, the last
 /// entry's line): [`ln_i0_entry`] of [`ln_i0_locate`].
 #[inline(always)]
-pub(super) fn ln_i0_minus_x_table(tab: &[[f64; 2]], x: f64) -> f64 {
+pub(super) fn ln_i0_minus_x_table(tab: &LnI0Table, x: f64) -> f64 {
     let (i, f) = ln_i0_locate(tab, x);
     ln_i0_entry(tab, i, f)
 }
@@ -76,20 +83,22 @@ pub(super) fn ln_i0_minus_x_table(tab: &[[f64; 2]], x: f64) -> f64 {
 /// The table entry of x ≥ 0 and the fraction of the way to the next: the arithmetic
 /// half of a lookup, without a branch, so that loops over particles vectorise.
 #[inline(always)]
-pub(super) fn ln_i0_locate(tab: &[[f64; 2]], x: f64) -> (u32, f64) {
+pub(super) fn ln_i0_locate(tab: &LnI0Table, x: f64) -> (u32, f64) {
     super::grid::split((x * LN_I0_PER_UNIT).clamp(0.0, (tab.len() - 1) as f64))
 }
 
-/// The table's line at entry `i` (clamped), fraction `f` of the way to the next.
+/// The table's line at entry `i` (modulo the table, which [`ln_i0_locate`]'s indices
+/// are inside: a mask, not a bounds check), fraction `f` of the way to the next.
 #[inline(always)]
-pub(super) fn ln_i0_entry(tab: &[[f64; 2]], i: u32, f: f64) -> f64 {
-    let [v, d] = tab[(i as usize).min(tab.len() - 1)];
+pub(super) fn ln_i0_entry(tab: &LnI0Table, i: u32, f: f64) -> f64 {
+    const { assert!(LN_I0_ENTRIES.is_power_of_two()) };
+    let [v, d] = tab[i as usize & (LN_I0_ENTRIES - 1)];
     v + f * d
 }
 
 /// ln I₀(x) − x from the table where it reaches, computed beyond (x ≥ 0).
 #[inline(always)]
-pub(super) fn ln_i0_minus_x_fast(tab: &[[f64; 2]], x: f64) -> f64 {
+pub(super) fn ln_i0_minus_x_fast(tab: &LnI0Table, x: f64) -> f64 {
     let u = x * LN_I0_PER_UNIT;
     let i = u as usize;
     match tab.get(i) {
@@ -150,7 +159,7 @@ mod tests {
             let c = likelihood_scale(t, k);
             let tab = ln_i0_table();
             assert!(table_covers(tab, c));
-            let fast = |tt: f64, f: fn(&[[f64; 2]], f64) -> f64| {
+            let fast = |tt: f64, f: fn(&LnI0Table, f64) -> f64| {
                 let x = c * tt.sqrt();
                 -2.0 * k * tt + x + f(tab, x)
             };

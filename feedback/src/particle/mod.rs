@@ -96,6 +96,8 @@ struct Scratch {
     w: Vec<f64>,
     /// Per-particle terms of the estimate's sums.
     terms: kernels::Terms,
+    /// Each particle's ℓ (the regularisation's).
+    l: Vec<f64>,
     /// Per-particle table positions.
     at: kernels::Lookups,
     /// Standard normal draws, and the generator's raw output behind them.
@@ -302,7 +304,7 @@ impl Cloud {
         }
         self.log_w.iter_mut().for_each(|w| *w = 0.0);
         normal::fill(&mut self.rng, &mut s.raw, resized(&mut s.normals, n));
-        kernels::regularise_angular_momentum(self.arrays(), &s.normals, &mut s.terms);
+        kernels::regularise_angular_momentum(self.arrays(), &s.normals, &mut s.l);
     }
 
     /// The process noise of `span_us` \[µs\] (already scaled): a velocity kick of variance

@@ -45,8 +45,8 @@ pub fn quantile(p: f64) -> f64 {
 
 /// The table: per bin its lower node and the increment to its upper node, scaled so the
 /// distribution's variance is 1.
-fn table() -> &'static [[f64; 2]] {
-    static T: OnceLock<Vec<[f64; 2]>> = OnceLock::new();
+fn table() -> &'static [[f64; 2]; BINS] {
+    static T: OnceLock<Box<[[f64; 2]; BINS]>> = OnceLock::new();
     T.get_or_init(|| {
         // Nodes z_j = Φ⁻¹(j / BINS) inside; antisymmetric by construction.
         let mut z = vec![0.0; BINS + 1];
@@ -68,16 +68,18 @@ fn table() -> &'static [[f64; 2]] {
             .sum::<f64>()
             / BINS as f64;
         let scale = variance.sqrt().recip();
-        z.windows(2)
+        let rows: Vec<[f64; 2]> = z
+            .windows(2)
             .map(|w| [w[0] * scale, (w[1] - w[0]) * scale])
-            .collect()
+            .collect();
+        rows.try_into().expect("BINS rows")
     })
 }
 
 /// The draw of one 32-bit uniform `u`: its top bits pick the bin, the rest (offset by
 /// half a step, so that u and !u give opposite draws) the place in it.
 #[inline(always)]
-fn draw(tab: &[[f64; 2]], u: u32) -> f64 {
+fn draw(tab: &[[f64; 2]; BINS], u: u32) -> f64 {
     let [v, d] = tab[(u >> FRACTION_BITS) as usize & (BINS - 1)];
     let f =
         ((u & ((1 << FRACTION_BITS) - 1)) as f64 + 0.5) * (1.0 / (1u64 << FRACTION_BITS) as f64);
