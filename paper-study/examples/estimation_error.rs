@@ -2,9 +2,13 @@
 //! in-process loop, stepped sample by sample as `crossing_stats` does):
 //!
 //! ```text
-//! cargo run --release -p composer --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA] [FIRST_SEED] [PARTICLES]
-//! cargo run --release -p composer --example estimation_error -- two_d model_based 2000
+//! cargo run --release -p paper-study --example estimation_error -- [MOTION] [STRATEGY] [DROPS] [LEAD_US] [PROCESS_NOISE] [LIM] [DELTA] [ETA] [FIRST_SEED] [PARTICLES] [READING]
+//! cargo run --release -p paper-study --example estimation_error -- two_d model_based 2000
 //! ```
+//!
+//! READING is `resonance` (the default) or `probe`: what the drive levels count, with
+//! that reading's calibration (`Setting::read`, as the example systems set it); `-` for
+//! an argument keeps its default.
 //!
 //! From the trigger to the loss, per sample: the paper's ρ̇_est (least-squares slope, once
 //! its window is full), the box-filtered true ρ̇ (perfect sensing's signal) and, with the
@@ -16,6 +20,7 @@
 use cavity_qed::{MotionMode, Plant, PlantParameters, SampleOutcome};
 use clap::ValueEnum;
 use feedback::{Inputs, Strategy};
+use paper_study::reproduce::plan::Reading;
 use paper_study::{LoopConfig, Setting};
 use rayon::prelude::*;
 
@@ -115,33 +120,40 @@ fn run(cfg: &LoopConfig, seed: u64) -> DropStats {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let arg = |i: usize, default: &str| args.get(i).cloned().unwrap_or(default.into());
+    // `-` keeps an argument's default.
+    let given = |i: usize| args.get(i).filter(|a| a.as_str() != "-");
+    let arg = |i: usize, default: &str| given(i).cloned().unwrap_or(default.into());
     let motion = MotionMode::from_str(&arg(0, "two_d"), false).expect("motion");
     let strategy = Strategy::from_str(&arg(1, "model_based"), false).expect("strategy");
     let drops: u64 = arg(2, "500").parse().expect("drops");
     let lead: f64 = arg(3, "0").parse().expect("lead [us]");
     let process_noise: f64 = arg(4, "1").parse().expect("process noise scale");
     let mut setting = Setting::for_motion(motion);
+    match args.get(10).map(String::as_str) {
+        None | Some("resonance") => {}
+        Some("probe") => setting = setting.read(Reading::Probe),
+        Some(other) => panic!("reading {other:?}: resonance or probe"),
+    }
     setting.controller.strategy = strategy;
     setting.controller.estimator_lead = lead * 1e-6;
     setting.controller.process_noise = process_noise;
-    if let Some(lim) = args.get(5) {
+    if let Some(lim) = given(5) {
         setting.controller.lim = lim.parse().expect("lim [m/s]");
     }
-    if let Some(delta) = args.get(6) {
+    if let Some(delta) = given(6) {
         setting.controller.delta = delta.parse().expect("delta [m/s]");
     }
-    if let Some(eta) = args.get(7) {
+    if let Some(eta) = given(7) {
         // The detection efficiency of the plant and the one the filter assumes.
         let eta: f64 = eta.parse().expect("detection efficiency");
         setting.plant.detection_efficiency = eta;
         setting.controller.detection_efficiency = eta;
     }
-    if let Some(n) = args.get(9) {
+    if let Some(n) = given(9) {
         setting.controller.estimator_particles = n.parse().expect("particles");
     }
     let cfg = setting.build().unwrap();
-    let first: u64 = args.get(8).map_or(1, |s| s.parse().expect("first seed"));
+    let first: u64 = given(8).map_or(1, |s| s.parse().expect("first seed"));
     let stats: Vec<DropStats> = (first..first + drops)
         .into_par_iter()
         .map(|seed| run(&cfg, seed))
