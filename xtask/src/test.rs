@@ -303,8 +303,9 @@ const SLOW: &[Slow] = &[
         test: "the_probe_reading_builds_its_tables_at_the_converted_drives",
     },
     // -- statistical: many samples, checked against their standard errors --
-    // 5.6 s, 5.5 s, 2.3 s, 2.0 s: the estimators' error and NEES on 300 synthetic
-    // trajectories.
+    // 4.2 s, 4.1 s, 1.5 s, 1.6 s: the particle filter's error and coverage on 600
+    // synthetic trajectories, the Kalman filter's error on 300 (each alone, with cargo's
+    // start-up).
     Slow {
         target: "feedback/tests/model_based.rs",
         test: "particle_filter_tracks_through_drive_switches_calibrated",
