@@ -136,6 +136,7 @@ pub fn shared_surface(
 pub fn release() {
     *cache().lock().unwrap_or_else(|e| e.into_inner()) = HashMap::new();
     *surfaces().lock().unwrap_or_else(|e| e.into_inner()) = HashMap::new();
+    crate::store::forget_shipped();
 }
 
 /// Tables held by the cache of [`shared_table`] now (at most [`CAPACITY`]).

@@ -14,6 +14,12 @@
 //! changes because of the store. Files are written whole and renamed into place, so
 //! processes sharing a folder never read half a table. Delete the folder to reclaim it
 //! (about 100 kB a table, one set per build fingerprint).
+//!
+//! Besides that folder, tables can ship with a binary: an FMU carries the node tables of
+//! its default parameters in `resources/tables/` ([`write_shipped`] writes them, the FMU
+//! names the folder with [`add_shipped`] when it is instantiated), so that its first
+//! step does not wait for them. Shipped folders are read, never written, after the
+//! [`ENV`] folder, under the same rules: a file of another build or key is ignored.
 
 use crate::cache::{key, Key};
 use crate::fock::FockChoice;
@@ -38,10 +44,103 @@ pub fn folder() -> Option<PathBuf> {
         .map(PathBuf::from)
 }
 
-/// The table of (`p`, `drive`, `intervals`) from the store's folder, if it holds a valid
-/// one written by this build.
+/// The table of (`p`, `drive`, `intervals`) from the store's folder or a shipped one, if
+/// either holds a valid one written by this build.
 pub fn load(p: &Parameters, drive: f64, intervals: usize) -> Option<CoefficientTable> {
-    load_from(&folder()?, p, drive, intervals)
+    if let Some(t) = folder().and_then(|dir| load_from(&dir, p, drive, intervals)) {
+        return Some(t);
+    }
+    let shipped = shipped().lock().unwrap_or_else(|e| e.into_inner());
+    shipped
+        .iter()
+        .find_map(|dir| load_from(dir, p, drive, intervals))
+}
+
+/// The folder inside an FMU's `resources/` that holds the tables it ships.
+pub const SHIPPED_FOLDER: &str = "tables";
+
+/// Reads the tables an FMU ships: `resources/`[`SHIPPED_FOLDER`] of the instance's
+/// `resources` folder, if it has one (see [`add_shipped`]).
+pub fn add_shipped_resources(resources: Option<&Path>) {
+    if let Some(r) = resources {
+        add_shipped(&r.join(SHIPPED_FOLDER));
+    }
+}
+
+/// The most shipped folders kept (a host that loads one FMU from many copies adds one
+/// each; the oldest are forgotten).
+const SHIPPED_FOLDERS: usize = 8;
+
+/// The shipped folders, in the order added. Const-initialised: no heap until the first
+/// [`add_shipped`], and [`forget_shipped`] frees it.
+fn shipped() -> &'static std::sync::Mutex<Vec<PathBuf>> {
+    static SHIPPED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+    &SHIPPED
+}
+
+/// Reads tables from `dir` too (read only, after the [`ENV`] folder), if it is a folder.
+pub fn add_shipped(dir: &Path) {
+    if !dir.is_dir() {
+        return;
+    }
+    let mut shipped = shipped().lock().unwrap_or_else(|e| e.into_inner());
+    if shipped.iter().any(|d| d == dir) {
+        return;
+    }
+    if shipped.len() >= SHIPPED_FOLDERS {
+        shipped.remove(0);
+    }
+    shipped.push(dir.to_path_buf());
+}
+
+/// Forgets every shipped folder and frees the list (for a library about to be unloaded,
+/// with [`crate::cache::release`]).
+pub fn forget_shipped() {
+    *shipped().lock().unwrap_or_else(|e| e.into_inner()) = Vec::new();
+}
+
+/// Writes into `dir` the node tables of `p`'s coefficient surface at `intervals` whose
+/// drive is at most `max_drive`, and the tables of the paper's levels under both
+/// readings (every example system's fixed drives): what an FMU ships. Tables come from
+/// [`crate::shared_table`] (so from the [`ENV`] folder when it has them). Returns the
+/// number written.
+pub fn write_shipped(
+    dir: &Path,
+    p: &Parameters,
+    intervals: usize,
+    max_drive: f64,
+) -> Result<usize, ShipError> {
+    let mut drives: Vec<f64> = crate::surface::drive_nodes(p)
+        .into_iter()
+        .filter(|&n| n <= max_drive)
+        .collect();
+    for n in crate::surface::pinned_levels(p) {
+        if !drives.iter().any(|d| d.to_bits() == n.to_bits()) {
+            drives.push(n);
+        }
+    }
+    for &drive in &drives {
+        let table = crate::shared_table(p, drive, intervals).map_err(|e| ShipError::Build {
+            drive,
+            reason: e.to_string(),
+        })?;
+        save_to(dir, p, &table).map_err(|e| ShipError::Write {
+            dir: dir.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+    }
+    Ok(drives.len())
+}
+
+/// Why [`write_shipped`] failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShipError {
+    /// A table could not be built.
+    #[error("the table at drive {drive} could not be built: {reason}")]
+    Build { drive: f64, reason: String },
+    /// The folder could not be written.
+    #[error("{}: {reason}", dir.display())]
+    Write { dir: PathBuf, reason: String },
 }
 
 /// Writes `table` (built for `p`) to the store's folder; errors are ignored (the store is

@@ -4,6 +4,8 @@
 //! ```text
 //! modelDescription.xml                 written from the crate's variable table
 //! binaries/linux64/<modelIdentifier>.so   renamed from lib<crate>.so
+//! resources/tables/*.table             AtomCavity and FeedbackController: the coefficient
+//!                                      tables of their default parameters (cavity-qed ship)
 //! ```
 //!
 //! The XML comes from the same `model_description` table the binary is compiled
@@ -26,6 +28,10 @@ use std::process::Command;
 pub struct FmuSpec {
     pub crate_name: &'static str,
     pub table: fn() -> ModelDescription,
+    /// Whether it ships the coefficient tables of its default parameters in
+    /// `resources/tables/` (written by `cavity-qed ship`), so that its first steps read
+    /// them instead of building them.
+    pub ships_tables: bool,
 }
 
 /// The FMUs to package. Adding one is one entry here: its cdylib crate and its model
@@ -34,14 +40,17 @@ pub const FMUS: &[FmuSpec] = &[
     FmuSpec {
         crate_name: "fmi2-example-fmu",
         table: fmi2_export::model_description::<fmi2_example::Example>,
+        ships_tables: false,
     },
     FmuSpec {
         crate_name: "fmu-controller",
         table: fmi2_export::model_description::<feedback_controller::FeedbackController>,
+        ships_tables: true,
     },
     FmuSpec {
         crate_name: "fmu-plant",
         table: fmi2_export::model_description::<atom_cavity::AtomCavity>,
+        ships_tables: true,
     },
 ];
 
@@ -119,6 +128,8 @@ fn build_and_package(root: &Path, forms: &[Form]) -> Result<Vec<PathBuf>> {
     for spec in FMUS {
         build.args(["-p", spec.crate_name]);
     }
+    // `cavity-qed ship` writes the tables the FMUs ship.
+    build.args(["-p", "cavity-qed", "--bin", "cavity-qed"]);
     package(root, Some(&mut build), forms)
 }
 
@@ -152,6 +163,7 @@ fn package(root: &Path, build: Option<&mut Command>, forms: &[Form]) -> Result<V
     }
 
     let target_dir = target_dir(root);
+    let shipped = shipped_tables(&target_dir)?;
     for &form in forms {
         let out_dir = form.dir(root);
         std::fs::create_dir_all(&out_dir)
@@ -174,13 +186,38 @@ fn package(root: &Path, build: Option<&mut Command>, forms: &[Form]) -> Result<V
             let out_dir = form.dir(root);
             let md = form.table(md);
             let fmu = out_dir.join(format!("{}.fmu", md.model_name));
-            write_archive(&md, &lib, &fmu)
+            let tables: &[PathBuf] = if spec.ships_tables { &shipped } else { &[] };
+            write_archive(&md, &lib, tables, &fmu)
                 .with_context(|| format!("packaging {}", fmu.display()))?;
             eprintln!("xtask: wrote {} (GUID {})", fmu.display(), md.guid());
             written.push(fmu);
         }
     }
     Ok(written)
+}
+
+/// The coefficient tables the FMUs ship, written afresh into `target/fmu-tables/` by the
+/// release `cavity-qed ship` (a folder of one build: the files are named by its
+/// fingerprint, and an FMU reads only its own build's).
+fn shipped_tables(target_dir: &Path) -> Result<Vec<PathBuf>> {
+    let bin = target_dir.join("release").join("cavity-qed");
+    if !bin.exists() {
+        bail!(
+            "{} was not built: the FMUs ship the tables it writes (cargo build --release -p cavity-qed)",
+            bin.display()
+        );
+    }
+    let dir = target_dir.join("fmu-tables");
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).with_context(|| format!("emptying {}", dir.display()))?;
+    }
+    run_checked(Command::new(&bin).arg("ship").arg("--out").arg(&dir))?;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<std::io::Result<_>>()?;
+    files.sort();
+    Ok(files)
 }
 
 /// The cargo target directory: `CARGO_TARGET_DIR` (relative to the workspace root) or
@@ -227,7 +264,7 @@ fn check_links(lib: &Path) -> Result<()> {
 }
 
 /// Writes the archive. Timestamps are fixed so the same inputs give the same bytes.
-fn write_archive(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
+fn write_archive(md: &ModelDescription, lib: &Path, tables: &[PathBuf], fmu: &Path) -> Result<()> {
     use zip::write::SimpleFileOptions;
     let binary = std::fs::read(lib).with_context(|| format!("reading {}", lib.display()))?;
     let tmp = fmu.with_extension("fmu.tmp");
@@ -245,6 +282,22 @@ fn write_archive(md: &ModelDescription, lib: &Path, fmu: &Path) -> Result<()> {
         opts.unix_permissions(0o755),
     )?;
     zip.write_all(&binary)?;
+    for table in tables {
+        let name = table
+            .file_name()
+            .with_context(|| format!("{} has no file name", table.display()))?;
+        zip.start_file(
+            format!(
+                "resources/{}/{}",
+                cavity_qed::store::SHIPPED_FOLDER,
+                name.to_string_lossy()
+            ),
+            opts.unix_permissions(0o644),
+        )?;
+        zip.write_all(
+            &std::fs::read(table).with_context(|| format!("reading {}", table.display()))?,
+        )?;
+    }
     zip.finish()?;
     std::fs::rename(&tmp, fmu)
         .with_context(|| format!("renaming {} to {}", tmp.display(), fmu.display()))?;

@@ -454,7 +454,9 @@ impl Model for FeedbackController {
         rows
     }
 
-    fn new(_ctx: &InstanceContext) -> Self {
+    fn new(ctx: &InstanceContext) -> Self {
+        // The level tables this FMU ships, read before any is built.
+        cavity_qed::store::add_shipped_resources(ctx.resources.as_deref());
         FeedbackController {
             params: Params::default(),
             cavity: Parameters::default(),

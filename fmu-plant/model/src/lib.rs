@@ -308,7 +308,9 @@ impl Model for AtomCavity {
         rows
     }
 
-    fn new(_ctx: &InstanceContext) -> Self {
+    fn new(ctx: &InstanceContext) -> Self {
+        // The node tables this FMU ships, read before any is built.
+        cavity_qed::store::add_shipped_resources(ctx.resources.as_deref());
         AtomCavity {
             settings: Settings::default(),
             drive: DRIVE_START,

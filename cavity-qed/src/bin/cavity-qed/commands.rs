@@ -1,6 +1,6 @@
 //! The subcommands: each calls the library and formats what it returns.
 
-use crate::args::{self, CoefficientsArgs, Command, DetectionArgs, TimingArgs, TrapArgs};
+use crate::args::{self, CoefficientsArgs, Command, DetectionArgs, ShipArgs, TimingArgs, TrapArgs};
 use crate::plot::{render, Panel, Series};
 use cavity_qed::detection::{calibrate_efficiency, position_sensitivity};
 use cavity_qed::liouvillian::Rates;
@@ -19,7 +19,24 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Trap(a) => trap(&a),
         Command::Detection(a) => detection(&a),
         Command::Timing(a) => timing(&a),
+        Command::Ship(a) => ship(&a),
     }
+}
+
+/// `cavity-qed ship`: the tables an FMU carries, for the paper's parameters.
+fn ship(a: &ShipArgs) -> Result<(), Failure> {
+    if !(a.max_drive >= 0.0) {
+        return Err(Failure::flag("--max-drive", "must be >= 0"));
+    }
+    let written = cavity_qed::store::write_shipped(
+        &a.out,
+        &Parameters::default(),
+        cavity_qed::DEFAULT_INTERVALS,
+        a.max_drive,
+    )
+    .map_err(|e| Failure::Other(e.to_string()))?;
+    eprintln!("cavity-qed: wrote {written} tables to {}", a.out.display());
+    Ok(())
 }
 
 /// One table per drive level; a parameter error names the flag.
