@@ -145,12 +145,12 @@ pub fn cached_tables() -> usize {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The tests below that release the caches or compare entries by pointer run one at
-    /// a time.
-    static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+    /// a time (with `store`'s test of the shipped folders, which a release forgets).
+    pub(crate) static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
     #[test]
     fn the_same_key_gives_the_same_table_and_errors_are_kept() {

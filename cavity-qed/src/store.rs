@@ -282,6 +282,41 @@ mod tests {
     }
 
     #[test]
+    fn a_shipped_folder_is_read_until_forgotten() {
+        // A key no other test stores (drive and intervals of its own), so that the
+        // [`ENV`] folder the test tier names cannot answer it.
+        let _one = crate::cache::tests::ONE_AT_A_TIME
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        let (p, drive, intervals) = (Parameters::default(), 0.313_7, 17);
+        let dir = tempfile::tempdir().unwrap();
+        let built = CoefficientTable::with_intervals(&p, drive, intervals).unwrap();
+        write_table_and_ship(dir.path(), &p, &built);
+        let read = load(&p, drive, intervals).expect("the shipped table");
+        assert!(same(&built, &read));
+        add_shipped(dir.path()); // again: kept once
+        assert_eq!(
+            shipped()
+                .lock()
+                .unwrap()
+                .iter()
+                .filter(|d| *d == dir.path())
+                .count(),
+            1
+        );
+        forget_shipped();
+        assert!(load(&p, drive, intervals).is_none());
+        // A missing folder is not added.
+        add_shipped(&dir.path().join("missing"));
+        assert!(shipped().lock().unwrap().is_empty());
+    }
+
+    fn write_table_and_ship(dir: &Path, p: &Parameters, t: &CoefficientTable) {
+        save_to(dir, p, t).unwrap();
+        add_shipped(dir);
+    }
+
+    #[test]
     fn a_stored_table_reads_back_bit_for_bit_and_only_for_its_own_key() {
         let dir = tempfile::tempdir().unwrap();
         let p = Parameters::default();

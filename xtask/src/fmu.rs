@@ -128,8 +128,9 @@ fn build_and_package(root: &Path, forms: &[Form]) -> Result<Vec<PathBuf>> {
     for spec in FMUS {
         build.args(["-p", spec.crate_name]);
     }
-    // `cavity-qed ship` writes the tables the FMUs ship.
-    build.args(["-p", "cavity-qed", "--bin", "cavity-qed"]);
+    // The cdylibs, and `cavity-qed ship`, which writes the tables the FMUs ship (from
+    // the same sources: a table file is named by its build's fingerprint).
+    build.args(["-p", "cavity-qed", "--lib", "--bin", "cavity-qed"]);
     package(root, Some(&mut build), forms)
 }
 

@@ -47,8 +47,8 @@ pub enum Command {
     /// Write the coefficient tables an FMU ships in its resources
     ///
     /// The paper's parameters at the default 300 g-intervals: the drive surface's nodes up
-    /// to --max-drive and the paper's levels under both readings, as table-store files
-    /// (cavity_qed::store) that only this build reads.
+    /// to --max-drive (all of them by default) and the paper's levels under both readings,
+    /// as table-store files (cavity_qed::store) that only this build reads.
     Ship(ShipArgs),
 }
 
@@ -58,7 +58,7 @@ pub struct ShipArgs {
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
     /// The highest drive node shipped [photons in the empty cavity on resonance]
-    #[arg(long, value_name = "N", default_value_t = 2.0, value_parser = finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", default_value_t = MAX_DRIVE, value_parser = finite, allow_negative_numbers = true)]
     pub max_drive: f64,
 }
 

@@ -25,7 +25,7 @@ pub fn run(command: Command) -> Result<(), Failure> {
 
 /// `cavity-qed ship`: the tables an FMU carries, for the paper's parameters.
 fn ship(a: &ShipArgs) -> Result<(), Failure> {
-    if !(a.max_drive >= 0.0) {
+    if a.max_drive < 0.0 {
         return Err(Failure::flag("--max-drive", "must be >= 0"));
     }
     let written = cavity_qed::store::write_shipped(
