@@ -19,6 +19,19 @@ use super::REGULARISE_MIN_RHO;
 use crate::estimator::Estimate;
 use multiversion::multiversion;
 
+/// Compiles the function inside for AVX-512 and for AVX2 besides the baseline, and calls
+/// the best the processor has (`multiversion`): the targets of every pass, in one place.
+macro_rules! vectorised {
+    ($(#[$meta:meta])* $vis:vis fn $($rest:tt)*) => {
+        $(#[$meta])*
+        #[multiversion(targets(
+            "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
+            "x86_64+avx2+fma+avx+sse4.2"
+        ))]
+        $vis fn $($rest)*
+    };
+}
+
 /// Partial sums per reduction: 8 doubles fill one AVX-512 register (two AVX2 ones).
 const LANES: usize = 8;
 
@@ -137,14 +150,11 @@ impl Lookups {
     }
 }
 
+vectorised! {
 /// One kick–drift step of `h` \[µs\] (the kick's a(ρ)/ρ the one at the position the last
 /// sample reached), then √T (into `sqrt_t`) and the next kick's a(ρ)/ρ at the new
 /// position, from grid `g`; `at` is working space. Two loops: the arithmetic (which
 /// vectorises), then the table reads.
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
-    "x86_64+avx2+fma+avx+sse4.2"
-))]
 pub(super) fn advance(p: Arrays, g: &LevelGrid, h: f64, sqrt_t: &mut [f64], at: &mut Lookups) {
     let n = p.y.len();
     let (ys, zs, vys, vzs, acc, st) = (
@@ -171,14 +181,12 @@ pub(super) fn advance(p: Arrays, g: &LevelGrid, h: f64, sqrt_t: &mut [f64], at: 
         acc[i] = cell[0] + f * cell[1];
     }
 }
+}
 
+vectorised! {
 /// Adds ln p(t | T) of the detected `t` \[photons\] (k = κηΔt) to every log-weight, at
 /// each particle's √T (`sqrt_t`; none above `sqrt_t_max`), then subtracts the largest;
 /// `at` is working space.
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
-    "x86_64+avx2+fma+avx+sse4.2"
-))]
 pub(super) fn weigh(
     log_w: &mut [f64],
     sqrt_t: &[f64],
@@ -215,13 +223,11 @@ pub(super) fn weigh(
         *lw -= best;
     }
 }
+}
 
+vectorised! {
 /// The weights e^{log_w} (into `w`) and the cloud's weighted means of ρ, ρ̇, |ℓ| and ρ̈
 /// with the spread of ρ̇, SI units; `terms` is working space.
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
-    "x86_64+avx2+fma+avx+sse4.2"
-))]
 pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64], terms: &mut Terms) -> Estimate {
     let n = p.y.len();
     terms.resize(n);
@@ -270,6 +276,7 @@ pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64], terms: &mut Terms)
         rho_ddot: lane_sum(t_a) / sum_w * 1e6,
     }
 }
+}
 
 /// (Σ f(v), Σ f(v)²) in [`LANES`] partial sums.
 #[inline(always)]
@@ -292,22 +299,17 @@ fn sum_and_sum_of_squares_inline(v: &[f64], f: impl Fn(f64) -> f64) -> (f64, f64
     (total(lanes.0), total(lanes.1))
 }
 
+vectorised! {
 /// (Σ w, Σ w²).
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
-    "x86_64+avx2+fma+avx+sse4.2"
-))]
 pub(super) fn sum_and_sum_of_squares(w: &[f64]) -> (f64, f64) {
     sum_and_sum_of_squares_inline(w, |x| x)
 }
+}
 
+vectorised! {
 /// The process noise of `span` \[µs\] (already scaled): a velocity kick of variance
 /// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it at each particle's ρ (grid `g`),
 /// from 2n standard normal draws (the radial ones first); `at` is working space.
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
-    "x86_64+avx2+fma+avx+sse4.2"
-))]
 pub(super) fn kick(p: Arrays, g: &LevelGrid, span: f64, normals: &[f64], at: &mut Lookups) {
     let n = p.y.len();
     let (ys, zs, vys, vzs) = (&p.y[..n], &p.z[..n], &mut p.vy[..n], &mut p.vz[..n]);
@@ -335,17 +337,15 @@ pub(super) fn kick(p: Arrays, g: &LevelGrid, span: f64, normals: &[f64], at: &mu
         vzs[i] += kr * ez + kt * ey;
     }
 }
+}
 
+vectorised! {
 /// After a resampling, the kernel shrinkage of Liu & West on |ℓ| (the angular momentum
 /// changes only by the slow tangential diffusion, so resampling alone would collapse it
 /// onto a few values): |ℓ|ᵢ → a|ℓ|ᵢ + (1 − a)·mean + h·sd·εᵢ with a = √(1 − h²), which
 /// keeps the cloud's mean and variance of |ℓ|; ε are n standard normal draws. The sign
 /// of ℓ and ρ, ρ̇ are kept; particles within [`REGULARISE_MIN_RHO`] of the axis are left
 /// alone. `terms` is working space.
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma+avx+sse4.2",
-    "x86_64+avx2+fma+avx+sse4.2"
-))]
 pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f64>) {
     let n = p.y.len();
     l.resize(n, 0.0);
@@ -377,4 +377,5 @@ pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f6
         vys[i] -= if keep { 0.0 } else { dvy };
         vzs[i] += if keep { 0.0 } else { dvz };
     }
+}
 }
