@@ -34,20 +34,20 @@
 //! next kick's a(ρ)/ρ (one cache line per cell), one lookup of ln I₀, and an exponential
 //! for the estimate. Every [`NOISE_EVERY`] samples the process noise is added (the
 //! velocity variance the model's diffusion accumulates over those samples, two normal
-//! draws per particle from [`normal`]'s table), and the cloud is resampled (systematic) if
+//! draws per particle from a table, `particle/normal.rs`), and the cloud is resampled (systematic) if
 //! its effective size fell below half, after which |ℓ| is regularised (Liu & West's
 //! kernel shrinkage): the angular momentum changes only by slow diffusion, and resampling
 //! alone collapsed it.
 //!
 //! # Cost
 //!
-//! Each pass is a loop of one kind over arrays ([`kernels`]), vectorised for AVX-512 or
+//! Each pass is a loop of one kind over arrays (`particle/kernels.rs`), vectorised for AVX-512 or
 //! AVX2 where the processor has them, with the same bits everywhere. `cargo bench -p
 //! feedback --bench controller_step`: the controller's step with 64 / 128 / 256
 //! particles 0.67 / 1.05 / 1.90 µs (≈ 6 ns a particle; the Kalman filter's 0.39 µs), 3.2×
 //! faster at 256 than the same filter as one scalar loop per particle, measured in pairs.
 //! The table reads are scalar loads (the compiler's cost model for a generic x86-64
-//! declines gathers); they are about half of what remains.
+//! declines gathers); they are about a third of what remains (perf).
 
 mod grid;
 mod kernels;
