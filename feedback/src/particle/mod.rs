@@ -34,10 +34,10 @@
 //! next kick's a(ρ)/ρ (one cache line per cell), one lookup of ln I₀, and an exponential
 //! for the estimate. Every [`NOISE_EVERY`] samples the process noise is added (the
 //! velocity variance the model's diffusion accumulates over those samples, two normal
-//! draws per particle from a table, `particle/normal.rs`), and the cloud is resampled (systematic) if
-//! its effective size fell below half, after which |ℓ| is regularised (Liu & West's
-//! kernel shrinkage): the angular momentum changes only by slow diffusion, and resampling
-//! alone collapsed it.
+//! draws per particle from a table, `particle/normal.rs`), and the cloud is resampled
+//! (systematic) if its effective size fell below half, after which |ℓ| is regularised
+//! (Liu & West's kernel shrinkage): the angular momentum changes only by slow diffusion,
+//! and resampling alone collapsed it.
 //!
 //! # Cost
 //!
