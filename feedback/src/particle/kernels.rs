@@ -153,9 +153,17 @@ impl Lookups {
 vectorised! {
 /// One kick–drift step of `h` \[µs\] (the kick's a(ρ)/ρ the one at the position the last
 /// sample reached), then √T (into `sqrt_t`) and the next kick's a(ρ)/ρ at the new
-/// position, from grid `g`; `at` is working space. Two loops: the arithmetic (which
-/// vectorises), then the table reads.
-pub(super) fn advance(p: Arrays, g: &LevelGrid, h: f64, sqrt_t: &mut [f64], at: &mut Lookups) {
+/// position, from grid `g`, and with `diffusion` the radial and tangential diffusion
+/// rates there (the process noise's, from the same cell); `at` is working space. Two
+/// loops: the arithmetic (which vectorises), then the table reads.
+pub(super) fn advance(
+    p: Arrays,
+    g: &LevelGrid,
+    h: f64,
+    sqrt_t: &mut [f64],
+    diffusion: Option<(&mut [f64], &mut [f64])>,
+    at: &mut Lookups,
+) {
     let n = p.y.len();
     let (ys, zs, vys, vzs, acc, st) = (
         &mut p.y[..n],
@@ -175,10 +183,24 @@ pub(super) fn advance(p: Arrays, g: &LevelGrid, h: f64, sqrt_t: &mut [f64], at: 
         (index[i], fraction[i]) = g.locate(y * y + z * z);
         (ys[i], zs[i], vys[i], vzs[i]) = (y, z, vy, vz);
     }
-    for i in 0..n {
-        let (cell, f) = (g.cell(index[i]), fraction[i]);
-        st[i] = cell[2] + f * cell[3];
-        acc[i] = cell[0] + f * cell[1];
+    match diffusion {
+        None => {
+            for i in 0..n {
+                let (cell, f) = (g.cell(index[i]), fraction[i]);
+                st[i] = cell[2] + f * cell[3];
+                acc[i] = cell[0] + f * cell[1];
+            }
+        }
+        Some((d_r, d_t)) => {
+            let (d_r, d_t) = (&mut d_r[..n], &mut d_t[..n]);
+            for i in 0..n {
+                let (cell, f) = (g.cell(index[i]), fraction[i]);
+                st[i] = cell[2] + f * cell[3];
+                acc[i] = cell[0] + f * cell[1];
+                d_r[i] = cell[4] + f * cell[5];
+                d_t[i] = cell[6] + f * cell[7];
+            }
+        }
     }
 }
 }
@@ -308,21 +330,14 @@ pub(super) fn sum_and_sum_of_squares(w: &[f64]) -> (f64, f64) {
 
 vectorised! {
 /// The process noise of `span` \[µs\] (already scaled): a velocity kick of variance
-/// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it at each particle's ρ (grid `g`),
-/// from 2n standard normal draws (the radial ones first); `at` is working space.
-pub(super) fn kick(p: Arrays, g: &LevelGrid, span: f64, normals: &[f64], at: &mut Lookups) {
+/// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it, from each particle's rates
+/// `d_r`, `d_t` (looked up by [`advance`] at its position) and 2n standard normal draws
+/// (the radial ones first).
+pub(super) fn kick(p: Arrays, span: f64, d_r: &[f64], d_t: &[f64], normals: &[f64]) {
     let n = p.y.len();
     let (ys, zs, vys, vzs) = (&p.y[..n], &p.z[..n], &mut p.vy[..n], &mut p.vz[..n]);
     let (n_r, n_t) = (&normals[..n], &normals[n..2 * n]);
-    let (index, fraction, d_r, d_t) = at.resize(n);
-    for i in 0..n {
-        (index[i], fraction[i]) = g.locate(ys[i] * ys[i] + zs[i] * zs[i]);
-    }
-    for i in 0..n {
-        let (cell, f) = (g.cell(index[i]), fraction[i]);
-        d_r[i] = cell[4] + f * cell[5];
-        d_t[i] = cell[6] + f * cell[7];
-    }
+    let (d_r, d_t) = (&d_r[..n], &d_t[..n]);
     for i in 0..n {
         let (y, z) = (ys[i], zs[i]);
         let rho = (y * y + z * z).sqrt();

@@ -41,13 +41,15 @@
 //!
 //! # Cost
 //!
-//! Each pass is a loop of one kind over arrays (`particle/kernels.rs`), vectorised for AVX-512 or
-//! AVX2 where the processor has them, with the same bits everywhere. `cargo bench -p
-//! feedback --bench controller_step`: the controller's step with 64 / 128 / 256
-//! particles 0.67 / 1.05 / 1.90 µs (≈ 6 ns a particle; the Kalman filter's 0.39 µs), 3.2×
-//! faster at 256 than the same filter as one scalar loop per particle, measured in pairs.
-//! The table reads are scalar loads (the compiler's cost model for a generic x86-64
-//! declines gathers); they are about a third of what remains (perf).
+//! Each pass is a loop of one kind over arrays (`particle/kernels.rs`), vectorised for
+//! AVX-512 or AVX2 where the processor has them, with the same bits everywhere; the
+//! process noise's diffusion rates come from the cells the last step of its 4 already
+//! read. `cargo bench -p feedback --bench controller_step`: the controller's step with
+//! 64 / 128 / 256 particles 0.55 / 0.86 / 1.51 µs (≈ 5 ns a particle; the Kalman
+//! filter's 0.35 µs, the 40-sample wait-cycle step 76 ns, in the same run); the same
+//! filter as one scalar loop per particle took 5.5–7.0 µs at 256 in paired runs. The
+//! table reads are scalar loads (the compiler's cost model for a generic x86-64 declines
+//! gathers); they are about a third of what remains (perf).
 
 mod grid;
 mod kernels;
@@ -100,6 +102,9 @@ struct Scratch {
     l: Vec<f64>,
     /// Per-particle table positions.
     at: kernels::Lookups,
+    /// The radial and tangential diffusion rates at each particle (a noise step's).
+    d_r: Vec<f64>,
+    d_t: Vec<f64>,
     /// Standard normal draws, and the generator's raw output behind them.
     normals: Vec<f64>,
     raw: Vec<u64>,
@@ -245,8 +250,11 @@ impl Cloud {
             kernels::look_up_accel(self.arrays(), g);
             self.accel_level = Some(level);
         }
-        // 1. Kick, drift, and look up √T and the next kick's a(ρ)/ρ at the new position.
-        kernels::advance(self.arrays(), g, dt_us, &mut s.sqrt_t, &mut s.at);
+        // 1. Kick, drift, and look up √T and the next kick's a(ρ)/ρ at the new position
+        //    (and, before the process noise, its diffusion rates: the same cells).
+        let noise_step = self.since_noise + 1 == NOISE_EVERY;
+        let diffusion = noise_step.then(|| (resized(&mut s.d_r, n), resized(&mut s.d_t, n)));
+        kernels::advance(self.arrays(), g, dt_us, &mut s.sqrt_t, diffusion, &mut s.at);
         // 2. The likelihood of t, and the normalisation (the largest log-weight 0).
         kernels::weigh(&mut self.log_w, &s.sqrt_t, t, k, g.sqrt_t_max, &mut s.at);
         // 3. The weights and the estimate.
@@ -255,7 +263,7 @@ impl Cloud {
         if self.since_noise == NOISE_EVERY {
             self.since_noise = 0;
             self.resample_if_needed(&mut s);
-            self.kick(g, NOISE_EVERY as f64 * dt_us * process_noise, &mut s);
+            self.kick(NOISE_EVERY as f64 * dt_us * process_noise, &mut s);
         }
         self.scratch = s;
         e
@@ -290,18 +298,23 @@ impl Cloud {
         // Rounding can leave the last slot(s): fill with the last particle.
         s.pick.resize(n, n as u32 - 1);
         s.old.resize(n, 0.0);
+        // The diffusion rates the kick will use move with their particles.
+        let (mut d_r, mut d_t) = (std::mem::take(&mut s.d_r), std::mem::take(&mut s.d_t));
         for v in [
             &mut self.y,
             &mut self.z,
             &mut self.vy,
             &mut self.vz,
             &mut self.accel,
+            &mut d_r,
+            &mut d_t,
         ] {
             s.old.copy_from_slice(v);
             for (dst, &src) in v.iter_mut().zip(&s.pick) {
                 *dst = s.old[src as usize];
             }
         }
+        (s.d_r, s.d_t) = (d_r, d_t);
         self.log_w.iter_mut().for_each(|w| *w = 0.0);
         normal::fill(&mut self.rng, &mut s.raw, resized(&mut s.normals, n));
         kernels::regularise_angular_momentum(self.arrays(), &s.normals, &mut s.l);
@@ -309,13 +322,13 @@ impl Cloud {
 
     /// The process noise of `span_us` \[µs\] (already scaled): a velocity kick of variance
     /// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it, at each particle's ρ.
-    fn kick(&mut self, g: &LevelGrid, span_us: f64, s: &mut Scratch) {
+    fn kick(&mut self, span_us: f64, s: &mut Scratch) {
         if span_us == 0.0 {
             return;
         }
         let n = self.len();
         normal::fill(&mut self.rng, &mut s.raw, resized(&mut s.normals, 2 * n));
-        kernels::kick(self.arrays(), g, span_us, &s.normals, &mut s.at);
+        kernels::kick(self.arrays(), span_us, &s.d_r, &s.d_t, &s.normals);
     }
 }
 
