@@ -79,12 +79,11 @@ fn shipped() -> &'static std::sync::Mutex<Vec<PathBuf>> {
 }
 
 /// Reads tables from `dir` too (read only, after the [`ENV`] folder), if it is a folder.
+/// Every instance of an FMU names its folder: one already known costs a comparison, no
+/// file-system call.
 pub fn add_shipped(dir: &Path) {
-    if !dir.is_dir() {
-        return;
-    }
     let mut shipped = shipped().lock().unwrap_or_else(|e| e.into_inner());
-    if shipped.iter().any(|d| d == dir) {
+    if shipped.iter().any(|d| d == dir) || !dir.is_dir() {
         return;
     }
     if shipped.len() >= SHIPPED_FOLDERS {
@@ -99,48 +98,38 @@ pub fn forget_shipped() {
     *shipped().lock().unwrap_or_else(|e| e.into_inner()) = Vec::new();
 }
 
-/// Writes into `dir` the node tables of `p`'s coefficient surface at `intervals` whose
-/// drive is at most `max_drive`, and the tables of the paper's levels under both
-/// readings (every example system's fixed drives): what an FMU ships. Tables come from
-/// [`crate::shared_table`] (so from the [`ENV`] folder when it has them). Returns the
-/// number written.
-pub fn write_shipped(
-    dir: &Path,
-    p: &Parameters,
-    intervals: usize,
-    max_drive: f64,
-) -> Result<usize, ShipError> {
-    let mut drives: Vec<f64> = crate::surface::drive_nodes(p)
-        .into_iter()
-        .filter(|&n| n <= max_drive)
-        .collect();
-    for n in crate::surface::pinned_levels(p) {
-        if !drives.iter().any(|d| d.to_bits() == n.to_bits()) {
-            drives.push(n);
-        }
-    }
+/// Writes into `dir` the table of every node of `p`'s coefficient surface at
+/// `intervals` (the paper's levels under both readings are nodes): what an FMU ships.
+/// Tables come from [`crate::shared_table`] (so from the [`ENV`] folder when it has
+/// them). Returns the number written.
+pub fn write_shipped(dir: &Path, p: &Parameters, intervals: usize) -> Result<usize, ShipError> {
+    let drives = crate::surface::drive_nodes(p);
     for &drive in &drives {
-        let table = crate::shared_table(p, drive, intervals).map_err(|e| ShipError::Build {
-            drive,
-            reason: e.to_string(),
-        })?;
-        save_to(dir, p, &table).map_err(|e| ShipError::Write {
+        let table = crate::shared_table(p, drive, intervals)
+            .map_err(|source| ShipError::Build { drive, source })?;
+        save_to(dir, p, &table).map_err(|source| ShipError::Write {
             dir: dir.to_path_buf(),
-            reason: e.to_string(),
+            source,
         })?;
     }
     Ok(drives.len())
 }
 
 /// Why [`write_shipped`] failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum ShipError {
     /// A table could not be built.
-    #[error("the table at drive {drive} could not be built: {reason}")]
-    Build { drive: f64, reason: String },
+    #[error("the table at drive {drive} could not be built: {source}")]
+    Build {
+        drive: f64,
+        source: crate::ParameterError,
+    },
     /// The folder could not be written.
-    #[error("{}: {reason}", dir.display())]
-    Write { dir: PathBuf, reason: String },
+    #[error("{}: {source}", dir.display())]
+    Write {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// Writes `table` (built for `p`) to the store's folder; errors are ignored (the store is
@@ -291,7 +280,8 @@ mod tests {
         let (p, drive, intervals) = (Parameters::default(), 0.313_7, 17);
         let dir = tempfile::tempdir().unwrap();
         let built = CoefficientTable::with_intervals(&p, drive, intervals).unwrap();
-        write_table_and_ship(dir.path(), &p, &built);
+        save_to(dir.path(), &p, &built).unwrap();
+        add_shipped(dir.path());
         let read = load(&p, drive, intervals).expect("the shipped table");
         assert!(same(&built, &read));
         add_shipped(dir.path()); // again: kept once
@@ -309,11 +299,6 @@ mod tests {
         // A missing folder is not added.
         add_shipped(&dir.path().join("missing"));
         assert!(shipped().lock().unwrap().is_empty());
-    }
-
-    fn write_table_and_ship(dir: &Path, p: &Parameters, t: &CoefficientTable) {
-        save_to(dir, p, t).unwrap();
-        add_shipped(dir);
     }
 
     #[test]

@@ -17,6 +17,7 @@
 //! against the true ρ̇, the filter's mean e²/σ² (1 for a consistent filter), and the mean
 //! dwell as a cross-check of the FMI ensemble.
 
+use cavity_qed::params::DriveReference;
 use cavity_qed::{MotionMode, Plant, PlantParameters, SampleOutcome};
 use clap::ValueEnum;
 use feedback::{Inputs, Strategy};
@@ -129,10 +130,9 @@ fn main() {
     let lead: f64 = arg(3, "0").parse().expect("lead [us]");
     let process_noise: f64 = arg(4, "1").parse().expect("process noise scale");
     let mut setting = Setting::for_motion(motion);
-    match args.get(10).map(String::as_str) {
-        None | Some("resonance") => {}
-        Some("probe") => setting = setting.read(Reading::Probe),
-        Some(other) => panic!("reading {other:?}: resonance or probe"),
+    let reference = DriveReference::from_str(&arg(10, "resonance"), false).expect("reading");
+    if Reading::of(reference) == Reading::Probe {
+        setting = setting.read(Reading::Probe);
     }
     setting.controller.strategy = strategy;
     setting.controller.estimator_lead = lead * 1e-6;

@@ -77,38 +77,46 @@ impl Terms {
     }
 }
 
-/// Σ v in [`LANES`] partial sums.
+/// `v` folded into [`LANES`] partial results by `add`, from `init`: element i into lane
+/// i mod [`LANES`], in order (the one shape of every reduction here, so that each is
+/// the same arithmetic on every instruction set).
 #[inline(always)]
-fn lane_sum(v: &[f64]) -> f64 {
-    let mut lanes = [0.0; LANES];
+fn lanes(v: &[f64], init: f64, add: impl Fn(f64, f64) -> f64) -> [f64; LANES] {
+    let mut lanes = [init; LANES];
     let mut chunks = v.chunks_exact(LANES);
     for c in &mut chunks {
         for j in 0..LANES {
-            lanes[j] += c[j];
-        }
-    }
-    for (lane, x) in lanes.iter_mut().zip(chunks.remainder()) {
-        *lane += x;
-    }
-    lanes.iter().fold(0.0, |a, b| a + b)
-}
-
-/// max v (−∞ for none) in [`LANES`] partial maxima (the maximum is exact in any order).
-#[inline(always)]
-fn lane_max(v: &[f64]) -> f64 {
-    let mut lanes = [f64::NEG_INFINITY; LANES];
-    let mut chunks = v.chunks_exact(LANES);
-    for c in &mut chunks {
-        for j in 0..LANES {
-            lanes[j] = if c[j] > lanes[j] { c[j] } else { lanes[j] };
+            lanes[j] = add(lanes[j], c[j]);
         }
     }
     for (lane, &x) in lanes.iter_mut().zip(chunks.remainder()) {
-        *lane = if x > *lane { x } else { *lane };
+        *lane = add(*lane, x);
     }
     lanes
-        .iter()
-        .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a })
+}
+
+/// The larger of two (the maximum is exact in any order).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// Σ v, the lanes added in order.
+#[inline(always)]
+fn lane_sum(v: &[f64]) -> f64 {
+    lanes(v, 0.0, |a, x| a + x).iter().fold(0.0, |a, b| a + b)
+}
+
+/// max v (−∞ for none).
+#[inline(always)]
+fn lane_max(v: &[f64]) -> f64 {
+    lanes(v, f64::NEG_INFINITY, larger)
+        .into_iter()
+        .fold(f64::NEG_INFINITY, larger)
 }
 
 /// a(ρ)/ρ at every particle's position on grid `g` (a drive switch, or the first sample).
@@ -122,30 +130,23 @@ pub(super) fn look_up_accel(p: Arrays, g: &LevelGrid) {
 }
 
 /// Per-particle lookup positions of a pass: a table index and the fraction of the way
-/// to the next entry (working space).
+/// to the next entry, and one value computed beside them (working space).
 #[derive(Debug, Clone, Default)]
 pub(super) struct Lookups {
     index: Vec<u32>,
     fraction: Vec<f64>,
-    /// Two values per particle computed beside the lookup.
-    a: Vec<f64>,
-    b: Vec<f64>,
+    value: Vec<f64>,
 }
 
-/// A pass's view of [`Lookups`]: index, fraction, and the two values.
-type LookupSlices<'a> = (&'a mut [u32], &'a mut [f64], &'a mut [f64], &'a mut [f64]);
-
 impl Lookups {
-    fn resize(&mut self, n: usize) -> LookupSlices<'_> {
+    fn resize(&mut self, n: usize) -> (&mut [u32], &mut [f64], &mut [f64]) {
         self.index.resize(n, 0);
-        for v in [&mut self.fraction, &mut self.a, &mut self.b] {
-            v.resize(n, 0.0);
-        }
+        self.fraction.resize(n, 0.0);
+        self.value.resize(n, 0.0);
         (
             &mut self.index[..n],
             &mut self.fraction[..n],
-            &mut self.a[..n],
-            &mut self.b[..n],
+            &mut self.value[..n],
         )
     }
 }
@@ -173,7 +174,7 @@ pub(super) fn advance(
         &mut p.accel[..n],
         &mut sqrt_t[..n],
     );
-    let (index, fraction, _, _) = at.resize(n);
+    let (index, fraction, _) = at.resize(n);
     for i in 0..n {
         let a = acc[i];
         let vy = vys[i] + h * a * ys[i];
@@ -224,7 +225,7 @@ pub(super) fn weigh(
     let n = log_w.len();
     let (lws, st) = (&mut log_w[..n], &sqrt_t[..n]);
     if table_covers(tab, c * sqrt_t_max) {
-        let (index, fraction, rest, _) = at.resize(n);
+        let (index, fraction, rest) = at.resize(n);
         for i in 0..n {
             let x = c * st[i];
             rest[i] = -two_k * st[i] * st[i] + x;
@@ -300,25 +301,14 @@ pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64], terms: &mut Terms)
 }
 }
 
-/// (Σ f(v), Σ f(v)²) in [`LANES`] partial sums.
+/// (Σ f(v), Σ f(v)²), each as [`lane_sum`].
 #[inline(always)]
 fn sum_and_sum_of_squares_inline(v: &[f64], f: impl Fn(f64) -> f64) -> (f64, f64) {
-    let mut lanes = ([0.0; LANES], [0.0; LANES]);
-    let mut chunks = v.chunks_exact(LANES);
-    for c in &mut chunks {
-        for j in 0..LANES {
-            let x = f(c[j]);
-            lanes.0[j] += x;
-            lanes.1[j] += x * x;
-        }
-    }
-    for (j, &x) in chunks.remainder().iter().enumerate() {
-        let x = f(x);
-        lanes.0[j] += x;
-        lanes.1[j] += x * x;
-    }
     let total = |l: [f64; LANES]| l.iter().fold(0.0, |a, b| a + b);
-    (total(lanes.0), total(lanes.1))
+    (
+        total(lanes(v, 0.0, |a, x| a + f(x))),
+        total(lanes(v, 0.0, |a, x| a + f(x) * f(x))),
+    )
 }
 
 vectorised! {
@@ -360,7 +350,7 @@ vectorised! {
 /// onto a few values): |ℓ|ᵢ → a|ℓ|ᵢ + (1 − a)·mean + h·sd·εᵢ with a = √(1 − h²), which
 /// keeps the cloud's mean and variance of |ℓ|; ε are n standard normal draws. The sign
 /// of ℓ and ρ, ρ̇ are kept; particles within [`REGULARISE_MIN_RHO`] of the axis are left
-/// alone. `terms` is working space.
+/// alone. `l` is working space.
 pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f64>) {
     let n = p.y.len();
     l.resize(n, 0.0);

@@ -58,7 +58,6 @@ mod normal;
 
 pub use grid::{Grids, LevelGrid};
 pub use likelihood::{exp_weight, ln_i0_minus_x, ln_likelihood};
-pub use normal::quantile as normal_quantile;
 
 use crate::estimator::Estimate;
 use crate::params::Level;

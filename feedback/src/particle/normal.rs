@@ -22,7 +22,7 @@ const FRACTION_BITS: u32 = 32 - BITS;
 
 /// Φ⁻¹(p), the standard normal quantile, by bisection on Φ(x) = erfc(−x/√2)/2 (to the
 /// last bit: a one-off for the table).
-pub fn quantile(p: f64) -> f64 {
+fn quantile(p: f64) -> f64 {
     assert!(p > 0.0 && p < 1.0, "quantile({p}) is outside (0, 1)");
     if p > 0.5 {
         return -quantile(1.0 - p);

@@ -46,9 +46,9 @@ pub enum Command {
     Timing(TimingArgs),
     /// Write the coefficient tables an FMU ships in its resources
     ///
-    /// The paper's parameters at the default 300 g-intervals: the drive surface's nodes up
-    /// to --max-drive (all of them by default) and the paper's levels under both readings,
-    /// as table-store files (cavity_qed::store) that only this build reads.
+    /// The paper's parameters at the default 300 g-intervals: every node of the drive
+    /// surface (the paper's levels under both readings among them), as table-store files
+    /// (cavity_qed::store) that only this build reads.
     Ship(ShipArgs),
 }
 
@@ -57,9 +57,6 @@ pub struct ShipArgs {
     /// The folder to write the tables into (created when missing)
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
-    /// The highest drive node shipped [photons in the empty cavity on resonance]
-    #[arg(long, value_name = "N", default_value_t = MAX_DRIVE, value_parser = finite, allow_negative_numbers = true)]
-    pub max_drive: f64,
 }
 
 /// The most g/g0 rows of `coefficients`: each is one steady-state solve (~0.1-0.4 ms).

@@ -25,14 +25,10 @@ pub fn run(command: Command) -> Result<(), Failure> {
 
 /// `cavity-qed ship`: the tables an FMU carries, for the paper's parameters.
 fn ship(a: &ShipArgs) -> Result<(), Failure> {
-    if a.max_drive < 0.0 {
-        return Err(Failure::flag("--max-drive", "must be >= 0"));
-    }
     let written = cavity_qed::store::write_shipped(
         &a.out,
         &Parameters::default(),
         cavity_qed::DEFAULT_INTERVALS,
-        a.max_drive,
     )
     .map_err(|e| Failure::Other(e.to_string()))?;
     eprintln!("cavity-qed: wrote {written} tables to {}", a.out.display());
