@@ -188,13 +188,20 @@ fn check_unbiased(label: &str, set: &[Vec<(f64, f64)>], at: &[usize], max_rms: f
     }
 }
 
-/// Bias below `max_bias` of the rms error, and the reported σ right by coverage: the
-/// fraction of runs with |e| < σ within 0.06 of a Gaussian's 0.683, with |e| < 2σ above
-/// 0.92 (0.954), and fewer than 2 % beyond 3σ (0.27 %). Coverage, not the NEES sum: the
+/// Bias below `max_bias` of the rms error, the rms below `max_rms` \[m/s\], and the
+/// reported σ right by coverage: the fraction of runs with |e| < σ within 0.06 of a
+/// Gaussian's 0.683, with |e| < 2σ above 0.92 (0.954), and fewer than 2 % beyond 3σ
+/// (0.27 %). Coverage, not the NEES sum: the
 /// particle filter's errors have heavy tails (a run in several hundred is tens of σ out,
 /// after the cloud lost the true branch), and one such run moves NEES/n by more than 1,
 /// so a NEES test passes or fails with the seed.
-fn check_calibrated(label: &str, set: &[Vec<(f64, f64)>], at: &[usize], max_bias: f64) {
+fn check_calibrated(
+    label: &str,
+    set: &[Vec<(f64, f64)>],
+    at: &[usize],
+    max_bias: f64,
+    max_rms: f64,
+) {
     for (samples, k) in set.iter().zip(at) {
         let (n, mean, rms, _, nees, beyond) = summary(samples);
         let within =
@@ -216,6 +223,7 @@ fn check_calibrated(label: &str, set: &[Vec<(f64, f64)>], at: &[usize], max_bias
         );
         assert!(p2 > 0.92, "{label} at {k} us: {p2} within 2 sigma");
         assert!(p3 < 0.02, "{label} at {k} us: {p3} beyond 3 sigma");
+        assert!(rms < max_rms, "{label} at {k} us: rms error {rms} m/s");
     }
 }
 
@@ -275,23 +283,14 @@ fn estimator_nees_is_within_chi2_bounds() {
 #[test]
 fn particle_filter_is_nearly_unbiased_and_calibrated_on_synthetic_trajectories() {
     let set = errors(600, &AT, |_| Level::ExHi, PARTICLES);
-    check_calibrated("particles exhi", &set, &AT, 0.25);
-    for (samples, k) in set.iter().zip(AT) {
-        assert!(summary(samples).2 < 0.06, "particles exhi at {k} us: rms");
-    }
+    check_calibrated("particles exhi", &set, &AT, 0.25, 0.06);
 }
 
 #[test]
 fn particle_filter_tracks_through_drive_switches_calibrated() {
     let at = [301, 455, 702];
     let set = errors(600, &at, switching, PARTICLES);
-    check_calibrated("particles switching", &set, &at, 0.25);
-    for (samples, k) in set.iter().zip(at) {
-        assert!(
-            summary(samples).2 < 0.06,
-            "particles switching at {k} us: rms"
-        );
-    }
+    check_calibrated("particles switching", &set, &at, 0.25, 0.06);
 }
 
 #[test]
