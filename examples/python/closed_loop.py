@@ -19,7 +19,8 @@ the transmission T(t) and the controller's drive, with the trigger marked::
 The system file's start values come from `composer list SYSTEM.mo` (every variable the
 system sets is marked `(set)`), so this script does not restate the file.
 `--composer PATH` names the binary (default: target/release/composer, then `composer` on
-PATH); `--fmu-dir DIR` the folder of the two FMUs (default: target/fmu). As a library:
+PATH); `--fmu-dir DIR` the folder of the two FMUs (default: target/fmu; their FMI 3.0
+archives, `target/fmu/fmi3`, give the same CSV). As a library:
 `simulate(fmu_dir, start_values, stop_time)` returns the header and the rows.
 
 The coupling contract
@@ -69,6 +70,7 @@ from fmpy.fmi2 import (
     fmi2LastSuccessfulTime,
     fmi2Terminated,
 )
+from fmpy.fmi3 import FMU3Slave
 import fmpy
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -89,7 +91,8 @@ DEFAULT_STEP = 1e-6
 
 
 class Component:
-    """One FMU instance with typed access to its variables by name."""
+    """One FMU instance, FMI 2.0 or 3.0 (by its modelDescription), with typed access
+    to its variables by name."""
 
     def __init__(self, name, fmu_path, unzipdir=None):
         self.name = name
@@ -97,7 +100,13 @@ class Component:
         self.unzipdir = unzipdir or extract(str(fmu_path))
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log = []
+        self.fmi3 = self.md.fmiVersion.startswith("3.")
+        if self.fmi3:
+            self._instantiate3()
+        else:
+            self._instantiate2()
 
+    def _instantiate2(self):
         def logger(env, instance_name, status, category, message):
             self.log.append(message.decode(errors="replace").replace("%%", "%"))
 
@@ -109,9 +118,21 @@ class Component:
             guid=self.md.guid,
             unzipDirectory=self.unzipdir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=name,
+            instanceName=self.name,
         )
         self.fmu.instantiate(callbacks=self.callbacks)
+
+    def _instantiate3(self):
+        def log_message(env, status, category, message):
+            self.log.append(message.decode(errors="replace"))
+
+        self.fmu = FMU3Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        self.fmu.instantiate(logMessage=log_message)
 
     def variable(self, name):
         try:
@@ -119,42 +140,64 @@ class Component:
         except KeyError:
             raise KeyError(f"{self.md.modelName} has no variable `{name}`") from None
 
+    def _calls(self, v):
+        """The get and set functions of a variable's type (FMI 2.0: Real, Integer for
+        enumerations too; FMI 3.0: Float64, Int32, Int64 for enumerations)."""
+        f = self.fmu
+        if self.fmi3:
+            calls = {"Float64": (f.getFloat64, f.setFloat64), "Int32": (f.getInt32, f.setInt32),
+                     "Enumeration": (f.getInt64, f.setInt64)}
+        else:
+            calls = {"Real": (f.getReal, f.setReal), "Integer": (f.getInteger, f.setInteger),
+                     "Enumeration": (f.getInteger, f.setInteger)}
+        calls.update(Boolean=(f.getBoolean, f.setBoolean), String=(f.getString, f.setString))
+        return calls[v.type]
+
     def get(self, name):
         """The value of a variable: float, int (Integer, enumeration) or bool."""
         v = self.variable(name)
-        vr = [v.valueReference]
-        if v.type == "Real":
-            return self.fmu.getReal(vr)[0]
-        if v.type in ("Integer", "Enumeration"):
-            return self.fmu.getInteger(vr)[0]
-        if v.type == "Boolean":
-            return self.fmu.getBoolean(vr)[0]
-        return self.fmu.getString(vr)[0].decode()
+        value = self._calls(v)[0]([v.valueReference])[0]
+        return value.decode() if v.type == "String" else value
 
     def set(self, name, value):
         """Sets a variable; `value` may be text as `composer list` prints it (`0.05`,
         `7`, `true`, an enumeration item `three_d` or `Motion.three_d`)."""
         v = self.variable(name)
-        vr = [v.valueReference]
-        if v.type == "Real":
-            self.fmu.setReal(vr, [float(value)])
-        elif v.type == "Integer":
-            self.fmu.setInteger(vr, [int(value)])
+        if v.type in ("Real", "Float64"):
+            value = float(value)
+        elif v.type in ("Integer", "Int32"):
+            value = int(value)
         elif v.type == "Enumeration":
             if isinstance(value, str) and not value.lstrip("-").isdigit():
                 item = value.rsplit(".", 1)[-1]
                 items = {i.name: int(i.value) for i in v.declaredType.items}
                 value = items[item]
-            self.fmu.setInteger(vr, [int(value)])
+            value = int(value)
         elif v.type == "Boolean":
             if isinstance(value, str):
                 value = {"true": True, "false": False}[value]
-            self.fmu.setBoolean(vr, [bool(value)])
+            value = bool(value)
         else:
-            self.fmu.setString(vr, [str(value).encode()])
+            value = str(value).encode()
+        self._calls(v)[1]([v.valueReference], [value])
+
+    def initialize(self, start_time, stop_time):
+        """The experiment's times, then initialisation (FMI 2.0: fmi2SetupExperiment
+        first; FMI 3.0: fmi3EnterInitializationMode takes them)."""
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
+        else:
+            self.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+            self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
 
     def step(self, t, h):
-        """One fmi2DoStep; returns None, or the time at which the FMU ended the run."""
+        """One doStep; returns None, or the time at which the FMU ended the run (FMI
+        2.0: fmi2Discard with fmi2Terminated; FMI 3.0: terminateSimulation)."""
+        if self.fmi3:
+            _, terminate, _, last = self.fmu.doStep(
+                currentCommunicationPoint=t, communicationStepSize=h)
+            return last if terminate else None
         try:
             self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             return None
@@ -224,9 +267,7 @@ def simulate(fmu_dir, start_values, stop_time, start_time=0.0, step=DEFAULT_STEP
             return [t] + [comps[c].get(v) for c, v in columns]
 
         for c in comps.values():
-            c.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
-            c.fmu.enterInitializationMode()
-            c.fmu.exitInitializationMode()
+            c.initialize(start_time, stop_time)
         rows = [row(start_time)]
         for n in range(steps(start_time, stop_time, step)):
             t = start_time + n * step
@@ -351,7 +392,9 @@ def main(argv=None):
     p.add_argument("--stop-time", type=float, help="instead of the experiment's StopTime")
     p.add_argument("--out", default=None, help="the CSV to write [default: SYSTEM.fmpy.csv]")
     p.add_argument("--record", default=None, help="component.variable,... [default: every output]")
-    p.add_argument("--fmu-dir", default=str(ROOT / "target" / "fmu"))
+    p.add_argument("--fmu-dir", default=str(ROOT / "target" / "fmu"),
+                   help="the folder of the two FMUs, FMI 2.0 or 3.0 (target/fmu/fmi3) "
+                        "[default: target/fmu]")
     p.add_argument("--composer", default=None, help="the composer binary")
     p.add_argument("--png", default=None, metavar="FILE.png",
                    help="also plot rho(t), T(t) and the drive to this PNG (matplotlib)")

@@ -48,6 +48,22 @@ pub mod variables;
 pub mod ffi;
 mod instance;
 
+/// The layer below the C ABI, for the FMI 3.0 export layer (`fmi3-export`), which
+/// serves the same models through the same instances and checks: the instance and its
+/// state machine, the value and FMU-state calls generic over the standard's types and
+/// names ([`core::Api`]), the argument and panic guards.
+#[doc(hidden)]
+pub mod core {
+    pub use crate::ffi::args::{null_args, resource_path, slice_arg, slice_mut_arg, str_arg};
+    pub use crate::ffi::fmu_state;
+    pub use crate::ffi::guard::{guarded, instance, panic_message};
+    pub use crate::ffi::values::{get, set, FmiType};
+    pub use crate::instance::{
+        c_string, kind, mask, Api, CallResult, Failure, Instance, LogTarget, Sink, State, Status,
+        Stepped, Value,
+    };
+}
+
 /// The FMI 2.0 C ABI the exported functions are declared with.
 pub use fmi2_sys as sys;
 #[doc(hidden)]

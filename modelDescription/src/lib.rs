@@ -26,6 +26,7 @@ mod units;
 mod validate;
 pub mod value;
 mod write;
+mod write3;
 
 pub use guid::fnv1a_128;
 pub use read::{xml_text, ParseError, ParsedModelDescription};

@@ -34,32 +34,32 @@ pub(crate) fn fmt_f64(x: f64) -> String {
     s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
 }
 
-struct Attrs<'a>(&'a mut String);
+pub(crate) struct Attrs<'a>(pub(crate) &'a mut String);
 
 impl Attrs<'_> {
-    fn s(&mut self, name: &str, v: &str) -> &mut Self {
+    pub(crate) fn s(&mut self, name: &str, v: &str) -> &mut Self {
         let _ = write!(self.0, " {name}=\"{}\"", escape_attr(v));
         self
     }
-    fn opt(&mut self, name: &str, v: Option<&str>) -> &mut Self {
+    pub(crate) fn opt(&mut self, name: &str, v: Option<&str>) -> &mut Self {
         if let Some(v) = v {
             self.s(name, v);
         }
         self
     }
-    fn f(&mut self, name: &str, v: Option<f64>) -> &mut Self {
+    pub(crate) fn f(&mut self, name: &str, v: Option<f64>) -> &mut Self {
         if let Some(v) = v {
             self.s(name, &fmt_f64(v));
         }
         self
     }
-    fn i(&mut self, name: &str, v: Option<i32>) -> &mut Self {
+    pub(crate) fn i(&mut self, name: &str, v: Option<i32>) -> &mut Self {
         if let Some(v) = v {
             self.s(name, &v.to_string());
         }
         self
     }
-    fn b(&mut self, name: &str, v: bool) -> &mut Self {
+    pub(crate) fn b(&mut self, name: &str, v: bool) -> &mut Self {
         self.s(name, if v { "true" } else { "false" })
     }
 }
@@ -116,57 +116,7 @@ impl ModelDescription {
             );
         x.push_str("/>\n");
 
-        if !self.units.is_empty() {
-            x.push_str("  <UnitDefinitions>\n");
-            for u in &self.units {
-                x.push_str("    <Unit");
-                Attrs(&mut x).s("name", &u.name);
-                if u.base_unit.is_none() && u.display_units.is_empty() {
-                    x.push_str("/>\n");
-                    continue;
-                }
-                x.push_str(">\n");
-                if let Some(b) = &u.base_unit {
-                    x.push_str("      <BaseUnit");
-                    let mut a = Attrs(&mut x);
-                    for (n, e) in [
-                        ("kg", b.kg),
-                        ("m", b.m),
-                        ("s", b.s),
-                        ("A", b.a),
-                        ("K", b.k),
-                        ("mol", b.mol),
-                        ("cd", b.cd),
-                        ("rad", b.rad),
-                    ] {
-                        if e != 0 {
-                            a.i(n, Some(e));
-                        }
-                    }
-                    if b.factor != 1.0 {
-                        a.f("factor", Some(b.factor));
-                    }
-                    if b.offset != 0.0 {
-                        a.f("offset", Some(b.offset));
-                    }
-                    x.push_str("/>\n");
-                }
-                for d in &u.display_units {
-                    x.push_str("      <DisplayUnit");
-                    let mut a = Attrs(&mut x);
-                    a.s("name", &d.name);
-                    if d.factor != 1.0 {
-                        a.f("factor", Some(d.factor));
-                    }
-                    if d.offset != 0.0 {
-                        a.f("offset", Some(d.offset));
-                    }
-                    x.push_str("/>\n");
-                }
-                x.push_str("    </Unit>\n");
-            }
-            x.push_str("  </UnitDefinitions>\n");
-        }
+        write_units(&mut x, &self.units);
 
         if !self.enumerations.is_empty() || !self.simple_types.is_empty() {
             x.push_str("  <TypeDefinitions>\n");
@@ -230,27 +180,7 @@ impl ModelDescription {
             x.push_str("  </TypeDefinitions>\n");
         }
 
-        if !self.log_categories.is_empty() {
-            x.push_str("  <LogCategories>\n");
-            for c in &self.log_categories {
-                x.push_str("    <Category");
-                Attrs(&mut x)
-                    .s("name", &c.name)
-                    .opt("description", c.description.as_deref());
-                x.push_str("/>\n");
-            }
-            x.push_str("  </LogCategories>\n");
-        }
-
-        if let Some(d) = &self.default_experiment {
-            x.push_str("  <DefaultExperiment");
-            Attrs(&mut x)
-                .f("startTime", Some(d.start_time))
-                .f("stopTime", Some(d.stop_time))
-                .f("stepSize", Some(d.step_size))
-                .f("tolerance", d.tolerance);
-            x.push_str("/>\n");
-        }
+        write_log_categories_and_experiment(&mut x, self);
 
         if !self.vendor_annotations.is_empty() {
             x.push_str("  <VendorAnnotations>\n");
@@ -367,6 +297,87 @@ impl ModelDescription {
         }
         x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
         x
+    }
+}
+
+/// `<UnitDefinitions>`, the same element in FMI 2.0 and 3.0 (nothing when there are no
+/// units).
+pub(crate) fn write_units(x: &mut String, units: &[UnitDefinition]) {
+    if !units.is_empty() {
+        x.push_str("  <UnitDefinitions>\n");
+        for u in units {
+            x.push_str("    <Unit");
+            Attrs(x).s("name", &u.name);
+            if u.base_unit.is_none() && u.display_units.is_empty() {
+                x.push_str("/>\n");
+                continue;
+            }
+            x.push_str(">\n");
+            if let Some(b) = &u.base_unit {
+                x.push_str("      <BaseUnit");
+                let mut a = Attrs(x);
+                for (n, e) in [
+                    ("kg", b.kg),
+                    ("m", b.m),
+                    ("s", b.s),
+                    ("A", b.a),
+                    ("K", b.k),
+                    ("mol", b.mol),
+                    ("cd", b.cd),
+                    ("rad", b.rad),
+                ] {
+                    if e != 0 {
+                        a.i(n, Some(e));
+                    }
+                }
+                if b.factor != 1.0 {
+                    a.f("factor", Some(b.factor));
+                }
+                if b.offset != 0.0 {
+                    a.f("offset", Some(b.offset));
+                }
+                x.push_str("/>\n");
+            }
+            for d in &u.display_units {
+                x.push_str("      <DisplayUnit");
+                let mut a = Attrs(x);
+                a.s("name", &d.name);
+                if d.factor != 1.0 {
+                    a.f("factor", Some(d.factor));
+                }
+                if d.offset != 0.0 {
+                    a.f("offset", Some(d.offset));
+                }
+                x.push_str("/>\n");
+            }
+            x.push_str("    </Unit>\n");
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`, the same elements in FMI 2.0 and 3.0.
+pub(crate) fn write_log_categories_and_experiment(x: &mut String, md: &ModelDescription) {
+    if !md.log_categories.is_empty() {
+        x.push_str("  <LogCategories>\n");
+        for c in &md.log_categories {
+            x.push_str("    <Category");
+            Attrs(x)
+                .s("name", &c.name)
+                .opt("description", c.description.as_deref());
+            x.push_str("/>\n");
+        }
+        x.push_str("  </LogCategories>\n");
+    }
+
+    if let Some(d) = &md.default_experiment {
+        x.push_str("  <DefaultExperiment");
+        Attrs(x)
+            .f("startTime", Some(d.start_time))
+            .f("stopTime", Some(d.stop_time))
+            .f("stepSize", Some(d.step_size))
+            .f("tolerance", d.tolerance);
+        x.push_str("/>\n");
     }
 }
 

@@ -1,5 +1,6 @@
 //! `cargo xtask fmu`: builds the FMU cdylibs and packages them as FMI 2.0 archives in
-//! `target/fmu/<ModelName>.fmu`:
+//! `target/fmu/<ModelName>.fmu` and as FMI 3.0 archives in `target/fmu/fmi3/` (the same
+//! binary, which exports both standards' functions; `binaries/x86_64-linux/` there):
 //!
 //! ```text
 //! modelDescription.xml                 written from the crate's variable table
@@ -75,6 +76,9 @@ pub enum Form {
     /// As Integer variables with the items in their description
     /// (`target/fmu/integer-enums/`).
     IntegerEnums,
+    /// The FMI 3.0 archive of the same table and the same binary (`target/fmu/fmi3/`):
+    /// `ModelDescription::to_fmi3_xml`, the binary in `binaries/x86_64-linux/`.
+    Fmi3,
 }
 
 impl Form {
@@ -84,13 +88,31 @@ impl Form {
         match self {
             Form::Enumerations => fmu,
             Form::IntegerEnums => fmu.join("integer-enums"),
+            Form::Fmi3 => fmu.join("fmi3"),
         }
     }
 
     fn table(self, md: &ModelDescription) -> ModelDescription {
         match self {
-            Form::Enumerations => md.clone(),
+            Form::Enumerations | Form::Fmi3 => md.clone(),
             Form::IntegerEnums => md.with_integer_enumerations(),
+        }
+    }
+
+    /// The modelDescription.xml of `md` in this form's standard, and its token (the GUID
+    /// or the instantiationToken).
+    fn xml(self, md: &ModelDescription) -> (String, String) {
+        match self {
+            Form::Fmi3 => (md.to_fmi3_xml(), md.instantiation_token()),
+            _ => (md.to_xml(), md.guid()),
+        }
+    }
+
+    /// The binaries folder of this form's standard for x86_64 Linux.
+    fn platform(self) -> &'static str {
+        match self {
+            Form::Fmi3 => "x86_64-linux",
+            _ => "linux64",
         }
     }
 }
@@ -107,18 +129,18 @@ pub struct Args {
 
 /// `cargo xtask fmu [--integer-enums]`.
 pub fn task(root: &Path, args: &Args) -> Result<()> {
-    let form = if args.integer_enums {
-        Form::IntegerEnums
+    let forms: &[Form] = if args.integer_enums {
+        &[Form::IntegerEnums]
     } else {
-        Form::Enumerations
+        &[Form::Enumerations, Form::Fmi3]
     };
-    build_and_package(root, &[form]).map(drop)
+    build_and_package(root, forms).map(drop)
 }
 
 /// Builds the FMU crates (`cargo build --release -p …`, their own features) and
-/// packages them with their enumerations as Enumerations.
+/// packages them as FMI 2.0 (enumerations as Enumerations) and FMI 3.0 archives.
 pub fn run(root: &Path) -> Result<Vec<PathBuf>> {
-    build_and_package(root, &[Form::Enumerations])
+    build_and_package(root, &[Form::Enumerations, Form::Fmi3])
 }
 
 fn build_and_package(root: &Path, forms: &[Form]) -> Result<Vec<PathBuf>> {
@@ -188,9 +210,10 @@ fn package(root: &Path, build: Option<&mut Command>, forms: &[Form]) -> Result<V
             let md = form.table(md);
             let fmu = out_dir.join(format!("{}.fmu", md.model_name));
             let tables: &[PathBuf] = if spec.ships_tables { &shipped } else { &[] };
-            write_archive(&md, &lib, tables, &fmu)
+            write_archive(form, &md, &lib, tables, &fmu)
                 .with_context(|| format!("packaging {}", fmu.display()))?;
-            eprintln!("xtask: wrote {} (GUID {})", fmu.display(), md.guid());
+            let token = form.xml(&md).1;
+            eprintln!("xtask: wrote {} ({token})", fmu.display());
             written.push(fmu);
         }
     }
@@ -265,7 +288,13 @@ fn check_links(lib: &Path) -> Result<()> {
 }
 
 /// Writes the archive. Timestamps are fixed so the same inputs give the same bytes.
-fn write_archive(md: &ModelDescription, lib: &Path, tables: &[PathBuf], fmu: &Path) -> Result<()> {
+fn write_archive(
+    form: Form,
+    md: &ModelDescription,
+    lib: &Path,
+    tables: &[PathBuf],
+    fmu: &Path,
+) -> Result<()> {
     use zip::write::SimpleFileOptions;
     let binary = std::fs::read(lib).with_context(|| format!("reading {}", lib.display()))?;
     let tmp = fmu.with_extension("fmu.tmp");
@@ -276,10 +305,10 @@ fn write_archive(md: &ModelDescription, lib: &Path, tables: &[PathBuf], fmu: &Pa
         .compression_method(zip::CompressionMethod::Deflated)
         .last_modified_time(zip::DateTime::default());
     zip.start_file("modelDescription.xml", opts.unix_permissions(0o644))?;
-    zip.write_all(md.to_xml().as_bytes())?;
+    zip.write_all(form.xml(md).0.as_bytes())?;
     // Forward slashes always: fmpy validate rejects backslashes in archive paths.
     zip.start_file(
-        format!("binaries/linux64/{}.so", md.model_identifier),
+        format!("binaries/{}/{}.so", form.platform(), md.model_identifier),
         opts.unix_permissions(0o755),
     )?;
     zip.write_all(&binary)?;

@@ -200,7 +200,8 @@ fn compile_and_test(root: &Path, args: &Args, stages: &mut Stages) -> Result<()>
     // The FMUs, once, for the composer's FMI tests, the leak check and the cross-tool
     // tests (the Integer form for libcosim and Ecos).
     stages.run("fmu", || {
-        crate::fmu::package_built(root, &[Form::Enumerations, Form::IntegerEnums]).map(drop)
+        crate::fmu::package_built(root, &[Form::Enumerations, Form::IntegerEnums, Form::Fmi3])
+            .map(drop)
     })?;
     if rust {
         stages.run("rust tests", || {
@@ -350,7 +351,7 @@ const SLOW: &[Slow] = &[
 fn fast(root: &Path, stages: &mut Stages) -> Result<()> {
     stages.run("build", || build(root))?;
     stages.run("fmu", || {
-        crate::fmu::package_built(root, &[Form::Enumerations]).map(drop)
+        crate::fmu::package_built(root, &[Form::Enumerations, Form::Fmi3]).map(drop)
     })?;
     stages.run("rust tests", || {
         let mut cmd = Command::new(cargo());

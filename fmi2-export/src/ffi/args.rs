@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 /// # Safety
 /// `s` is null or a NUL-terminated C string valid for the call.
-pub(crate) unsafe fn str_arg<'a>(s: *const c_char) -> Option<Cow<'a, str>> {
+pub unsafe fn str_arg<'a>(s: *const c_char) -> Option<Cow<'a, str>> {
     if s.is_null() {
         None
     } else {
@@ -19,7 +19,7 @@ pub(crate) unsafe fn str_arg<'a>(s: *const c_char) -> Option<Cow<'a, str>> {
 
 /// # Safety
 /// `p` is null or points to `n` valid `T`s for the duration of the call.
-pub(crate) unsafe fn slice_arg<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub unsafe fn slice_arg<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -32,7 +32,7 @@ pub(crate) unsafe fn slice_arg<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> 
 
 /// # Safety
 /// `p` is null or points to `n` writable `T`s for the duration of the call.
-pub(crate) unsafe fn slice_mut_arg<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub unsafe fn slice_mut_arg<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -44,7 +44,7 @@ pub(crate) unsafe fn slice_mut_arg<'a, T>(p: *mut T, n: usize) -> Option<&'a mut
 }
 
 /// The failure of a get/set whose value-reference or value array is NULL.
-pub(crate) fn null_args(fname: &str) -> Failure {
+pub fn null_args(fname: &str) -> Failure {
     Failure::rejected(format!("{fname}: vr or value is NULL but nvr > 0"))
 }
 

@@ -10,10 +10,10 @@
 use super::args::{slice_arg, str_arg};
 use super::guard::{guarded, panic_message};
 use super::values::{self, Boolean, Integer, Real, Str};
-use crate::instance::{mask, Failure, Instance, LogTarget, Status};
+use crate::instance::{mask, Api, Failure, Instance, LogTarget, Sink, Status, Stepped};
 use crate::model::{InstanceContext, Model};
 use fmi2_sys::*;
-use std::ffi::{c_int, CString};
+use std::ffi::c_int;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub fn get_types_platform<M: Model>() -> fmi2String {
@@ -48,13 +48,7 @@ pub unsafe fn instantiate<M: Model>(
     let guid = unsafe { str_arg(guid) }.map(|s| s.into_owned());
     // SAFETY: as above.
     let resources_uri = unsafe { str_arg(resource_location) }.map(|s| s.into_owned());
-    let log = LogTarget {
-        logger,
-        env,
-        instance_name: crate::instance::c_string(&name),
-        logging_on: logging_on != 0,
-        categories: Vec::new(),
-    };
+    let log = LogTarget::new(logger.map(Sink::Fmi2), env, &name, logging_on != 0);
     let result = catch_unwind(AssertUnwindSafe(move || {
         if fmu_type != fmi2CoSimulation {
             log.error(&format!(
@@ -81,7 +75,7 @@ pub unsafe fn instantiate<M: Model>(
             instance_name: name,
             resources,
         };
-        match Instance::<M>::new(&guid, ctx, log) {
+        match Instance::<M>::new(&guid, ctx, log, Api::Fmi2) {
             Ok(inst) => Box::into_raw(inst) as fmi2Component,
             Err((log, message)) => {
                 log.error(&format!("fmi2Instantiate: {message}"));
@@ -92,13 +86,7 @@ pub unsafe fn instantiate<M: Model>(
     match result {
         Ok(c) => c,
         Err(p) => {
-            let log = LogTarget {
-                logger,
-                env,
-                instance_name: CString::default(),
-                logging_on: false,
-                categories: Vec::new(),
-            };
+            let log = LogTarget::new(logger.map(Sink::Fmi2), env, "", false);
             log.log(
                 Status::Fatal,
                 "logStatusFatal",
@@ -271,10 +259,47 @@ value_calls! {
     get_string set_string Str, fmi2String;
 }
 
-pub use super::fmu_state::{
-    deserialize_fmu_state, free_fmu_state, get_fmu_state, serialize_fmu_state,
-    serialized_fmu_state_size, set_fmu_state,
-};
+/// The six FMU-state entry points: [`super::fmu_state`]'s functions, called as FMI 2.0.
+macro_rules! fmu_state_calls {
+    ($($fn:ident ($($arg:ident: $t:ty),*);)*) => {
+        $(
+            #[doc = concat!("The FMI 2.0 entry of [`super::fmu_state::", stringify!($fn), "`].")]
+            pub unsafe fn $fn<M: Model>(c: fmi2Component, $($arg: $t),*) -> fmi2Status {
+                // SAFETY: forwarded contract.
+                unsafe { super::fmu_state::$fn::<M>(Api::Fmi2, c, $($arg),*) }
+            }
+        )*
+    };
+}
+
+fmu_state_calls! {
+    get_fmu_state(state: *mut fmi2FMUstate);
+    set_fmu_state(state: fmi2FMUstate);
+    free_fmu_state(state: *mut fmi2FMUstate);
+    serialized_fmu_state_size(state: fmi2FMUstate, size: *mut usize);
+}
+
+/// fmi2SerializeFMUstate.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    buf: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    // SAFETY: forwarded contract (an fmi2Byte is a byte).
+    unsafe { super::fmu_state::serialize_fmu_state::<M>(Api::Fmi2, c, state, buf.cast(), size) }
+}
+
+/// fmi2DeSerializeFMUstate.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    buf: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: forwarded contract (an fmi2Byte is a byte).
+    unsafe { super::fmu_state::deserialize_fmu_state::<M>(Api::Fmi2, c, buf.cast(), size, state) }
+}
 
 /// fmi2DoStep.
 pub unsafe fn do_step<M: Model>(
@@ -289,7 +314,20 @@ pub unsafe fn do_step<M: Model>(
             inst.log_call(|| {
                 format!("fmi2DoStep(currentCommunicationPoint={t:e}, communicationStepSize={h:e})")
             });
-            inst.do_step(t, h)
+            match inst.do_step(t, h)? {
+                Stepped::Reached => Ok(Status::Ok),
+                Stepped::Terminated { at } => {
+                    inst.log.log(
+                        Status::Discard,
+                        "logStatusDiscard",
+                        &format!(
+                            "the model ended the simulation at t = {at:e} s (fmi2Terminated is \
+                             true, fmi2LastSuccessfulTime = {at:e} s)"
+                        ),
+                    );
+                    Ok(Status::Discard)
+                }
+            }
         })
     }
 }

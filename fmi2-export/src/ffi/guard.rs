@@ -6,7 +6,7 @@ use fmi2_sys::{fmi2Component, fmi2Status};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// The text of a panic payload.
-pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+pub fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
         .or_else(|| p.downcast_ref::<String>().cloned())
@@ -18,7 +18,7 @@ pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 ///
 /// # Safety
 /// `c` is null or a pointer returned by `fmi2Instantiate` for the same `M` and not freed.
-pub(crate) unsafe fn guarded<M: Model>(
+pub unsafe fn guarded<M: Model>(
     c: fmi2Component,
     fname: &str,
     allowed: u8,
@@ -31,8 +31,9 @@ pub(crate) unsafe fn guarded<M: Model>(
     let state = inst.state();
     if allowed & state as u8 == 0 {
         inst.log.error(&format!(
-            "{fname} is not allowed in state {state:?} (allowed in: {})",
-            State::names(allowed)
+            "{fname} is not allowed in state {} (allowed in: {})",
+            inst.api.state_name(state),
+            inst.api.state_names(allowed)
         ));
         return Status::Error as fmi2Status;
     }
@@ -52,8 +53,9 @@ pub(crate) unsafe fn guarded<M: Model>(
                 "logStatusFatal",
                 &format!(
                     "{fname}: the model panicked: {}; this instance is unusable now, free it \
-                     with fmi2FreeInstance",
-                    panic_message(&*p)
+                     with {}FreeInstance",
+                    panic_message(&*p),
+                    inst.api.prefix()
                 ),
             );
             Status::Fatal as fmi2Status
@@ -65,7 +67,7 @@ pub(crate) unsafe fn guarded<M: Model>(
 ///
 /// # Safety
 /// As for [`guarded`].
-pub(crate) unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+pub unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
     if c.is_null() {
         return None;
     }

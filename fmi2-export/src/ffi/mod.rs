@@ -9,12 +9,12 @@
 //! * `thunks`: [`export_fmu!`](crate::export_fmu)'s expansion, the 34 `extern "C"`
 //!   functions generated from that table, each calling its entry point.
 
-mod args;
+pub mod args;
 pub mod entry;
-mod fmu_state;
-mod guard;
+pub mod fmu_state;
+pub mod guard;
 mod thunks;
-mod values;
+pub mod values;
 
 pub use args::resource_path;
 pub(crate) use fmu_state::FmuStates;

@@ -13,7 +13,7 @@ use std::cell::RefCell;
 use std::ffi::{c_int, CString};
 
 /// One FMI value type (Real, Integer, Boolean, String).
-pub(crate) trait FmiType {
+pub trait FmiType {
     /// The element of the importer's value array.
     type C: Copy;
     /// What a set hands the layer per value (the C value itself, or an owned string).
@@ -124,7 +124,7 @@ impl FmiType for Str {
 ///
 /// # Safety
 /// As for `guarded`; `vr` and `value` are null or point to `n` elements.
-pub(crate) unsafe fn get<M: Model, T: FmiType>(
+pub unsafe fn get<M: Model, T: FmiType>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
@@ -151,7 +151,7 @@ pub(crate) unsafe fn get<M: Model, T: FmiType>(
 ///
 /// # Safety
 /// As for `guarded`; `vr` and `value` are null or point to `n` elements.
-pub(crate) unsafe fn set<M: Model, T: FmiType>(
+pub unsafe fn set<M: Model, T: FmiType>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,

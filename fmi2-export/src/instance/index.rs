@@ -63,7 +63,7 @@ impl VrIndex {
 }
 
 /// The kinds of variables as bits, so that a get's type check is one mask test.
-pub(crate) mod kind {
+pub mod kind {
     use model_description::VarKind;
     pub const REAL: u8 = 1;
     pub const INTEGER: u8 = 2;

@@ -25,19 +25,6 @@ impl State {
         State::Error,
         State::Fatal,
     ];
-    /// The states of a mask, for messages.
-    pub fn names(mask: u8) -> String {
-        let v: Vec<String> = State::ALL
-            .iter()
-            .filter(|s| mask & **s as u8 != 0)
-            .map(|s| format!("{s:?}"))
-            .collect();
-        if v.is_empty() {
-            "none (never allowed in this FMU)".into()
-        } else {
-            v.join(", ")
-        }
-    }
 }
 
 /// Allowed-state masks per function (FMI 2.0 §4.2.4 state table).

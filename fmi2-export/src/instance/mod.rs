@@ -8,6 +8,7 @@ use crate::variables::{Access, SlotValue, Variable};
 use model_description::{Causality, VarKind, Variability};
 use std::ffi::CString;
 
+mod api;
 mod index;
 mod layer;
 mod log;
@@ -15,9 +16,11 @@ mod machine;
 mod registry;
 mod status;
 
+pub use api::Api;
+pub use index::kind;
 pub(crate) use index::*;
 pub(crate) use layer::*;
-pub(crate) use log::*;
+pub use log::*;
 pub use machine::*;
 pub(crate) use registry::*;
 pub use status::*;
@@ -29,7 +32,9 @@ pub(crate) const INSTANCE_MAGIC: u64 = 0x464d_4932_5253_494e; // "FMI2RSIN"
 #[repr(C)]
 pub struct Instance<M: Model> {
     pub(crate) magic: u64,
-    pub(crate) log: LogTarget,
+    pub log: LogTarget,
+    /// The C interface the instance was made through: the names its messages use.
+    pub api: Api,
     /// The model description, rows and index, shared by the process's instances of `M`.
     shared: &'static Shared<M>,
     /// Counts this instance among the live ones while `shared` is in use.
@@ -38,7 +43,7 @@ pub struct Instance<M: Model> {
     layer: LayerState,
     model: M,
     /// Keeps the strings returned by fmi2GetString alive until the next call.
-    pub(crate) string_buffer: Vec<CString>,
+    pub string_buffer: Vec<CString>,
     /// The FMU states handed out and not freed yet; freed with the instance.
     pub(crate) fmu_states: crate::ffi::FmuStates,
 }
@@ -54,9 +59,19 @@ impl<M: Model> std::fmt::Debug for Instance<M> {
     }
 }
 
+/// How a step that did not fail ended.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum Stepped {
+    /// At `t + h`.
+    Reached,
+    /// The model ended the simulation at `at` (the FMU's time now): FMI 2.0 answers
+    /// fmi2Discard, FMI 3.0 terminateSimulation.
+    Terminated { at: f64 },
+}
+
 /// The typed value an importer sets.
 #[derive(Clone, Copy, Debug)]
-pub(crate) enum Value<'a> {
+pub enum Value<'a> {
     Real(f64),
     Integer(i32),
     Boolean(bool),
@@ -64,25 +79,42 @@ pub(crate) enum Value<'a> {
 }
 
 impl<M: Model> Instance<M> {
-    /// Builds an instance after fmi2Instantiate's checks; `Err` is the message to log.
-    pub(crate) fn new(
-        guid: &str,
+    /// Builds an instance after the instantiate function's checks: `token` is the GUID
+    /// (FMI 2.0) or the instantiationToken (FMI 3.0) the importer passed; `Err` is the
+    /// message to log.
+    pub fn new(
+        token: &str,
         ctx: InstanceContext,
         log: LogTarget,
+        api: Api,
     ) -> Result<Box<Self>, (LogTarget, String)> {
         let (shared, live) = shared::<M>(&ctx);
         let shared = match shared {
             Ok(shared) => shared,
             Err(message) => return Err((log, message.clone())),
         };
-        if guid != shared.guid && guid != shared.integer_guid {
+        let known = match api {
+            Api::Fmi2 => token == shared.guid || token == shared.integer_guid,
+            Api::Fmi3 => token == shared.token,
+        };
+        if !known {
+            let theirs = match api {
+                Api::Fmi2 => format!(
+                    "GUID mismatch: the importer passed {token:?} but this binary of {} has \
+                     {:?} ({:?} with its enumerations as Integer)",
+                    shared.md.model_name, shared.guid, shared.integer_guid
+                ),
+                Api::Fmi3 => format!(
+                    "instantiationToken mismatch: the importer passed {token:?} but this \
+                     binary of {} has {:?}",
+                    shared.md.model_name, shared.token
+                ),
+            };
             return Err((
                 log,
                 format!(
-                    "GUID mismatch: the importer passed {guid:?} but this binary of {} has \
-                     {:?} ({:?} with its enumerations as Integer); the modelDescription.xml \
-                     does not belong to this binary (rebuild the FMU with `cargo xtask fmu`)",
-                    shared.md.model_name, shared.guid, shared.integer_guid
+                    "{theirs}; the modelDescription.xml does not belong to this binary \
+                     (rebuild the FMU with `cargo xtask fmu`)"
                 ),
             ));
         }
@@ -90,6 +122,7 @@ impl<M: Model> Instance<M> {
         let inst = Box::new(Instance {
             magic: INSTANCE_MAGIC,
             log,
+            api,
             shared,
             _live: live,
             ctx,
@@ -101,10 +134,10 @@ impl<M: Model> Instance<M> {
         Ok(inst)
     }
 
-    pub(crate) fn state(&self) -> State {
+    pub fn state(&self) -> State {
         self.layer.state
     }
-    pub(crate) fn set_state(&mut self, s: State) {
+    pub fn set_state(&mut self, s: State) {
         self.layer.state = s;
     }
 
@@ -121,13 +154,13 @@ impl<M: Model> Instance<M> {
     }
 
     #[inline]
-    pub(crate) fn log_call(&self, f: impl FnOnce() -> String) {
+    pub fn log_call(&self, f: impl FnOnce() -> String) {
         if self.log.enabled("logCalls") {
             self.log.log(Status::Ok, "logCalls", &f());
         }
     }
 
-    pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
         for c in categories {
             if !self.shared.md.log_categories.iter().any(|l| &l.name == c) {
                 let known: Vec<&str> = self
@@ -148,7 +181,7 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
         if !start.is_finite() {
             return Err(Failure::rejected(format!(
                 "startTime = {start} must be finite"
@@ -167,7 +200,7 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub(crate) fn enter_initialization_mode(&mut self) -> CallResult {
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
         self.layer.state = State::InitializationMode;
         Ok(Status::Ok)
     }
@@ -183,7 +216,7 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    pub(crate) fn exit_initialization_mode(&mut self) -> CallResult {
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
         let (start, stop) = (self.layer.start_time, self.layer.stop_time);
         self.with_model(|model, log| model.setup(start, stop, log))
             .map_err(Failure::model)?;
@@ -192,12 +225,12 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    pub(crate) fn terminate(&mut self) -> CallResult {
+    pub fn terminate(&mut self) -> CallResult {
         self.layer.state = State::Terminated;
         Ok(Status::Ok)
     }
 
-    pub(crate) fn reset(&mut self) -> CallResult {
+    pub fn reset(&mut self) -> CallResult {
         // A fresh model holds the start values (they are read from one).
         self.model = M::new(&self.ctx);
         self.layer = LayerState::initial();
@@ -207,7 +240,7 @@ impl<M: Model> Instance<M> {
     /// Reads values through `get` after checking each VR's type (`kinds` are the
     /// accepted [`kind`] bits, e.g. `kind::INTEGER | kind::ENUMERATION`).
     #[inline(always)]
-    pub(crate) fn get<T>(
+    pub fn get<T>(
         &self,
         vrs: &[u32],
         out: &mut [T],
@@ -222,10 +255,11 @@ impl<M: Model> Instance<M> {
                 let sv = &shared.md.variables[i];
                 return Err(Failure::rejected(format!(
                     "variable \"{}\" (value reference {vr}) is of type {}; read it with \
-                     fmi2Get{} instead of {fname}",
+                     {}Get{} instead of {fname}",
                     sv.name,
-                    sv.kind.type_name(),
-                    getter_suffix(sv.kind.type_name())
+                    self.api.type_name(&sv.kind),
+                    self.api.prefix(),
+                    self.api.accessor(&sv.kind)
                 )));
             }
             *slot = get(self, &shared.rows[i]).map_err(|e| {
@@ -239,7 +273,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Reads a Real row (the independent variable is the layer's clock).
-    pub(crate) fn read_real(&self, row: &Variable<M>) -> Result<f64, ModelError> {
+    pub fn read_real(&self, row: &Variable<M>) -> Result<f64, ModelError> {
         match &row.access {
             Access::Time => Ok(self.layer.clock.now()),
             Access::Real(get, _) => get(&self.model),
@@ -251,7 +285,7 @@ impl<M: Model> Instance<M> {
         }
     }
     /// Reads an Integer or Enumeration row.
-    pub(crate) fn read_integer(&self, row: &Variable<M>) -> Result<i32, ModelError> {
+    pub fn read_integer(&self, row: &Variable<M>) -> Result<i32, ModelError> {
         match &row.access {
             Access::Integer(get, _) => get(&self.model),
             Access::Slot { slot, .. } => match self.model.get_slot(*slot)? {
@@ -262,7 +296,7 @@ impl<M: Model> Instance<M> {
         }
     }
     /// Reads a Boolean row.
-    pub(crate) fn read_boolean(&self, row: &Variable<M>) -> Result<bool, ModelError> {
+    pub fn read_boolean(&self, row: &Variable<M>) -> Result<bool, ModelError> {
         match &row.access {
             Access::Boolean(get, _) => get(&self.model),
             Access::Slot { slot, .. } => match self.model.get_slot(*slot)? {
@@ -273,7 +307,7 @@ impl<M: Model> Instance<M> {
         }
     }
     /// Reads a String row.
-    pub(crate) fn read_string(&self, row: &Variable<M>) -> Result<String, ModelError> {
+    pub fn read_string(&self, row: &Variable<M>) -> Result<String, ModelError> {
         match &row.access {
             Access::String(get, _) => get(&self.model),
             Access::Slot { slot, .. } => match self.model.get_slot(*slot)? {
@@ -287,7 +321,7 @@ impl<M: Model> Instance<M> {
     /// the importer's C values into [`Value`]s in place: fmi2SetReal is on every step of
     /// a master, so no per-call buffer is built.
     #[inline(always)]
-    pub(crate) fn set<'a, T>(
+    pub fn set<'a, T>(
         &mut self,
         vrs: &[u32],
         values: &'a [T],
@@ -367,9 +401,11 @@ impl<M: Model> Instance<M> {
                 if !matches!(state, State::Instantiated | State::InitializationMode) {
                     return Err(Failure::rejected(format!(
                         "{} is a fixed parameter: set it before \
-                         fmi2ExitInitializationMode (the instance is in state {state:?}), or \
-                         fmi2Reset the instance first",
-                        who()
+                         {p}ExitInitializationMode (the instance is in state {}), or \
+                         {p}Reset the instance first",
+                        who(),
+                        self.api.state_name(state),
+                        p = self.api.prefix()
                     )));
                 }
             }
@@ -384,10 +420,11 @@ impl<M: Model> Instance<M> {
         }
         let bad_type = || {
             Failure::rejected(format!(
-                "{} is of type {}; set it with fmi2Set{} instead of {fname}",
+                "{} is of type {}; set it with {}Set{} instead of {fname}",
                 who(),
-                sv.kind.type_name(),
-                getter_suffix(sv.kind.type_name())
+                self.api.type_name(&sv.kind),
+                self.api.prefix(),
+                self.api.accessor(&sv.kind)
             ))
         };
         match (&sv.kind, value) {
@@ -439,7 +476,8 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+    /// Advances the model from `t` by `h` (the FMU's own clock must be at `t`).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Stepped, Failure> {
         if !(h.is_finite() && h > 0.0) {
             return Err(Failure::rejected(format!(
                 "communicationStepSize = {h} must be finite and > 0"
@@ -451,9 +489,10 @@ impl<M: Model> Instance<M> {
         if !self.layer.clock.matches(t) {
             return Err(Failure::rejected(format!(
                 "currentCommunicationPoint = {t:e} s does not match the FMU's time {now:e} s \
-                 (difference {:e} s); call fmi2DoStep from the end of the previous step \
+                 (difference {:e} s); call {}DoStep from the end of the previous step \
                  (or restore an FMU state to go back)",
-                t - now
+                t - now,
+                self.api.prefix()
             )));
         }
         let outcome = self
@@ -467,7 +506,7 @@ impl<M: Model> Instance<M> {
         match outcome {
             StepOutcome::Continue => {
                 layer.clock.advance(h);
-                Ok(Status::Ok)
+                Ok(Stepped::Reached)
             }
             StepOutcome::Terminated { at_time } => {
                 let end = now + h;
@@ -483,31 +522,24 @@ impl<M: Model> Instance<M> {
                 }
                 layer.terminated = true;
                 layer.state = State::StepFailed;
-                self.log.log(
-                    Status::Discard,
-                    "logStatusDiscard",
-                    &format!(
-                        "the model ended the simulation at t = {t:e} s (fmi2Terminated is true, \
-                         fmi2LastSuccessfulTime = {t:e} s)",
-                        t = layer.clock.now()
-                    ),
-                );
-                Ok(Status::Discard)
+                Ok(Stepped::Terminated {
+                    at: layer.clock.now(),
+                })
             }
         }
     }
 
-    pub(crate) fn terminated(&self) -> bool {
+    pub fn terminated(&self) -> bool {
         self.layer.terminated
     }
     /// The FMU's time: steps that fail leave the clock where it was.
-    pub(crate) fn last_successful_time(&self) -> f64 {
+    pub fn last_successful_time(&self) -> f64 {
         self.layer.clock.now()
     }
 
     /// Whether this FMU serves FMU states (its modelDescription's capability flags): a
     /// composite of FMUs does only if every FMU inside does.
-    pub(crate) fn fmu_states_served(&self) -> Result<(), Failure> {
+    pub fn fmu_states_served(&self) -> Result<(), Failure> {
         if self.shared.md.co_simulation.can_get_and_set_fmu_state {
             Ok(())
         } else {
@@ -520,7 +552,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The complete serialised FMU state (see [`crate::state`]).
-    pub(crate) fn save(&self) -> Result<Vec<u8>, Failure> {
+    pub fn save(&self) -> Result<Vec<u8>, Failure> {
         let mut model = Vec::new();
         self.model
             .save_state(&mut model)
@@ -554,29 +586,20 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks a serialised state without applying it (fmi2DeSerializeFMUstate).
-    pub(crate) fn check_state(&self, bytes: &[u8]) -> CallResult {
+    pub fn check_state(&self, bytes: &[u8]) -> CallResult {
         self.parse(bytes)
             .map_err(|e| Failure::rejected(e.message()))?;
         Ok(Status::Ok)
     }
 
     /// Restores a serialised state (fmi2SetFMUstate).
-    pub(crate) fn restore(&mut self, bytes: &[u8]) -> CallResult {
+    pub fn restore(&mut self, bytes: &[u8]) -> CallResult {
         let (layer, model) = self
             .parse(bytes)
             .map_err(|e| Failure::rejected(e.message()))?;
         self.layer = layer;
         self.model = model;
         Ok(Status::Ok)
-    }
-}
-
-fn getter_suffix(type_name: &str) -> &'static str {
-    match type_name {
-        "Real" => "Real",
-        "Integer" | "Enumeration" => "Integer",
-        "Boolean" => "Boolean",
-        _ => "String",
     }
 }
 
@@ -672,14 +695,8 @@ mod tests {
     fn instance() -> Box<Instance<Probe>> {
         let (shared, _live) = shared::<Probe>(&InstanceContext::default());
         let guid = shared.as_ref().expect("a valid table").guid.clone();
-        let log = LogTarget {
-            logger: None,
-            env: std::ptr::null_mut(),
-            instance_name: CString::default(),
-            logging_on: false,
-            categories: Vec::new(),
-        };
-        match Instance::new(&guid, InstanceContext::default(), log) {
+        let log = LogTarget::new(None, std::ptr::null_mut(), "", false);
+        match Instance::new(&guid, InstanceContext::default(), log, Api::Fmi2) {
             Ok(inst) => inst,
             Err((_, message)) => panic!("{message}"),
         }
@@ -808,14 +825,8 @@ mod tests {
         ));
         assert!(!md.co_simulation.can_get_and_set_fmu_state);
         assert!(!md.co_simulation.can_handle_variable_communication_step_size);
-        let log = LogTarget {
-            logger: None,
-            env: std::ptr::null_mut(),
-            instance_name: CString::default(),
-            logging_on: false,
-            categories: Vec::new(),
-        };
-        let mut inst = match Instance::<Slots>::new(&md.guid(), ctx, log) {
+        let log = LogTarget::new(None, std::ptr::null_mut(), "", false);
+        let mut inst = match Instance::<Slots>::new(&md.guid(), ctx, log, Api::Fmi2) {
             Ok(inst) => inst,
             Err((_, message)) => panic!("{message}"),
         };

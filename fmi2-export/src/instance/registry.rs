@@ -21,6 +21,8 @@ pub(crate) struct Shared<M> {
     /// ([`ModelDescription::with_integer_enumerations`], `cargo xtask fmu
     /// --integer-enums`): the binary is the same, so it answers to both.
     pub(crate) integer_guid: String,
+    /// The FMI 3.0 instantiationToken of the same table.
+    pub(crate) token: String,
     /// The model's declared variables, in the order of `md.variables`.
     pub(crate) rows: Vec<Variable<M>>,
     /// Value reference → index into `rows`, `md.variables` and `quick`.
@@ -55,12 +57,14 @@ impl<M: Model> Shared<M> {
         }
         let guid = md.guid();
         let integer_guid = md.with_integer_enumerations().guid();
+        let token = md.instantiation_token();
         let index = VrIndex::new(md.variables.iter().map(|sv| sv.value_reference));
         let quick = md.variables.iter().map(Quick::new).collect();
         Ok(Shared {
             md,
             guid,
             integer_guid,
+            token,
             rows,
             index,
             quick,

@@ -1,0 +1,140 @@
+//! The FMI 3.0 value types over fmi2-export's generic get and set: what differs per
+//! type is the C element, the variable kinds it serves and the names of its calls.
+
+use fmi2_export::core::{c_string, kind, str_arg, FmiType, Instance, Value};
+use fmi2_export::variables::Variable;
+use fmi2_export::{Model, ModelError};
+use fmi3_sys::fmi3String;
+use std::borrow::Cow;
+use std::cell::RefCell;
+use std::ffi::CString;
+
+/// The types that serve variables of this project's tables.
+macro_rules! served {
+    ($($ty:ident: $c:ty, $get:literal, $set:literal, $kinds:expr,
+        read($inst:ident, $row:ident) $read:expr, value($x:ident) $value:expr;)*) => {
+        $(
+            #[doc = concat!("`", $get, "` / `", $set, "`.")]
+            #[derive(Debug)]
+            pub enum $ty {}
+            impl FmiType for $ty {
+                type C = $c;
+                type Staged = $c;
+                const GET: &'static str = $get;
+                const SET: &'static str = $set;
+                const KINDS: u8 = $kinds;
+                fn read<M: Model>(
+                    $inst: &Instance<M>,
+                    $row: &Variable<M>,
+                    _: &RefCell<Vec<CString>>,
+                ) -> Result<$c, ModelError> {
+                    $read
+                }
+                unsafe fn stage(values: &[$c]) -> Cow<'_, [$c]> {
+                    Cow::Borrowed(values)
+                }
+                fn value($x: &$c) -> Value<'_> {
+                    $value
+                }
+            }
+        )*
+    };
+}
+
+served! {
+    Float64: f64, "fmi3GetFloat64", "fmi3SetFloat64", kind::REAL,
+        read(inst, row) inst.read_real(row), value(x) Value::Real(*x);
+    Int32: i32, "fmi3GetInt32", "fmi3SetInt32", kind::INTEGER,
+        read(inst, row) inst.read_integer(row), value(x) Value::Integer(*x);
+    // Enumerations travel as Int64 in FMI 3.0; the set entry refuses values outside
+    // i32 first (no item of a table here is), so the conversion below is exact.
+    Int64: i64, "fmi3GetInt64", "fmi3SetInt64", kind::ENUMERATION,
+        read(inst, row) inst.read_integer(row).map(i64::from),
+        value(x) Value::Integer(*x as i32);
+    Boolean: u8, "fmi3GetBoolean", "fmi3SetBoolean", kind::BOOLEAN,
+        read(inst, row) inst.read_boolean(row).map(u8::from), value(x) Value::Boolean(*x != 0);
+}
+
+/// The types no variable of a table here has: every value reference is refused with the
+/// call that serves it (an empty call succeeds, as the standard has it).
+macro_rules! unserved {
+    ($($ty:ident: $c:ty, $get:literal, $set:literal;)*) => {
+        $(
+            #[doc = concat!("`", $get, "` / `", $set, "`: no variable has this type.")]
+            #[derive(Debug)]
+            pub enum $ty {}
+            impl FmiType for $ty {
+                type C = $c;
+                type Staged = $c;
+                const GET: &'static str = $get;
+                const SET: &'static str = $set;
+                const KINDS: u8 = 0;
+                fn read<M: Model>(
+                    _: &Instance<M>,
+                    row: &Variable<M>,
+                    _: &RefCell<Vec<CString>>,
+                ) -> Result<$c, ModelError> {
+                    Err(ModelError::new(format!("{} is not of this type", row.sv.name)))
+                }
+                unsafe fn stage(values: &[$c]) -> Cow<'_, [$c]> {
+                    Cow::Borrowed(values)
+                }
+                fn value(_: &$c) -> Value<'_> {
+                    // Never reached: no variable has a kind in KINDS, so every set is
+                    // refused by its type check before a value is looked at.
+                    Value::Boolean(false)
+                }
+            }
+        )*
+    };
+}
+
+unserved! {
+    Float32: f32, "fmi3GetFloat32", "fmi3SetFloat32";
+    Int8: i8, "fmi3GetInt8", "fmi3SetInt8";
+    UInt8: u8, "fmi3GetUInt8", "fmi3SetUInt8";
+    Int16: i16, "fmi3GetInt16", "fmi3SetInt16";
+    UInt16: u16, "fmi3GetUInt16", "fmi3SetUInt16";
+    UInt32: u32, "fmi3GetUInt32", "fmi3SetUInt32";
+    UInt64: u64, "fmi3GetUInt64", "fmi3SetUInt64";
+    Binary: fmi3_sys::fmi3Binary, "fmi3GetBinary", "fmi3SetBinary";
+    Clock: u8, "fmi3GetClock", "fmi3SetClock";
+}
+
+/// Strings returned by fmi3GetString stay valid until the next fmi3GetString.
+#[derive(Debug)]
+pub enum Str {}
+
+impl FmiType for Str {
+    type C = fmi3String;
+    type Staged = String;
+    const GET: &'static str = "fmi3GetString";
+    const SET: &'static str = "fmi3SetString";
+    const KINDS: u8 = kind::STRING;
+    const KEEPS_RESULTS: bool = true;
+    fn read<M: Model>(
+        inst: &Instance<M>,
+        row: &Variable<M>,
+        keep: &RefCell<Vec<CString>>,
+    ) -> Result<fmi3String, ModelError> {
+        let s = c_string(&inst.read_string(row)?);
+        // The bytes stay where they are when the CString moves into the instance.
+        let p = s.as_ptr();
+        keep.borrow_mut().push(s);
+        Ok(p)
+    }
+    unsafe fn stage(values: &[fmi3String]) -> Cow<'_, [String]> {
+        values
+            .iter()
+            // SAFETY: NUL-terminated strings or null, per the contract.
+            .map(|p| {
+                unsafe { str_arg(*p) }
+                    .map(Cow::into_owned)
+                    .unwrap_or_default()
+            })
+            .collect()
+    }
+    fn value(x: &String) -> Value<'_> {
+        Value::String(x)
+    }
+}
