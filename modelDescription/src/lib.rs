@@ -20,6 +20,7 @@
 mod guid;
 mod integer_enums;
 mod read;
+mod read3;
 mod structure;
 mod types;
 mod units;

@@ -20,6 +20,9 @@ pub struct ParsedModelDescription {
     /// The line of each variable's `<ScalarVariable>`, in the order of
     /// `description.variables`.
     pub variable_lines: Vec<usize>,
+    /// `fmiVersion` as written: `"2.0"`, or `"3.0"` and the like for FMI 3.0, whose
+    /// `guid` above is its `instantiationToken`.
+    pub fmi_version: String,
 }
 
 /// Why a modelDescription.xml could not be read: what, and on which line.
@@ -59,8 +62,8 @@ pub fn xml_text(bytes: &[u8]) -> Result<&str, ParseError> {
 }
 
 /// Attributes of one element as owned, unescaped strings.
-struct Attrs {
-    tag: String,
+pub(crate) struct Attrs {
+    pub(crate) tag: String,
     map: HashMap<String, String>,
 }
 
@@ -81,14 +84,18 @@ impl Attrs {
         }
         Ok(Attrs { tag, map })
     }
-    fn opt(&self, k: &str) -> Option<String> {
+    pub(crate) fn opt(&self, k: &str) -> Option<String> {
         self.map.get(k).cloned()
     }
-    fn req(&self, k: &str) -> Result<String, String> {
+    pub(crate) fn req(&self, k: &str) -> Result<String, String> {
         self.opt(k)
             .ok_or_else(|| format!("<{}> lacks the attribute {k}", self.tag))
     }
-    fn parse<T: std::str::FromStr>(&self, k: &str, what: &str) -> Result<Option<T>, String> {
+    pub(crate) fn parse<T: std::str::FromStr>(
+        &self,
+        k: &str,
+        what: &str,
+    ) -> Result<Option<T>, String> {
         self.map
             .get(k)
             .map(|s| {
@@ -98,16 +105,16 @@ impl Attrs {
             })
             .transpose()
     }
-    fn f64(&self, k: &str) -> Result<Option<f64>, String> {
+    pub(crate) fn f64(&self, k: &str) -> Result<Option<f64>, String> {
         self.parse(k, "a number (xs:double)")
     }
-    fn i32(&self, k: &str) -> Result<Option<i32>, String> {
+    pub(crate) fn i32(&self, k: &str) -> Result<Option<i32>, String> {
         self.parse(k, "a 32-bit integer")
     }
-    fn u32(&self, k: &str) -> Result<Option<u32>, String> {
+    pub(crate) fn u32(&self, k: &str) -> Result<Option<u32>, String> {
         self.parse(k, "an unsigned 32-bit integer")
     }
-    fn bool(&self, k: &str) -> Result<Option<bool>, String> {
+    pub(crate) fn bool(&self, k: &str) -> Result<Option<bool>, String> {
         self.map
             .get(k)
             .map(|s| match s.trim() {
@@ -159,34 +166,48 @@ impl Lines<'_> {
 }
 
 /// A `<SimpleType>` being read: its name and description until its element comes.
-struct OpenType {
-    name: String,
-    description: Option<String>,
-    done: bool,
+pub(crate) struct OpenType {
+    pub(crate) name: String,
+    pub(crate) description: Option<String>,
+    pub(crate) done: bool,
 }
 
 /// What the reader holds between elements.
-struct State {
-    md: ModelDescription,
-    guid: Option<String>,
-    structure: ModelStructure,
-    var: Option<ScalarVariable>,
-    var_typed: bool,
-    var_line: usize,
-    variable_lines: Vec<usize>,
-    open_type: Option<OpenType>,
-    open_enum: Option<EnumerationType>,
-    unit: Option<UnitDefinition>,
-    seen_root: bool,
+pub(crate) struct State {
+    pub(crate) md: ModelDescription,
+    pub(crate) guid: Option<String>,
+    pub(crate) structure: ModelStructure,
+    pub(crate) var: Option<ScalarVariable>,
+    pub(crate) var_typed: bool,
+    pub(crate) var_line: usize,
+    pub(crate) variable_lines: Vec<usize>,
+    pub(crate) open_type: Option<OpenType>,
+    pub(crate) open_enum: Option<EnumerationType>,
+    pub(crate) unit: Option<UnitDefinition>,
+    pub(crate) seen_root: bool,
+    /// `fmiVersion`; the file is read as FMI 3.0 if it starts with "3." (see `read3`).
+    pub(crate) fmi_version: String,
+    pub(crate) fmi3: bool,
+    /// FMI 3.0's `<ModelStructure>` entries, by value reference: (element, value
+    /// reference, line), turned into indices once the variables are known.
+    pub(crate) structure3: Vec<(String, u32, usize)>,
     /// The line of `<ModelStructure>`, where a missing output is reported.
-    structure_line: Option<usize>,
+    pub(crate) structure_line: Option<usize>,
 }
 
 type Step = Result<(), String>;
 
 impl State {
     /// One start (or empty) element under `parent`, at `line`.
-    fn element(&mut self, parent: &str, a: &Attrs, line: usize) -> Step {
+    pub(crate) fn element(&mut self, parent: &str, a: &Attrs, line: usize) -> Step {
+        if self.fmi3 {
+            return self.element3(parent, a, line);
+        }
+        self.element2(parent, a, line)
+    }
+
+    /// An element of FMI 2.0 (and the ones FMI 3.0 shares with it).
+    pub(crate) fn element2(&mut self, parent: &str, a: &Attrs, line: usize) -> Step {
         match (parent, a.tag.as_str()) {
             ("", "fmiModelDescription") => self.root(a)?,
             ("", other) => {
@@ -274,6 +295,11 @@ impl State {
 
     /// The end of `tag`.
     fn end(&mut self, tag: &str) -> Step {
+        let tag = if self.fmi3 {
+            crate::read3::end_tag(tag)
+        } else {
+            tag
+        };
         match tag {
             "ScalarVariable" => {
                 if let Some(v) = self.var.take() {
@@ -315,22 +341,29 @@ impl State {
         self.seen_root = true;
         match a.opt("fmiVersion").as_deref() {
             Some("2.0") => {}
+            Some(v) if v.starts_with("3.") => self.fmi3 = true,
             Some(v) => {
                 return Err(format!(
-                    "fmiVersion=\"{v}\": this importer reads FMI 2.0 (fmiVersion=\"2.0\")"
+                    "fmiVersion=\"{v}\": this reader reads FMI 2.0 (fmiVersion=\"2.0\") \
+                     and FMI 3.0 (\"3.0\")"
                 ))
             }
             None => return Err("<fmiModelDescription> lacks the attribute fmiVersion".into()),
         }
+        self.fmi_version = a.req("fmiVersion")?;
         self.md.model_name = a.req("modelName")?;
-        self.guid = Some(a.req("guid")?);
+        self.guid = Some(a.req(if self.fmi3 {
+            "instantiationToken"
+        } else {
+            "guid"
+        })?);
         self.md.description = a.opt("description");
         self.md.author = a.opt("author");
         self.md.generation_tool = a.opt("generationTool").unwrap_or_default();
         Ok(())
     }
 
-    fn co_simulation(&mut self, a: &Attrs) -> Step {
+    pub(crate) fn co_simulation(&mut self, a: &Attrs) -> Step {
         self.md.model_identifier = a.req("modelIdentifier")?;
         let cs = &mut self.md.co_simulation;
         let b = |k: &str| a.bool(k).map(|v| v.unwrap_or(false));
@@ -350,7 +383,7 @@ impl State {
     }
 
     /// The element of a `<SimpleType>`.
-    fn simple_type(&mut self, t: &str, a: &Attrs) -> Step {
+    pub(crate) fn simple_type(&mut self, t: &str, a: &Attrs) -> Step {
         let Some(open) = &mut self.open_type else {
             return Ok(());
         };
@@ -404,7 +437,7 @@ impl State {
         Ok(())
     }
 
-    fn scalar_variable(&mut self, a: &Attrs) -> Step {
+    pub(crate) fn scalar_variable(&mut self, a: &Attrs) -> Step {
         let name = a.req("name")?;
         let c = a.opt("causality").unwrap_or_else(|| "local".into());
         let v = a.opt("variability").unwrap_or_else(|| "continuous".into());
@@ -445,7 +478,7 @@ impl State {
     }
 
     /// The type element of a variable, its `declaredType` resolved.
-    fn variable_type(&mut self, t: &str, a: &Attrs) -> Step {
+    pub(crate) fn variable_type(&mut self, t: &str, a: &Attrs) -> Step {
         if !matches!(t, "Real" | "Integer" | "Boolean" | "String" | "Enumeration") {
             // <Annotations> and the like: not the type.
             return Ok(());
@@ -625,6 +658,9 @@ impl ModelDescription {
             open_enum: None,
             unit: None,
             seen_root: false,
+            fmi_version: String::new(),
+            fmi3: false,
+            structure3: Vec::new(),
             structure_line: None,
         };
         let mut stack: Vec<String> = Vec::new();
@@ -664,7 +700,7 @@ impl ModelDescription {
             let opaque = matches!(
                 (parent, a.tag.as_str()),
                 ("VendorAnnotations", "Tool") | ("ScalarVariable", "Annotations")
-            );
+            ) || (s.fmi3 && a.tag == "Annotations");
             if opaque {
                 // Kept as written (a tool's annotation) or read past (a variable's):
                 // whatever they hold is not this reader's to interpret.
@@ -705,6 +741,9 @@ impl ModelDescription {
                 message: "no <fmiModelDescription> root element".into(),
             });
         }
+        if s.fmi3 {
+            s.fmi3_structure();
+        }
         let end_line = s.structure_line.unwrap_or_else(|| lines.at(xml.len()));
         if let Some((line, message)) = s.structure.check(&s.md, end_line).into_iter().next() {
             return Err(ParseError {
@@ -717,6 +756,7 @@ impl ModelDescription {
             guid: s.guid.unwrap_or_default(),
             structure: s.structure,
             variable_lines: s.variable_lines,
+            fmi_version: s.fmi_version,
         })
     }
 }

@@ -597,6 +597,21 @@ pub struct ModelDescription {
     pub default_experiment: Option<DefaultExperiment>,
     pub variables: Vec<ScalarVariable>,
     pub vendor_annotations: Vec<ToolAnnotation>,
+    /// FMI 3.0 variables of a type or shape this data model has no place for (Float32,
+    /// the 8-, 16- and 64-bit integers, Binary, Clock, arrays): kept by name so that a
+    /// system naming one is told what it is, never served.
+    pub opaque_variables: Vec<OpaqueVariable>,
+}
+
+/// An FMI 3.0 variable the project does not serve (see
+/// [`ModelDescription::opaque_variables`]).
+#[derive(Clone, PartialEq, Eq, Debug)]
+pub struct OpaqueVariable {
+    pub name: String,
+    pub value_reference: u32,
+    /// Its element (`Float32`, `Int64`, `Binary`, `Clock`, …), with `[]` for an array.
+    pub type_name: String,
+    pub causality: Causality,
 }
 
 impl ModelDescription {
@@ -622,6 +637,7 @@ impl ModelDescription {
             }),
             variables: Vec::new(),
             vendor_annotations: Vec::new(),
+            opaque_variables: Vec::new(),
         }
     }
 

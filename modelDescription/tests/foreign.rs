@@ -376,8 +376,12 @@ fn malformed_values_and_elements_name_their_line() {
         line_of("<SimpleType name=\"Label\">"),
         "the type \"Label\" is defined twice",
     );
-    let e = error_of(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""));
-    assert_error(&e, 2, "this importer reads FMI 2.0");
+    let e = error_of(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\""));
+    assert_error(
+        &e,
+        2,
+        "this reader reads FMI 2.0 (fmiVersion=\"2.0\") and FMI 3.0",
+    );
     // Not well-formed: the line of the fault.
     let e = error_of(|x| x.replace("</Settings>", "</Setting>"));
     assert_eq!(e.line, Some(line_of("</Settings>")), "{e}");
