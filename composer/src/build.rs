@@ -2,7 +2,6 @@
 //! values, the connections typed, the experiment's integer ticks.
 
 use crate::run::RunError;
-use cosim_master::fmi_slave::FmiSlave;
 use cosim_master::fmus::FmuCache;
 use cosim_master::{Component, Connection, Experiment, Kind, Master, Scheme, Slave};
 use cosim_system::System;
@@ -11,43 +10,36 @@ use cosim_system::System;
 /// values set, the connections typed, the experiment's integer ticks.
 pub fn build(system: &System, cache: &mut FmuCache, scheme: Scheme) -> Result<Master, RunError> {
     let slaves = instantiate(system, cache)?;
-    Ok(assemble(
-        system,
-        slaves
-            .into_iter()
-            .map(|s| Box::new(s) as Box<dyn Slave>)
-            .collect(),
-        scheme,
-    ))
+    Ok(assemble(system, slaves, scheme))
 }
 
 /// Every component of `system` instantiated from `cache` with its start values set, in
 /// the stepping order (the first half of [`build`]).
-pub fn instantiate(system: &System, cache: &mut FmuCache) -> Result<Vec<FmiSlave>, RunError> {
+pub fn instantiate(system: &System, cache: &mut FmuCache) -> Result<Vec<Box<dyn Slave>>, RunError> {
     let mut slaves = Vec::with_capacity(system.components.len());
     for c in &system.components {
         let fmu = cache.get(&c.fmu)?;
-        if fmu.guid() != c.guid {
+        if fmu.token() != c.guid {
             return Err(RunError::Mismatch {
                 component: c.name.clone(),
                 message: format!(
                     "{} changed since the system was checked (GUID {} now, {} then); run again",
                     c.fmu.display(),
-                    fmu.guid(),
+                    fmu.token(),
                     c.guid
                 ),
             });
         }
-        let inst = fmu
-            .instantiate(&c.name)
-            .map_err(|e| RunError::Instantiate {
+        let mut slave = fmu
+            .slave(&c.name)
+            .map_err(|message| RunError::Instantiate {
                 component: c.name.clone(),
-                message: e.to_string(),
+                message,
             })?;
-        let mut slave = FmiSlave::new(inst);
         for sv in &c.start_values {
-            Slave::set(&mut slave, sv.value_reference, &sv.value).map_err(|e| {
-                RunError::StartValue {
+            slave
+                .set(sv.value_reference, &sv.value)
+                .map_err(|e| RunError::StartValue {
                     component: c.name.clone(),
                     variable: sv.name.clone(),
                     message: format!(
@@ -55,8 +47,7 @@ pub fn instantiate(system: &System, cache: &mut FmuCache) -> Result<Vec<FmiSlave
                         e.message,
                         e.last_log.map_or(String::new(), |l| format!(" ({l})"))
                     ),
-                }
-            })?;
+                })?;
         }
         slaves.push(slave);
     }

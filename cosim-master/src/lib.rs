@@ -37,6 +37,7 @@
 //! of pythonfmu, which need libpython loaded first).
 #![forbid(unsafe_code)]
 
+pub mod fmi3_slave;
 pub mod fmi_slave;
 pub mod fmus;
 pub mod python_fmu;

@@ -26,7 +26,7 @@ const CHUNK: usize = 4096;
 
 /// What a pointer from the FMU held.
 #[derive(Clone, PartialEq, Eq, Debug)]
-pub(crate) enum ForeignStr {
+pub enum ForeignStr {
     Null,
     /// Some byte before the first NUL could not be read.
     Unreadable(usize),
@@ -42,7 +42,7 @@ impl ForeignStr {
     /// The text (invalid UTF-8 replaced), or a placeholder naming `what` the pointer was
     /// for: `<null>`, `<unreadable message pointer 0x1>`. A truncated text ends in a note
     /// saying so.
-    pub(crate) fn render(&self, what: &str) -> String {
+    pub fn render(&self, what: &str) -> String {
         match self {
             ForeignStr::Null => "<null>".into(),
             ForeignStr::Unreadable(address) => {
@@ -72,7 +72,7 @@ static VM_READV_REFUSED: AtomicBool = AtomicBool::new(false);
 
 /// Reads the string at `ptr`, which may be NULL or point anywhere, up to its NUL or
 /// `max` bytes. Never faults.
-pub(crate) fn read(ptr: *const c_char, max: usize) -> ForeignStr {
+pub fn read(ptr: *const c_char, max: usize) -> ForeignStr {
     let method = if VM_READV_REFUSED.load(Ordering::Relaxed) {
         Method::Pipe
     } else {

@@ -55,8 +55,8 @@ pub struct LogRecord {
 
 /// The latest lines.
 #[derive(Debug)]
-pub(crate) struct LogBuffer {
-    pub(crate) lines: VecDeque<LogRecord>,
+pub struct LogBuffer {
+    pub lines: VecDeque<LogRecord>,
     capacity: usize,
 }
 
@@ -65,7 +65,7 @@ pub(crate) struct LogBuffer {
 /// it is an atomic beside the lock rather than under it, and the common call, which logs
 /// nothing, takes no lock.
 #[derive(Debug)]
-pub(crate) struct LogSink {
+pub struct LogSink {
     buffer: Mutex<LogBuffer>,
     count: AtomicU64,
     /// The instance's name, to tell when the FMU passes another `instanceName`; `None`
@@ -84,21 +84,21 @@ impl LogSink {
             name,
         }
     }
-    pub(crate) fn lock(&self) -> MutexGuard<'_, LogBuffer> {
+    pub fn lock(&self) -> MutexGuard<'_, LogBuffer> {
         self.buffer.lock().unwrap_or_else(|e| e.into_inner())
     }
     #[inline]
-    pub(crate) fn mark(&self) -> u64 {
+    pub fn mark(&self) -> u64 {
         self.count.load(Ordering::Acquire)
     }
     /// The lines logged since `mark` that are still kept.
-    pub(crate) fn since(&self, mark: u64) -> Vec<LogRecord> {
+    pub fn since(&self, mark: u64) -> Vec<LogRecord> {
         let b = self.lock();
         let n = usize::try_from(self.count.load(Ordering::Acquire) - mark).unwrap_or(usize::MAX);
         let skip = b.lines.len().saturating_sub(n);
         b.lines.iter().skip(skip).cloned().collect()
     }
-    pub(crate) fn last_since(&self, mark: u64) -> Option<String> {
+    pub fn last_since(&self, mark: u64) -> Option<String> {
         let b = self.lock();
         (self.count.load(Ordering::Acquire) > mark)
             .then(|| b.lines.back().map(|r| r.message.clone()))
@@ -161,14 +161,14 @@ static NEXT_TOKEN: AtomicUsize = AtomicUsize::new(1);
 /// creation until drop. The instance keeps it until after `fmi2FreeInstance` returns,
 /// since an FMU may log while it frees.
 #[derive(Debug)]
-pub(crate) struct Registration {
+pub struct Registration {
     token: usize,
     sink: Arc<LogSink>,
 }
 
 impl Registration {
     /// A new sink for the instance `name`, keeping its latest `capacity` lines.
-    pub(crate) fn new(name: &str, capacity: usize) -> Registration {
+    pub fn new(name: &str, capacity: usize) -> Registration {
         let n = NEXT_TOKEN.fetch_add(1, Ordering::Relaxed);
         let token = TOKEN_TAG | (n & !TOKEN_TAG);
         let sink = Arc::new(LogSink::new(Some(name.to_owned()), capacity));
@@ -176,15 +176,15 @@ impl Registration {
         Registration { token, sink }
     }
     /// The `componentEnvironment` to give the FMU: the token, not an address.
-    pub(crate) fn environment(&self) -> fmi2ComponentEnvironment {
+    pub fn environment(&self) -> fmi2ComponentEnvironment {
         self.token as *mut c_void
     }
-    pub(crate) fn sink(&self) -> &LogSink {
+    pub fn sink(&self) -> &LogSink {
         &self.sink
     }
     /// Marks this instance as the one in a call on this thread, until the guard drops.
     #[inline]
-    pub(crate) fn enter_call(&self) -> InCall {
+    pub fn enter_call(&self) -> InCall {
         InCall {
             previous: IN_CALL.replace(self.token),
         }
@@ -208,7 +208,7 @@ thread_local! {
 /// one before (calls do not nest in FMI 2.0, but restoring costs nothing).
 #[derive(Debug)]
 #[must_use]
-pub(crate) struct InCall {
+pub struct InCall {
     previous: usize,
 }
 
@@ -232,7 +232,14 @@ unsafe extern "C" fn logger(
 ) {
     // Nothing may unwind into the FMU.
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        log(env as usize, instance_name, status, category, message)
+        log(
+            env as usize,
+            Some(instance_name),
+            status,
+            category,
+            message,
+            true,
+        )
     }));
 }
 
@@ -241,12 +248,16 @@ unsafe extern "C" fn logger(
 const MAX_LOGGED: usize = 64 << 10;
 
 /// The body of [`logger`]: finds the sink, reads the strings without trusting them.
-fn log(
+/// Records one line an FMU logged through environment `env`. `instance_name` is FMI
+/// 2.0's argument (FMI 3.0's callback has none: `None`); `printf`: the message is a
+/// printf format (FMI 2.0), whose `%%` reads as `%`, not text as it is (FMI 3.0).
+pub fn log(
     env: usize,
-    instance_name: fmi2String,
+    instance_name: Option<fmi2String>,
     status: fmi2Status,
     category: fmi2String,
     message: fmi2String,
+    printf: bool,
 ) {
     let (sink, foreign_environment) = {
         let registry = registry();
@@ -258,20 +269,20 @@ fn log(
     let sink: &LogSink = sink.as_deref().unwrap_or(&UNCLAIMED);
     let category = foreign_str::read(category, MAX_LOGGED).render("category");
     let (message, has_printf_directive) = match foreign_str::read(message, MAX_LOGGED) {
-        text @ ForeignStr::Text { .. } => {
+        text @ ForeignStr::Text { .. } if printf => {
             let format = text.render("message");
             let directive = format.replace("%%", "").contains('%');
             (format.replace("%%", "%"), directive)
         }
         other => (other.render("message"), false),
     };
-    let instance_name = match foreign_str::read(instance_name, MAX_LOGGED) {
+    let instance_name = instance_name.and_then(|p| match foreign_str::read(p, MAX_LOGGED) {
         ForeignStr::Text {
             ref bytes,
             truncated: false,
         } if sink.name.as_deref().map(str::as_bytes) == Some(bytes.as_slice()) => None,
         other => Some(other.render("instanceName")),
-    };
+    });
     sink.push(LogRecord {
         status,
         category,

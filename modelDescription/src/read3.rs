@@ -91,7 +91,7 @@ impl State {
                     "<ModelVariables> holds <{t}>, which is not an FMI 3.0 variable element"
                 )),
             },
-            (var, "Start") if var == "String" => {
+            ("String", "Start") => {
                 if let Some(ScalarVariable {
                     kind: VarKind::String { start },
                     ..

@@ -130,7 +130,20 @@ fn ring_overhead(
     reps: u64,
 ) -> Overhead {
     let n = sys.components.len();
-    let slaves = composer::build::instantiate(sys, cache).unwrap();
+    // FMI 2.0 slaves made here (not by composer::build::instantiate, which hands out
+    // trait objects), so that the peer can reach their raw instances.
+    let slaves: Vec<cosim_master::fmi_slave::FmiSlave> = sys
+        .components
+        .iter()
+        .map(|c| {
+            let fmu = cache.get(&c.fmu).unwrap().fmi2().expect("FMI 2.0").clone();
+            let mut s = cosim_master::fmi_slave::FmiSlave::new(fmu.instantiate(&c.name).unwrap());
+            for sv in &c.start_values {
+                cosim_master::Slave::set(&mut s, sv.value_reference, &sv.value).unwrap();
+            }
+            s
+        })
+        .collect();
     // The peer's handles on the same instances: the FMU (its function table) and the raw
     // component, valid while the master owns the instances.
     let raw: Vec<(Fmu, fmi2Component)> = slaves
