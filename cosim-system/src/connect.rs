@@ -119,7 +119,8 @@ fn end<'a>(
                     "connect the inputs and outputs of {}",
                     md.model_name
                 ))
-                .maybe_hint(suggest(&r.variable.name, ports)),
+                .maybe_hint(suggest(&r.variable.name, ports))
+                .maybe_hint(md.unserved(&r.variable.name)),
             );
             None
         }

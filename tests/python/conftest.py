@@ -105,6 +105,16 @@ def foreign_fmus(tmp_path_factory) -> dict:
 
 
 @pytest.fixture(scope="session")
+def foreign_fmi3_fmus(tmp_path_factory) -> dict:
+    """The hand-written FMI 3.0 C FMUs of tests/foreign-fmus-fmi3/, built as
+    `foreign_fmus` builds the FMI 2.0 ones."""
+    import foreign_fmus as builder
+
+    return builder.build_all(tmp_path_factory.mktemp("foreign_fmi3_fmus"),
+                             sources=builder.SOURCES_FMI3)
+
+
+@pytest.fixture(scope="session")
 def foreign_fmu_dir(foreign_fmus) -> pathlib.Path:
     """The folder of the built foreign FMUs (an `--fmu-path`)."""
     return next(iter(foreign_fmus.values())).parent

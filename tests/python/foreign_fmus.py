@@ -10,6 +10,10 @@ capabilities none of them has). `build_all(dest)` compiles every folder with
 `cc -shared -fPIC -O2 -I tests/foreign-fmus -o <modelIdentifier>.so *.c
 tests/foreign-fmus/*.c` and zips modelDescription.xml and
 binaries/linux64/<modelIdentifier>.so into dest/<modelIdentifier>.fmu.
+
+tests/foreign-fmus-fmi3/ holds the FMI 3.0 ones (`SOURCES_FMI3`): each folder one
+self-contained C file with its own FMI 3.0 types and all 75 functions, zipped with
+binaries/x86_64-linux/ (the platform follows the modelDescription's fmiVersion).
 """
 
 import pathlib
@@ -19,7 +23,13 @@ import subprocess
 import zipfile
 
 SOURCES = pathlib.Path(__file__).resolve().parents[1] / "foreign-fmus"
-PLATFORM = "linux64"
+SOURCES_FMI3 = pathlib.Path(__file__).resolve().parents[1] / "foreign-fmus-fmi3"
+
+
+def platform(folder: pathlib.Path) -> str:
+    """The binaries folder of the FMU's standard: linux64 (FMI 2.0), x86_64-linux (3.0)."""
+    text = (folder / "modelDescription.xml").read_text()
+    return "x86_64-linux" if re.search(r'fmiVersion="3\.', text) else "linux64"
 
 
 def model_identifier(folder: pathlib.Path) -> str:
@@ -57,15 +67,16 @@ def build(folder: pathlib.Path, dest: pathlib.Path, cc: str = "cc") -> pathlib.P
     fmu = dest / f"{mid}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(folder / "modelDescription.xml", "modelDescription.xml")
-        z.write(lib, f"binaries/{PLATFORM}/{mid}.so")
+        z.write(lib, f"binaries/{platform(folder)}/{mid}.so")
     return fmu
 
 
-def build_all(dest: pathlib.Path, cc: str = "cc") -> dict:
-    """Every FMU of tests/foreign-fmus/ built into `dest`: {modelIdentifier: path}."""
+def build_all(dest: pathlib.Path, cc: str = "cc", sources: pathlib.Path = SOURCES) -> dict:
+    """Every FMU of `sources` (tests/foreign-fmus/) built into `dest`: {modelIdentifier:
+    path}."""
     dest.mkdir(parents=True, exist_ok=True)
     built = {}
-    for folder in folders():
+    for folder in folders(sources):
         fmu = build(folder, dest, cc)
         built[fmu.stem] = fmu
     # The build folder is not an FMU folder: keep `dest` a clean FMU path.
