@@ -71,7 +71,9 @@ pub fn columns(system: &System, record: &[String]) -> Result<Vec<Column>, RunErr
                         md.variables.iter().map(|v| v.name.as_str())
                     )
                     .map_or(String::new(), |s| format!("; did you mean `{s}`?"))
-                    + &md.unserved(var).map_or(String::new(), |why| format!(": {why}"))
+                        + &md
+                            .unserved(var)
+                            .map_or(String::new(), |why| format!(": {why}"))
                 ),
             })?;
             Ok(column(ci, v))

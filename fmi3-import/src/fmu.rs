@@ -105,12 +105,18 @@ impl Fmu {
 
     /// Creates an instance named `name` (logging off).
     pub fn instantiate(&self, name: &str) -> Result<Instance> {
-        Instance::new(self.clone(), name, false)
+        Instance::new(self.clone(), name, false, None)
     }
 
-    /// Creates an instance with debug logging on or off.
-    pub fn instantiate_logging(&self, name: &str, logging_on: bool) -> Result<Instance> {
-        Instance::new(self.clone(), name, logging_on)
+    /// Creates an instance with debug logging on or off, passing `token` instead of the
+    /// modelDescription's instantiationToken if given (a test of the FMU's check).
+    pub fn instantiate_with(
+        &self,
+        name: &str,
+        logging_on: bool,
+        token: Option<&str>,
+    ) -> Result<Instance> {
+        Instance::new(self.clone(), name, logging_on, token)
     }
 
     pub fn model_description(&self) -> &ModelDescription {

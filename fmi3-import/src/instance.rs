@@ -62,6 +62,13 @@ pub struct FmuState {
     state: fmi3FMUState,
 }
 
+impl FmuState {
+    /// The raw pointer (for deliberately illegal calls in tests).
+    pub fn as_raw(&self) -> fmi3FMUState {
+        self.state
+    }
+}
+
 /// How an fmi3DoStep that did not fail ended.
 #[derive(Clone, Copy, PartialEq, Debug)]
 pub struct Stepped {
@@ -118,10 +125,19 @@ macro_rules! numeric_calls {
 }
 
 impl Instance {
-    pub(crate) fn new(fmu: Fmu, name: &str, logging_on: bool) -> Result<Instance> {
+    pub(crate) fn new(
+        fmu: Fmu,
+        name: &str,
+        logging_on: bool,
+        token: Option<&str>,
+    ) -> Result<Instance> {
         const CALL: &str = "fmi3InstantiateCoSimulation";
         let c_name = c_string(CALL, "instanceName", name)?;
-        let token = c_string(CALL, "instantiationToken", fmu.instantiation_token())?;
+        let token = c_string(
+            CALL,
+            "instantiationToken",
+            token.unwrap_or(fmu.instantiation_token()),
+        )?;
         let resources = c_string(CALL, "resourcePath", fmu.resource_path())?;
         let log = Registration::new(name, LOG_CAPACITY);
         let in_call = log.enter_call();
@@ -182,6 +198,10 @@ impl Instance {
 
     pub fn name(&self) -> &str {
         &self.name
+    }
+    /// The raw instance (for deliberately illegal calls in tests).
+    pub fn raw(&self) -> fmi3Instance {
+        self.c
     }
     pub fn fmu(&self) -> &Fmu {
         &self.fmu
@@ -374,6 +394,14 @@ impl Instance {
             });
         }
         Ok(FmuState { state })
+    }
+
+    /// `fmi3GetFMUState` into a state this instance handed out (the FMU reuses it).
+    pub fn update_fmu_state(&self, state: &mut FmuState) -> Result<Status> {
+        // SAFETY: a live instance; the slot holds a state it handed out.
+        self.call("fmi3GetFMUState", |f, c| unsafe {
+            (f.get_fmu_state)(c, &mut state.state)
+        })
     }
 
     /// `fmi3SetFMUState`.

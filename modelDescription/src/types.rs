@@ -654,13 +654,16 @@ impl ModelDescription {
     /// Why `name` is not among the variables although the FMU declares it: an FMI 3.0
     /// variable of a type or shape that is not served ([`Self::opaque_variables`]).
     pub fn unserved(&self, name: &str) -> Option<String> {
-        self.opaque_variables.iter().find(|v| v.name == name).map(|v| {
-            format!(
-                "`{name}` is an FMI 3.0 {} variable, which is not served here (Float64, \
+        self.opaque_variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| {
+                format!(
+                    "`{name}` is an FMI 3.0 {} variable, which is not served here (Float64, \
                  Int32, Boolean, String and Enumeration scalars are)",
-                v.type_name
-            )
-        })
+                    v.type_name
+                )
+            })
     }
 
     /// The enumeration type with this name.

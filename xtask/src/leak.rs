@@ -167,10 +167,21 @@ pub fn run(root: &Path, args: &Args) -> Result<()> {
             .find(|p| p.model == stem)
             .unwrap_or(&DEFAULT_PLAN)
     };
+    // The FMI 3.0 archive of a model has its stem, in target/fmu/fmi3/.
     let model = |fmu: &Path| {
-        fmu.file_stem()
+        let stem = fmu
+            .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default()
+            .unwrap_or_default();
+        let fmi3 = fmu
+            .parent()
+            .and_then(|p| p.file_name())
+            .is_some_and(|n| n == "fmi3");
+        if fmi3 {
+            format!("{stem}.fmi3")
+        } else {
+            stem
+        }
     };
     let mut failures = Vec::new();
 
@@ -277,14 +288,18 @@ pub fn run(root: &Path, args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// `target/fmu/*.fmu` as they are (`--no-build`).
+/// `target/fmu/*.fmu` and `target/fmu/fmi3/*.fmu` as they are (`--no-build`).
 fn packaged_fmus(root: &Path) -> Result<Vec<PathBuf>> {
     let dir = root.join("target").join("fmu");
-    let mut fmus: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .with_context(|| format!("reading {} (run `cargo xtask fmu` first)", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "fmu"))
-        .collect();
+    let mut fmus = Vec::new();
+    for d in [dir.clone(), dir.join("fmi3")] {
+        fmus.extend(
+            std::fs::read_dir(&d)
+                .with_context(|| format!("reading {} (run `cargo xtask fmu` first)", d.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "fmu")),
+        );
+    }
     fmus.sort();
     if fmus.is_empty() {
         bail!("no .fmu in {}: run `cargo xtask fmu` first", dir.display());

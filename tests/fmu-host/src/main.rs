@@ -1,6 +1,8 @@
 //! `fmu-host`: runs many instance lifecycles of an FMU, for `cargo xtask leak-check`. A
 //! thin binary over `fmi2-import`, which loads the FMU the way fmpy does (extract the
-//! archive, `dlopen` `binaries/linux64/<id>.so`, resolve all 34 functions).
+//! archive, `dlopen` `binaries/linux64/<id>.so`, resolve all 34 functions), and over
+//! `fmi3-import` for an FMI 3.0 archive (`binaries/x86_64-linux/`, all 75 functions; the
+//! same cycle in FMI 3.0's calls, see `cycle3`).
 //!
 //! ```text
 //! fmu-host <FMU.fmu> [--cycles N] [--steps S] [--warmup W] [--reloads R]
@@ -40,7 +42,32 @@ use std::sync::Arc;
 use std::time::Instant;
 
 mod cycle;
+mod cycle3;
 mod info;
+
+/// The cycles of one FMU, of either standard.
+trait Cycles {
+    fn cycle(&mut self, steps: u64, tally: &mut cycle::Tally) -> Result<()>;
+    fn error_paths(&mut self, tally: &mut cycle::Tally) -> Result<()>;
+}
+
+impl Cycles for cycle::Host<'_> {
+    fn cycle(&mut self, steps: u64, tally: &mut cycle::Tally) -> Result<()> {
+        cycle::Host::cycle(self, steps, tally)
+    }
+    fn error_paths(&mut self, tally: &mut cycle::Tally) -> Result<()> {
+        cycle::Host::error_paths(self, tally)
+    }
+}
+
+impl Cycles for cycle3::Host3<'_> {
+    fn cycle(&mut self, steps: u64, tally: &mut cycle::Tally) -> Result<()> {
+        cycle3::Host3::cycle(self, steps, tally)
+    }
+    fn error_paths(&mut self, tally: &mut cycle::Tally) -> Result<()> {
+        cycle3::Host3::error_paths(self, tally)
+    }
+}
 
 #[derive(Debug)]
 struct Args {
@@ -166,7 +193,12 @@ fn run() -> Result<()> {
         return Ok(());
     }
     let args = parse_args()?;
-    let archive = Arc::new(Archive::extract(&args.fmu)?);
+    let archive = match Archive::extract(&args.fmu) {
+        Err(fmi2_import::Error::FmiVersion { found, .. }) if found.starts_with("3.") => {
+            return run3(&args)
+        }
+        r => Arc::new(r?),
+    };
     let info = info::read(archive.model_description())
         .with_context(|| format!("reading {}", args.fmu.display()))?;
     let name = info.model_name.clone();
@@ -211,6 +243,38 @@ fn run() -> Result<()> {
         bail!("{name}: fmi2GetVersion = {version:?}, fmi2GetTypesPlatform = {platform:?}; expected \"2.0\" and \"default\"");
     }
     let mut host = cycle::Host::new(fmu, &info);
+    measured(&args, &name, &info, &mut host)
+}
+
+/// An FMI 3.0 archive: `--reloads` opens it afresh each time, then the measured cycles.
+fn run3(args: &Args) -> Result<()> {
+    let open = || {
+        fmi3_import::Fmu::open(&args.fmu).with_context(|| format!("opening {}", args.fmu.display()))
+    };
+    let fmu = open()?;
+    let info = info::read(fmu.model_description())
+        .with_context(|| format!("reading {}", args.fmu.display()))?;
+    let name = format!("{} (FMI 3.0)", info.model_name);
+    for r in 0..args.reloads {
+        let mut tally = cycle::Tally::default();
+        let mut host = cycle3::Host3::new(open()?, &info);
+        host.cycle(args.steps, &mut tally)
+            .with_context(|| format!("{name}: reload {r}"))?;
+        host.error_paths(&mut tally)
+            .with_context(|| format!("{name}: reload {r}, error paths"))?;
+    }
+    if args.reloads > 0 {
+        println!(
+            "fmu-host: {name}: {} × (open, cycle, close) passed",
+            args.reloads
+        );
+    }
+    let mut host = cycle3::Host3::new(fmu, &info);
+    measured(args, &name, &info, &mut host)
+}
+
+/// `args.cycles` cycles with the heap and the resident set measured after the warm-up.
+fn measured(args: &Args, name: &str, info: &info::FmuInfo, host: &mut dyn Cycles) -> Result<()> {
     let mut tally = cycle::Tally::default();
     let start = Instant::now();
     let mut after_warmup = None;
@@ -288,7 +352,6 @@ fn run() -> Result<()> {
             );
         }
     }
-    drop(host);
     Ok(())
 }
 
