@@ -99,10 +99,13 @@ fn check_slot<M: Model>(
             "the argument {slot:p} is an FMU state itself, not the address of an {} \
              variable: pass &state to {fname}{}",
             inst.api.fmu_state_type(),
-            if fname.starts_with("fmi2Free") || fname.starts_with("fmi3Free") {
-                " (the state stays allocated until the instance is freed)"
+            if fname.contains("Free") {
+                format!(
+                    " (the state stays allocated until {}FreeInstance)",
+                    inst.api.prefix()
+                )
             } else {
-                ""
+                String::new()
             }
         )));
     }
