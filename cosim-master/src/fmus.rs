@@ -70,12 +70,14 @@ impl FmuCache {
             path: path.to_owned(),
             message,
         };
+        // The standard decides the importer before anything is extracted.
+        let version = fmu_archive::fmi_version(path, &fmu_archive::Limits::DEFAULT);
+        if version.as_deref().is_some_and(|v| v.starts_with("3.")) {
+            let fmu = open3(path).map_err(load)?;
+            self.fmus.insert(path.to_owned(), fmu.clone());
+            return Ok(fmu);
+        }
         let fmu = match Fmu::open(path) {
-            Err(fmi2_import::Error::FmiVersion { found, .. }) if found.starts_with("3.") => {
-                let fmu = open3(path).map_err(load)?;
-                self.fmus.insert(path.to_owned(), fmu.clone());
-                return Ok(fmu);
-            }
             // A binary that uses libpython without linking it (pythonfmu's): load the
             // interpreter's library globally and try once more.
             Err(fmi2_import::Error::NeedsLibpython { message, .. }) => {

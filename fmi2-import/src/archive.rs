@@ -109,7 +109,7 @@ impl Archive {
 
 /// Parses modelDescription.xml: FMI 2.0 and Co-Simulation, or an error saying which.
 pub(crate) fn parse(origin: &Path, xml: &str) -> Result<(ModelDescription, String)> {
-    let found = fmi_version(xml).unwrap_or_default();
+    let found = fmu_archive::fmi_version_attribute(xml).unwrap_or_default();
     if found != "2.0" {
         return Err(Error::FmiVersion {
             path: origin.to_path_buf(),
@@ -127,15 +127,6 @@ pub(crate) fn parse(origin: &Path, xml: &str) -> Result<(ModelDescription, Strin
         });
     }
     Ok((parsed.description, parsed.guid))
-}
-
-/// The `fmiVersion` attribute, found without parsing the document.
-fn fmi_version(xml: &str) -> Option<String> {
-    let rest = &xml[xml.find("fmiVersion")? + "fmiVersion".len()..];
-    let rest = rest.trim_start().strip_prefix('=')?.trim_start();
-    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
-    let value = &rest[1..];
-    Some(value[..value.find(quote)?].to_owned())
 }
 
 /// At most 40 entry names, then how many more.
@@ -176,14 +167,19 @@ mod tests {
     #[test]
     fn versions_and_uris() {
         assert_eq!(
-            fmi_version("<fmiModelDescription fmiVersion=\"2.0\" x=\"y\">").as_deref(),
+            fmu_archive::fmi_version_attribute("<fmiModelDescription fmiVersion=\"2.0\" x=\"y\">")
+                .as_deref(),
             Some("2.0")
         );
         assert_eq!(
-            fmi_version("<fmiModelDescription fmiVersion = '3.0'>").as_deref(),
+            fmu_archive::fmi_version_attribute("<fmiModelDescription fmiVersion = '3.0'>")
+                .as_deref(),
             Some("3.0")
         );
-        assert_eq!(fmi_version("<fmiModelDescription>"), None);
+        assert_eq!(
+            fmu_archive::fmi_version_attribute("<fmiModelDescription>"),
+            None
+        );
         assert_eq!(
             file_uri(Path::new("/tmp/a b/résumé")),
             "file:///tmp/a%20b/r%C3%A9sum%C3%A9/"

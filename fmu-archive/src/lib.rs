@@ -100,6 +100,28 @@ pub fn copy_limited(
     }
 }
 
+/// The `fmiVersion` of the archive's `modelDescription.xml`, read without unpacking the
+/// rest (to choose the importer before extracting): `None` if the archive or the entry
+/// cannot be read, or it has no such attribute. The XML is read up to
+/// `limits.max_xml_bytes`.
+pub fn fmi_version(fmu: &Path, limits: &Limits) -> Option<String> {
+    let file = std::fs::File::open(fmu).ok()?;
+    let mut zip = zip::ZipArchive::new(file).ok()?;
+    let mut entry = zip.by_name("modelDescription.xml").ok()?;
+    let mut bytes = Vec::new();
+    copy_limited(&mut entry, &mut bytes, limits.max_xml_bytes).ok()??;
+    fmi_version_attribute(&String::from_utf8_lossy(&bytes))
+}
+
+/// The `fmiVersion` attribute of a modelDescription's text, found without parsing it.
+pub fn fmi_version_attribute(xml: &str) -> Option<String> {
+    let rest = &xml[xml.find("fmiVersion")? + "fmiVersion".len()..];
+    let rest = rest.trim_start().strip_prefix('=')?.trim_start();
+    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let value = &rest[1..];
+    Some(value[..value.find(quote)?].to_owned())
+}
+
 /// Unpacks the zip archive `fmu` (an FMU, or an SSP) into a private temporary folder
 /// (mode 0700, removed when dropped), refusing entries that would land outside it
 /// (absolute, `..`, symbolic links) and archives beyond `limits`; returns the folder and

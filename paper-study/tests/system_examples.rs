@@ -44,7 +44,7 @@ fn every_example_resolves_without_error_or_warning() {
         .filter(|p| p.extension().is_some_and(|e| e == "mo"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 13, "{names:?}");
+    assert_eq!(names.len(), 14, "{names:?}");
     for path in &names {
         let s = load(path, &golden()).unwrap_or_else(|d| panic!("{}:\n{d}", path.display()));
         assert!(s.warnings.is_empty(), "{}:\n{}", path.display(), s.warnings);

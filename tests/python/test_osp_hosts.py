@@ -29,7 +29,9 @@ except (ImportError, OSError) as e:  # ecospy's library needs libtbb.so.12
     pytest.fail(f"libcosimpy or ecospy is not usable ({e}): `cargo xtask test` installs "
                 f"them in .venv and Debian's libtbb12", pytrace=False)
 
-EXAMPLES = sorted(p.stem for p in (pathlib.Path(__file__).parents[2] / "examples").glob("*.mo"))
+# libcosim 0.11 and Ecos 0.7 load FMI 2.0 FMUs only: the FMI 3.0 example is not theirs.
+EXAMPLES = sorted(p.stem for p in (pathlib.Path(__file__).parents[2] / "examples").glob("*.mo")
+                  if not p.stem.endswith("_FMI3"))
 # The communication steps of every example's run (its own stop time is 1-30 ms).
 EXAMPLE_STEPS = 2000
 # (system, seed, stop time): one drop that triggers in each; the 2D drop is still

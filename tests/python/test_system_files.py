@@ -32,7 +32,7 @@ def assert_genuine(source, name):
 
 def test_every_example_is_modelica(project_root):
     files = system_files(project_root)
-    assert len(files) == 13, files
+    assert len(files) == 14, files
     for path in files:
         assert_genuine(path.read_text(), path.name)
 
