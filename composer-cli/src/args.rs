@@ -5,7 +5,7 @@ use clap::{Args, Parser, Subcommand};
 use cli_support::finite;
 use std::path::PathBuf;
 
-/// Co-simulates systems of FMI 2.0 Co-Simulation FMUs described in Modelica: the
+/// Co-simulates systems of FMI 2.0 and 3.0 Co-Simulation FMUs described in Modelica: the
 /// atom-cavity plant and its feedback controller, or any other FMUs
 #[derive(Debug, Parser)]
 #[command(name = "composer", version, propagate_version = true)]
