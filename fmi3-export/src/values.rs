@@ -1,10 +1,9 @@
 //! The FMI 3.0 value types over fmi2-export's generic get and set: what differs per
 //! type is the C element, the variable kinds it serves and the names of its calls.
 
-use fmi2_export::core::{c_string, kind, str_arg, FmiType, Instance, Value};
+use fmi2_export::core::{kind, FmiType, Instance, Value};
 use fmi2_export::variables::Variable;
 use fmi2_export::{Model, ModelError};
-use fmi3_sys::fmi3String;
 use std::borrow::Cow;
 use std::cell::RefCell;
 use std::ffi::CString;
@@ -101,40 +100,8 @@ unserved! {
     Clock: u8, "fmi3GetClock", "fmi3SetClock";
 }
 
-/// Strings returned by fmi3GetString stay valid until the next fmi3GetString.
+/// `fmi3GetString` / `fmi3SetString`.
 #[derive(Debug)]
 pub enum Str {}
 
-impl FmiType for Str {
-    type C = fmi3String;
-    type Staged = String;
-    const GET: &'static str = "fmi3GetString";
-    const SET: &'static str = "fmi3SetString";
-    const KINDS: u8 = kind::STRING;
-    const KEEPS_RESULTS: bool = true;
-    fn read<M: Model>(
-        inst: &Instance<M>,
-        row: &Variable<M>,
-        keep: &RefCell<Vec<CString>>,
-    ) -> Result<fmi3String, ModelError> {
-        let s = c_string(&inst.read_string(row)?);
-        // The bytes stay where they are when the CString moves into the instance.
-        let p = s.as_ptr();
-        keep.borrow_mut().push(s);
-        Ok(p)
-    }
-    unsafe fn stage(values: &[fmi3String]) -> Cow<'_, [String]> {
-        values
-            .iter()
-            // SAFETY: NUL-terminated strings or null, per the contract.
-            .map(|p| {
-                unsafe { str_arg(*p) }
-                    .map(Cow::into_owned)
-                    .unwrap_or_default()
-            })
-            .collect()
-    }
-    fn value(x: &String) -> Value<'_> {
-        Value::String(x)
-    }
-}
+fmi2_export::__string_type!(Str, "fmi3GetString", "fmi3SetString");

@@ -115,6 +115,14 @@ impl VarKind {
         }
     }
 
+    /// The 1-based index of the variable a Real is the derivative of.
+    pub fn derivative(&self) -> Option<u32> {
+        match self {
+            VarKind::Real { derivative, .. } => *derivative,
+            _ => None,
+        }
+    }
+
     /// Whether a start value is given.
     pub fn has_start(&self) -> bool {
         match self {

@@ -206,76 +206,12 @@ impl ModelDescription {
                 .opt("initial", v.initial.map(Initial::as_str));
             x.push_str(">\n      <");
             x.push_str(v.kind.type_name());
-            let mut a = Attrs(&mut x);
-            match &v.kind {
-                VarKind::Real {
-                    unit,
-                    min,
-                    max,
-                    nominal,
-                    start,
-                    quantity,
-                    display_unit,
-                    relative_quantity,
-                    unbounded,
-                    derivative,
-                    reinit,
-                } => {
-                    a.opt("declaredType", v.declared_type.as_deref())
-                        .opt("quantity", quantity.as_deref())
-                        .opt("unit", unit.as_deref())
-                        .opt("displayUnit", display_unit.as_deref());
-                    // Explicit when a declared type could say otherwise.
-                    let typed = v.declared_type.is_some();
-                    if *relative_quantity || typed {
-                        a.b("relativeQuantity", *relative_quantity);
-                    }
-                    a.f("min", *min).f("max", *max).f("nominal", *nominal);
-                    if *unbounded || typed {
-                        a.b("unbounded", *unbounded);
-                    }
-                    a.f("start", *start)
-                        .opt("derivative", derivative.map(|d| d.to_string()).as_deref());
-                    if *reinit {
-                        a.b("reinit", true);
-                    }
-                }
-                VarKind::Integer {
-                    min,
-                    max,
-                    start,
-                    quantity,
-                } => {
-                    a.opt("declaredType", v.declared_type.as_deref())
-                        .opt("quantity", quantity.as_deref())
-                        .i("min", *min)
-                        .i("max", *max)
-                        .i("start", *start);
-                }
-                VarKind::Boolean { start } => {
-                    a.opt("declaredType", v.declared_type.as_deref());
-                    if let Some(s) = start {
-                        a.b("start", *s);
-                    }
-                }
-                VarKind::Enumeration {
-                    type_name,
-                    start,
-                    quantity,
-                    min,
-                    max,
-                } => {
-                    a.s("declaredType", type_name)
-                        .opt("quantity", quantity.as_deref())
-                        .i("min", *min)
-                        .i("max", *max)
-                        .i("start", *start);
-                }
-                VarKind::String { start } => {
-                    a.opt("declaredType", v.declared_type.as_deref())
-                        .opt("start", start.as_deref());
-                }
-            }
+            kind_attrs(
+                &mut Attrs(&mut x),
+                v,
+                v.kind.derivative().map(|d| d.to_string()),
+                true,
+            );
             x.push_str("/>\n    </ScalarVariable>\n");
         }
         x.push_str("  </ModelVariables>\n");
@@ -297,6 +233,89 @@ impl ModelDescription {
         }
         x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
         x
+    }
+}
+
+/// The type-specific attributes of a variable, the same in FMI 2.0 (on its type element)
+/// and FMI 3.0 (on its one element): `derivative_ref` is what `derivative` says (FMI 2.0:
+/// an index, 3.0: a value reference); `string_start`: a String's start is an attribute
+/// (FMI 2.0), not a `<Start>` child (3.0).
+pub(crate) fn kind_attrs(
+    a: &mut Attrs,
+    v: &ScalarVariable,
+    derivative_ref: Option<String>,
+    string_start: bool,
+) {
+    match &v.kind {
+        VarKind::Real {
+            unit,
+            min,
+            max,
+            nominal,
+            start,
+            quantity,
+            display_unit,
+            relative_quantity,
+            unbounded,
+            reinit,
+            ..
+        } => {
+            a.opt("declaredType", v.declared_type.as_deref())
+                .opt("quantity", quantity.as_deref())
+                .opt("unit", unit.as_deref())
+                .opt("displayUnit", display_unit.as_deref());
+            // Explicit when a declared type could say otherwise.
+            let typed = v.declared_type.is_some();
+            if *relative_quantity || typed {
+                a.b("relativeQuantity", *relative_quantity);
+            }
+            a.f("min", *min).f("max", *max).f("nominal", *nominal);
+            if *unbounded || typed {
+                a.b("unbounded", *unbounded);
+            }
+            a.f("start", *start)
+                .opt("derivative", derivative_ref.as_deref());
+            if *reinit {
+                a.b("reinit", true);
+            }
+        }
+        VarKind::Integer {
+            min,
+            max,
+            start,
+            quantity,
+        } => {
+            a.opt("declaredType", v.declared_type.as_deref())
+                .opt("quantity", quantity.as_deref())
+                .i("min", *min)
+                .i("max", *max)
+                .i("start", *start);
+        }
+        VarKind::Boolean { start } => {
+            a.opt("declaredType", v.declared_type.as_deref());
+            if let Some(s) = start {
+                a.b("start", *s);
+            }
+        }
+        VarKind::Enumeration {
+            type_name,
+            start,
+            quantity,
+            min,
+            max,
+        } => {
+            a.s("declaredType", type_name)
+                .opt("quantity", quantity.as_deref())
+                .i("min", *min)
+                .i("max", *max)
+                .i("start", *start);
+        }
+        VarKind::String { start } => {
+            a.opt("declaredType", v.declared_type.as_deref());
+            if string_start {
+                a.opt("start", start.as_deref());
+            }
+        }
     }
 }
 

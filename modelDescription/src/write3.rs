@@ -11,7 +11,7 @@
 
 use crate::guid::{fnv1a_128, format_guid};
 use crate::types::*;
-use crate::write::{write_log_categories_and_experiment, write_units, Attrs};
+use crate::write::{kind_attrs, write_log_categories_and_experiment, write_units, Attrs};
 use std::fmt::Write;
 
 impl VarKind {
@@ -182,79 +182,16 @@ impl ModelDescription {
                 .s("causality", v.causality.as_str())
                 .s("variability", v.variability.as_str())
                 .opt("initial", v.initial.map(Initial::as_str));
-            let mut string_start = None;
-            match &v.kind {
-                VarKind::Real {
-                    unit,
-                    min,
-                    max,
-                    nominal,
-                    start,
-                    quantity,
-                    display_unit,
-                    relative_quantity,
-                    unbounded,
-                    derivative,
-                    reinit,
-                } => {
-                    a.opt("declaredType", v.declared_type.as_deref())
-                        .opt("quantity", quantity.as_deref())
-                        .opt("unit", unit.as_deref())
-                        .opt("displayUnit", display_unit.as_deref());
-                    let typed = v.declared_type.is_some();
-                    if *relative_quantity || typed {
-                        a.b("relativeQuantity", *relative_quantity);
-                    }
-                    if *unbounded || typed {
-                        a.b("unbounded", *unbounded);
-                    }
-                    a.f("min", *min).f("max", *max).f("nominal", *nominal);
-                    a.f("start", *start);
-                    // FMI 3.0 names the state by its value reference, not its index.
-                    if let Some(d) = derivative {
-                        let vr = self.variables[*d as usize - 1].value_reference;
-                        a.s("derivative", &vr.to_string());
-                    }
-                    if *reinit {
-                        a.b("reinit", true);
-                    }
-                }
-                VarKind::Integer {
-                    min,
-                    max,
-                    start,
-                    quantity,
-                } => {
-                    a.opt("declaredType", v.declared_type.as_deref())
-                        .opt("quantity", quantity.as_deref())
-                        .i("min", *min)
-                        .i("max", *max)
-                        .i("start", *start);
-                }
-                VarKind::Boolean { start } => {
-                    a.opt("declaredType", v.declared_type.as_deref());
-                    if let Some(s) = start {
-                        a.b("start", *s);
-                    }
-                }
-                VarKind::Enumeration {
-                    type_name,
-                    start,
-                    quantity,
-                    min,
-                    max,
-                } => {
-                    a.s("declaredType", type_name)
-                        .opt("quantity", quantity.as_deref())
-                        .i("min", *min)
-                        .i("max", *max)
-                        .i("start", *start);
-                }
-                VarKind::String { start } => {
-                    a.opt("declaredType", v.declared_type.as_deref());
-                    string_start = start.as_deref();
-                }
-            }
+            // FMI 3.0 names the state by its value reference, not its index.
+            let derivative = v
+                .kind
+                .derivative()
+                .map(|d| self.variables[d as usize - 1].value_reference.to_string());
+            kind_attrs(&mut a, v, derivative, false);
+            let string_start = match &v.kind {
+                VarKind::String { start } => start.as_deref(),
+                _ => None,
+            };
             match string_start {
                 None => x.push_str("/>\n"),
                 Some(s) => {

@@ -2,12 +2,12 @@
 //! What differs between the types (the C element type, the accepted variable kinds, the
 //! conversion) is an [`FmiType`] implementation.
 
-use super::args::{null_args, slice_arg, slice_mut_arg, str_arg};
+use super::args::{null_args, slice_arg, slice_mut_arg};
 use super::guard::guarded;
-use crate::instance::{c_string, kind, mask, Instance, Value};
+use crate::instance::{kind, mask, Instance, Value};
 use crate::model::{Model, ModelError};
 use crate::variables::Variable;
-use fmi2_sys::{fmi2Component, fmi2Status, fmi2String, fmi2ValueReference};
+use fmi2_sys::{fmi2Component, fmi2Status, fmi2ValueReference};
 use std::borrow::Cow;
 use std::cell::RefCell;
 use std::ffi::{c_int, CString};
@@ -85,40 +85,52 @@ numeric! {
         value(x) Value::Boolean(*x != 0);
 }
 
-/// Strings returned by fmi2GetString stay valid until the next fmi2GetString.
-impl FmiType for Str {
-    type C = fmi2String;
-    type Staged = String;
-    const GET: &'static str = "fmi2GetString";
-    const SET: &'static str = "fmi2SetString";
-    const KINDS: u8 = kind::STRING;
-    const KEEPS_RESULTS: bool = true;
-    fn read<M: Model>(
-        inst: &Instance<M>,
-        row: &Variable<M>,
-        keep: &RefCell<Vec<CString>>,
-    ) -> Result<fmi2String, ModelError> {
-        let s = c_string(&inst.read_string(row)?);
-        // The bytes stay where they are when the CString moves into the instance.
-        let p = s.as_ptr();
-        keep.borrow_mut().push(s);
-        Ok(p)
-    }
-    unsafe fn stage(values: &[fmi2String]) -> Cow<'_, [String]> {
-        values
-            .iter()
-            // SAFETY: NUL-terminated strings or null, per the contract.
-            .map(|p| {
-                unsafe { str_arg(*p) }
-                    .map(Cow::into_owned)
-                    .unwrap_or_default()
-            })
-            .collect()
-    }
-    fn value(x: &String) -> Value<'_> {
-        Value::String(x)
-    }
+/// A string type named by its calls: the strings a get returns stay valid until the
+/// next get of strings. FMI 2.0's and FMI 3.0's (`fmi3-export`) are the same but for the
+/// names.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __string_type {
+    ($ty:ident, $get:literal, $set:literal) => {
+        impl $crate::core::FmiType for $ty {
+            type C = *const ::std::ffi::c_char;
+            type Staged = String;
+            const GET: &'static str = $get;
+            const SET: &'static str = $set;
+            const KINDS: u8 = $crate::core::kind::STRING;
+            const KEEPS_RESULTS: bool = true;
+            fn read<M: $crate::Model>(
+                inst: &$crate::core::Instance<M>,
+                row: &$crate::Variable<M>,
+                keep: &::std::cell::RefCell<Vec<::std::ffi::CString>>,
+            ) -> Result<*const ::std::ffi::c_char, $crate::ModelError> {
+                let s = $crate::core::c_string(&inst.read_string(row)?);
+                // The bytes stay where they are when the CString moves into the instance.
+                let p = s.as_ptr();
+                keep.borrow_mut().push(s);
+                Ok(p)
+            }
+            unsafe fn stage(
+                values: &[*const ::std::ffi::c_char],
+            ) -> ::std::borrow::Cow<'_, [String]> {
+                values
+                    .iter()
+                    // SAFETY: NUL-terminated strings or null, per the contract.
+                    .map(|p| {
+                        unsafe { $crate::core::str_arg(*p) }
+                            .map(::std::borrow::Cow::into_owned)
+                            .unwrap_or_default()
+                    })
+                    .collect()
+            }
+            fn value(x: &String) -> $crate::core::Value<'_> {
+                $crate::core::Value::String(x)
+            }
+        }
+    };
 }
+
+crate::__string_type!(Str, "fmi2GetString", "fmi2SetString");
 
 /// fmi2GetReal / fmi2GetInteger / fmi2GetBoolean / fmi2GetString.
 ///
