@@ -9,7 +9,8 @@
   FMI 3.0 low-level loop gives at the same constant step, with each of its variable
   types (Float64, Int32, Boolean, an enumeration as Int64, String) and its parameters set
   from the system; its Float32 output is refused by name with the reason;
-* the FMI 3.0 system exported as SSP runs from the archive to the same CSV.
+* the FMI 3.0 system exported as SSP runs from the archive to the same CSV, and exported
+  as one FMU (a composite holding FMI 3.0 FMUs) runs in fmpy as composer runs it.
 """
 
 import pathlib
@@ -165,3 +166,21 @@ def test_the_fmi3_system_as_ssp_runs_to_the_same_csv(built, project_root, tmp_pa
     run(built, project_root / "examples" / "WaitCycle3D_FMI3.mo", tmp_path / "mo.csv", *args)
     run(built, ssp, tmp_path / "ssp.csv", *args)
     assert (tmp_path / "ssp.csv").read_bytes() == (tmp_path / "mo.csv").read_bytes()
+
+
+def test_a_composite_of_fmi3_fmus_runs_in_fmpy_as_composer_runs_it(built, project_root, tmp_path):
+    from fmpy import simulate_fmu
+
+    system = project_root / "examples" / "WaitCycle3D_FMI3.mo"
+    fmu = tmp_path / "c3.fmu"
+    r = subprocess.run([str(built), "export-fmu", str(system), "-o", str(fmu), "--set", "seed=8"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    run(built, system, tmp_path / "c3.csv", "--set", "seed=8", "--record", "plant.rho,controller.drive")
+    header, rows = csv_table(tmp_path / "c3.csv")
+    result = simulate_fmu(str(fmu), stop_time=5e-3, output_interval=1e-6,
+                          output=["plant.rho", "controller.drive"])
+    assert len(result) == len(rows)
+    for name in ("plant.rho", "controller.drive"):
+        i = header.index(name)
+        assert [bits(float(x)) for x in result[name]] == [bits(r[i]) for r in rows], name
