@@ -28,10 +28,10 @@ struct Inner {
     description: ModelDescription,
     token: String,
     /// The `resourcePath` passed to instances: the extracted `resources/`, with the
-    /// trailing separator FMI 3.0 asks for.
-    resource_path: String,
+    /// trailing separator FMI 3.0 asks for (none for a bare binary).
+    resource_path: Option<String>,
     source: PathBuf,
-    _dir: tempfile::TempDir,
+    _dir: Option<tempfile::TempDir>,
 }
 
 impl std::fmt::Debug for Fmu {
@@ -96,9 +96,34 @@ impl Fmu {
                 _library: library,
                 description,
                 token: parsed.guid,
-                resource_path: format!("{}/", resources.display()),
+                resource_path: Some(format!("{}/", resources.display())),
                 source: path.to_path_buf(),
-                _dir: dir,
+                _dir: Some(dir),
+            }),
+        })
+    }
+
+    /// An FMU from its parts, without an archive: a binary (a crate's freshly built cdylib,
+    /// say) and the description it was built from, whose
+    /// [`ModelDescription::instantiation_token`] is passed at instantiation. Instances get
+    /// no resource path.
+    pub fn from_parts(library: impl AsRef<Path>, description: ModelDescription) -> Result<Fmu> {
+        let path = library.as_ref();
+        if description.model_identifier.is_empty() {
+            return Err(Error::NoCoSimulation {
+                path: path.to_path_buf(),
+            });
+        }
+        let (library, functions) = load(path)?;
+        Ok(Fmu {
+            inner: Arc::new(Inner {
+                functions,
+                _library: library,
+                token: description.instantiation_token(),
+                description,
+                resource_path: None,
+                source: path.to_path_buf(),
+                _dir: None,
             }),
         })
     }
@@ -130,8 +155,8 @@ impl Fmu {
     pub fn source(&self) -> &Path {
         &self.inner.source
     }
-    pub(crate) fn resource_path(&self) -> &str {
-        &self.inner.resource_path
+    pub(crate) fn resource_path(&self) -> Option<&str> {
+        self.inner.resource_path.as_deref()
     }
 
     /// The raw table of the 75 functions (for deliberately illegal calls in tests); the

@@ -138,7 +138,10 @@ impl Instance {
             "instantiationToken",
             token.unwrap_or(fmu.instantiation_token()),
         )?;
-        let resources = c_string(CALL, "resourcePath", fmu.resource_path())?;
+        let resources = fmu
+            .resource_path()
+            .map(|r| c_string(CALL, "resourcePath", r))
+            .transpose()?;
         let log = Registration::new(name, LOG_CAPACITY);
         let in_call = log.enter_call();
         // SAFETY: NUL-terminated strings alive for the call (the FMU copies them); the
@@ -148,7 +151,7 @@ impl Instance {
             (fmu.functions().instantiate_co_simulation)(
                 c_name.as_ptr(),
                 token.as_ptr(),
-                resources.as_ptr(),
+                resources.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
                 fmi3False,
                 fmi3Boolean::from(logging_on),
                 fmi3False,
