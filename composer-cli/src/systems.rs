@@ -237,11 +237,13 @@ pub fn list(a: &SystemArgs) -> Result<(), Failure> {
     let mut out = String::new();
     for c in &s.components {
         let md = &c.model;
+        let fmi3 = c.fmi_version.starts_with("3.");
         out.push_str(&format!(
-            "{} : {} ({}; modelIdentifier {}, modelName {:?})\n",
+            "{} : {} ({}; FMI {}, modelIdentifier {}, modelName {:?})\n",
             c.name,
             c.type_name,
             c.fmu.display(),
+            c.fmi_version,
             md.model_identifier,
             md.model_name
         ));
@@ -252,12 +254,20 @@ pub fn list(a: &SystemArgs) -> Result<(), Failure> {
             if v.causality == Causality::Independent {
                 continue;
             }
+            // The type as the FMU's standard names it (FMI 3.0: Float64, Int32).
+            let standard = |k: &VarKind| {
+                if fmi3 {
+                    k.fmi3_type_name()
+                } else {
+                    k.type_name()
+                }
+            };
             let (ty, unit) = match &v.kind {
-                VarKind::Real { unit, .. } => {
-                    ("Real".to_string(), unit.clone().unwrap_or_default())
+                k @ VarKind::Real { unit, .. } => {
+                    (standard(k).to_string(), unit.clone().unwrap_or_default())
                 }
                 VarKind::Enumeration { type_name, .. } => (type_name.clone(), String::new()),
-                k => (k.type_name().to_string(), String::new()),
+                k => (standard(k).to_string(), String::new()),
             };
             let set = c.start_values.iter().find(|sv| sv.name == v.name);
             let start = match (set, &v.kind) {

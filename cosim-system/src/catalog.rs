@@ -34,8 +34,10 @@ pub struct FmuEntry {
     pub path: PathBuf,
     /// Its model description.
     pub model: Arc<ModelDescription>,
-    /// Its GUID, which `fmi2Instantiate` checks.
+    /// Its GUID (FMI 2.0) or instantiationToken (FMI 3.0), which instantiation checks.
     pub guid: String,
+    /// Its `fmiVersion` (`2.0`, `3.0`).
+    pub fmi_version: String,
     /// The rules of FMI 2.0 its description breaks although it reads (each with its
     /// line): the system warns of them and runs the FMU as it is.
     pub rule_breaks: Vec<String>,
@@ -314,5 +316,6 @@ pub fn read_fmu(path: &Path) -> Result<FmuEntry, CatalogError> {
         rule_breaks: parsed.rule_breaks().iter().map(|e| e.to_string()).collect(),
         model: Arc::new(parsed.description),
         guid: parsed.guid,
+        fmi_version: parsed.fmi_version,
     })
 }

@@ -84,8 +84,10 @@ pub struct Component {
     pub description: Option<String>,
     /// Where the FMU is.
     pub fmu: PathBuf,
-    /// The FMU's GUID.
+    /// The FMU's GUID (FMI 2.0) or instantiationToken (FMI 3.0).
     pub guid: String,
+    /// The FMU's `fmiVersion` (`2.0`, `3.0`).
+    pub fmi_version: String,
     /// The FMU's model description.
     pub model: Arc<ModelDescription>,
     /// The start values the system sets, in the order written (overrides last).
@@ -206,6 +208,7 @@ fn build(
                 path: c.fmu.clone(),
                 model: Arc::clone(&c.model),
                 guid: c.guid.clone(),
+                fmi_version: c.fmi_version.clone(),
                 rule_breaks: c.rule_breaks.clone(),
             },
         );

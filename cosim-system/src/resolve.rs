@@ -474,6 +474,7 @@ fn component(
         description: c.description.clone(),
         fmu: entry.path,
         guid: entry.guid,
+        fmi_version: entry.fmi_version,
         model: md,
         start_values,
         rule_breaks: entry.rule_breaks,

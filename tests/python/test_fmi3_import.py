@@ -184,3 +184,15 @@ def test_a_composite_of_fmi3_fmus_runs_in_fmpy_as_composer_runs_it(built, projec
     for name in ("plant.rho", "controller.drive"):
         i = header.index(name)
         assert [bits(float(x)) for x in result[name]] == [bits(r[i]) for r in rows], name
+
+
+def test_composer_list_names_the_standard_and_its_types(built, project_root):
+    r = subprocess.run([str(built), "list", str(project_root / "examples" / "WaitCycle3D_FMI3.mo")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    head = r.stdout.splitlines()[0]
+    assert head.startswith("plant : AtomCavity (") and "; FMI 3.0, modelIdentifier" in head, head
+    g0 = next(l for l in r.stdout.splitlines() if l.strip().startswith("g0 "))
+    assert "Float64" in g0 and "Real" not in g0, g0
+    seed = next(l for l in r.stdout.splitlines() if l.strip().startswith("seed "))
+    assert "Int32" in seed, seed
