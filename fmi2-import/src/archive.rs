@@ -151,7 +151,7 @@ const PATH: &percent_encoding::AsciiSet = &percent_encoding::NON_ALPHANUMERIC
     .remove(b'~');
 
 /// `file://` + the percent-encoded absolute path + `/`.
-pub fn file_uri(path: &Path) -> String {
+pub(crate) fn file_uri(path: &Path) -> String {
     let bytes = path.as_os_str().as_encoded_bytes();
     let mut uri = format!("file://{}", percent_encoding::percent_encode(bytes, PATH));
     if !uri.ends_with('/') {

@@ -52,10 +52,9 @@ pub use model_description::ModelDescription;
 
 /// What the FMI 3.0 importer (`fmi3-import`) shares with this one: the logger's
 /// registry of sinks (the environment a token, never dereferenced), strings read from
-/// an FMU without faulting, the archive's `file:` URIs.
+/// an FMU without faulting.
 #[doc(hidden)]
 pub mod core {
-    pub use crate::archive::file_uri;
     pub use crate::foreign_str::{read as read_foreign, ForeignStr};
     pub use crate::logger::{log, InCall, LogBuffer, LogSink, Registration};
 }

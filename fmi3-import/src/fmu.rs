@@ -151,10 +151,6 @@ impl Fmu {
     pub fn instantiation_token(&self) -> &str {
         &self.inner.token
     }
-    /// The archive this FMU was opened from.
-    pub fn source(&self) -> &Path {
-        &self.inner.source
-    }
     pub(crate) fn resource_path(&self) -> Option<&str> {
         self.inner.resource_path.as_deref()
     }

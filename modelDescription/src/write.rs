@@ -127,36 +127,7 @@ impl ModelDescription {
                     .opt("description", t.description.as_deref());
                 x.push_str(">\n      <");
                 x.push_str(t.kind.type_name());
-                let mut a = Attrs(&mut x);
-                match &t.kind {
-                    SimpleTypeKind::Real {
-                        quantity,
-                        unit,
-                        display_unit,
-                        relative_quantity,
-                        min,
-                        max,
-                        nominal,
-                        unbounded,
-                    } => {
-                        a.opt("quantity", quantity.as_deref())
-                            .opt("unit", unit.as_deref())
-                            .opt("displayUnit", display_unit.as_deref());
-                        if *relative_quantity {
-                            a.b("relativeQuantity", true);
-                        }
-                        a.f("min", *min).f("max", *max).f("nominal", *nominal);
-                        if *unbounded {
-                            a.b("unbounded", true);
-                        }
-                    }
-                    SimpleTypeKind::Integer { quantity, min, max } => {
-                        a.opt("quantity", quantity.as_deref())
-                            .i("min", *min)
-                            .i("max", *max);
-                    }
-                    SimpleTypeKind::Boolean | SimpleTypeKind::String => {}
-                }
+                simple_type_attrs(&mut Attrs(&mut x), &t.kind);
                 x.push_str("/>\n    </SimpleType>\n");
             }
             for e in &self.enumerations {
@@ -233,6 +204,40 @@ impl ModelDescription {
         }
         x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
         x
+    }
+}
+
+/// The attributes of a type definition's kind, the same in FMI 2.0 (on the element
+/// inside `<SimpleType>`) and FMI 3.0 (on `<Float64Type>` and the like).
+pub(crate) fn simple_type_attrs(a: &mut Attrs, kind: &SimpleTypeKind) {
+    match kind {
+        SimpleTypeKind::Real {
+            quantity,
+            unit,
+            display_unit,
+            relative_quantity,
+            min,
+            max,
+            nominal,
+            unbounded,
+        } => {
+            a.opt("quantity", quantity.as_deref())
+                .opt("unit", unit.as_deref())
+                .opt("displayUnit", display_unit.as_deref());
+            if *relative_quantity {
+                a.b("relativeQuantity", true);
+            }
+            a.f("min", *min).f("max", *max).f("nominal", *nominal);
+            if *unbounded {
+                a.b("unbounded", true);
+            }
+        }
+        SimpleTypeKind::Integer { quantity, min, max } => {
+            a.opt("quantity", quantity.as_deref())
+                .i("min", *min)
+                .i("max", *max);
+        }
+        SimpleTypeKind::Boolean | SimpleTypeKind::String => {}
     }
 }
 

@@ -11,7 +11,9 @@
 
 use crate::guid::{fnv1a_128, format_guid};
 use crate::types::*;
-use crate::write::{kind_attrs, write_log_categories_and_experiment, write_units, Attrs};
+use crate::write::{
+    kind_attrs, simple_type_attrs, write_log_categories_and_experiment, write_units, Attrs,
+};
 use std::fmt::Write;
 
 impl VarKind {
@@ -120,35 +122,7 @@ impl ModelDescription {
             let mut a = Attrs(x);
             a.s("name", &t.name)
                 .opt("description", t.description.as_deref());
-            match &t.kind {
-                SimpleTypeKind::Real {
-                    quantity,
-                    unit,
-                    display_unit,
-                    relative_quantity,
-                    min,
-                    max,
-                    nominal,
-                    unbounded,
-                } => {
-                    a.opt("quantity", quantity.as_deref())
-                        .opt("unit", unit.as_deref())
-                        .opt("displayUnit", display_unit.as_deref());
-                    if *relative_quantity {
-                        a.b("relativeQuantity", true);
-                    }
-                    if *unbounded {
-                        a.b("unbounded", true);
-                    }
-                    a.f("min", *min).f("max", *max).f("nominal", *nominal);
-                }
-                SimpleTypeKind::Integer { quantity, min, max } => {
-                    a.opt("quantity", quantity.as_deref())
-                        .i("min", *min)
-                        .i("max", *max);
-                }
-                SimpleTypeKind::Boolean | SimpleTypeKind::String => {}
-            }
+            simple_type_attrs(&mut a, &t.kind);
             x.push_str("/>\n");
         }
         for e in &self.enumerations {

@@ -69,6 +69,9 @@ def test_the_fmi3_example_writes_the_fmi2_csv(built, project_root, tmp_path, see
     run(built, project_root / "examples" / "WaitCycle3D.mo", fmi2, *args)
     r = run(built, project_root / "examples" / "WaitCycle3D_FMI3.mo", fmi3, *args)
     assert "ended the run" in r.stdout
+    listing = subprocess.run([str(built), "list", str(project_root / "examples" / "WaitCycle3D_FMI3.mo")],
+                             capture_output=True, text=True, check=True).stdout
+    assert listing.count("; FMI 3.0,") == 2, listing
     assert fmi3.read_bytes() == fmi2.read_bytes()
 
 
@@ -79,6 +82,12 @@ def test_fmi3_and_mixed_2d_systems_write_the_fmi2_csv(
     source = (project_root / "examples" / "WaitCycle2D.mo").read_text()
     system = tmp_path / "WaitCycle2D.mo"
     system.write_text(as_fmi3(source, fmu_dir / "fmi3", plant, controller))
+    # Each component is of the standard asked for (else the comparison proves nothing).
+    listing = subprocess.run([str(built), "list", str(system), "--fmu-path", str(fmu_dir)],
+                             capture_output=True, text=True, check=True).stdout
+    heads = {line.split(" : ")[0]: line for line in listing.splitlines() if " : " in line}
+    for name, fmi3 in (("plant", plant), ("controller", controller)):
+        assert ("; FMI 3.0," if fmi3 else "; FMI 2.0,") in heads[name], heads[name]
     for seed in (3, 4, 9):
         args = ["--set", f"seed={seed}", "--stop-time", "1.5e-3", "--record", ",".join(RECORD),
                 "--fmu-path", str(fmu_dir)]

@@ -210,9 +210,9 @@ fn package(root: &Path, build: Option<&mut Command>, forms: &[Form]) -> Result<V
             let md = form.table(md);
             let fmu = out_dir.join(format!("{}.fmu", md.model_name));
             let tables: &[PathBuf] = if spec.ships_tables { &shipped } else { &[] };
-            write_archive(form, &md, &lib, tables, &fmu)
+            let (xml, token) = form.xml(&md);
+            write_archive(form, &md, &xml, &lib, tables, &fmu)
                 .with_context(|| format!("packaging {}", fmu.display()))?;
-            let token = form.xml(&md).1;
             eprintln!("xtask: wrote {} ({token})", fmu.display());
             written.push(fmu);
         }
@@ -287,10 +287,12 @@ fn check_links(lib: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes the archive. Timestamps are fixed so the same inputs give the same bytes.
+/// Writes the archive, `xml` its modelDescription.xml. Timestamps are fixed so the same
+/// inputs give the same bytes.
 fn write_archive(
     form: Form,
     md: &ModelDescription,
+    xml: &str,
     lib: &Path,
     tables: &[PathBuf],
     fmu: &Path,
@@ -305,7 +307,7 @@ fn write_archive(
         .compression_method(zip::CompressionMethod::Deflated)
         .last_modified_time(zip::DateTime::default());
     zip.start_file("modelDescription.xml", opts.unix_permissions(0o644))?;
-    zip.write_all(form.xml(md).0.as_bytes())?;
+    zip.write_all(xml.as_bytes())?;
     // Forward slashes always: fmpy validate rejects backslashes in archive paths.
     zip.start_file(
         format!("binaries/{}/{}.so", form.platform(), md.model_identifier),

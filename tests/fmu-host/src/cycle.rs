@@ -26,7 +26,7 @@ pub struct Tally {
     pub errors_provoked: u64,
 }
 
-fn dump(log: &[LogRecord]) -> String {
+pub(crate) fn dump(log: &[LogRecord]) -> String {
     if log.is_empty() {
         return "  (the FMU logged nothing)".into();
     }

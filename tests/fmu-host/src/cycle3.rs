@@ -9,10 +9,9 @@
 //! state passed to fmi3FreeFMUState instead of its address, states left for
 //! fmi3FreeInstance, and an instance freed without fmi3Terminate.
 
-use crate::cycle::Tally;
+use crate::cycle::{dump, Tally};
 use crate::info::{FmuInfo, Value};
 use anyhow::{bail, ensure, Context, Result};
-use fmi2_import::LogRecord;
 use fmi3_import::sys::{fmi3Error, fmi3FMUState};
 use fmi3_import::{Error, Fmu, FmuState, Instance, Status};
 
@@ -25,16 +24,6 @@ pub struct Host3<'a> {
     outputs: Vec<f64>,
     int_outputs: Vec<i32>,
     bool_outputs: Vec<bool>,
-}
-
-fn dump(log: &[LogRecord]) -> String {
-    if log.is_empty() {
-        return "  (the FMU logged nothing)".into();
-    }
-    log.iter()
-        .map(|r| format!("  [status {}, {}] {}", r.status, r.category, r.message))
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 fn ok(inst: &Instance, what: &str, result: fmi3_import::Result<Status>) -> Result<()> {
