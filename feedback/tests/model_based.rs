@@ -349,7 +349,7 @@ fn bad_input_is_an_error_never_a_nan_state() {
     assert!(!bad.is_valid());
     let mut cloud = feedback::particle::Cloud::prior(8, 1);
     assert!(cloud.is_valid());
-    cloud.vy[3] = f64::INFINITY;
+    cloud.vy[3] = f32::INFINITY;
     assert!(!cloud.is_valid());
 }
 
@@ -442,7 +442,7 @@ fn controller_runs_model_based(particles: u32) {
         n => {
             let e = damaged(&|f| {
                 if let Filter::Particles(c) = f {
-                    c.vy[1] = f64::NAN;
+                    c.vy[1] = f32::NAN;
                 }
             });
             assert!(e.contains("particle cloud is not valid"), "{e}");

@@ -17,6 +17,9 @@
 //! takes explicit intrinsics, hence `unsafe`, kept here behind one safe function so that
 //! the callers keep `forbid(unsafe_code)`.
 //!
+//! Tables of `f64` and of `f32` ([`Element`]): four `f64` or eight `f32` elements at a
+//! time (an `f32` row of eight values is one 256-bit load, half of it 128 bits).
+//!
 //! # Same bits everywhere
 //!
 //! Each output is one multiplication and one addition, rounded as written (no fused
@@ -27,17 +30,70 @@
 //! An index past the table's end reads its last row (clamped, not checked): the loads
 //! stay inside the table whatever the caller passes.
 
+use std::ops::{Add, Mul};
+
+/// A table's element type: `f64` or `f32` (sealed: each has its own vector path).
+pub trait Element: Copy + Add<Output = Self> + Mul<Output = Self> + private::Sealed {
+    /// The vector path of [`lerp`] where the processor has one (the arguments checked),
+    /// else the scalar path.
+    #[doc(hidden)]
+    fn lerp_checked<const W: usize, const Q: usize>(
+        table: &[[Self; W]],
+        index: &[u32],
+        fraction: &[Self],
+        out: [&mut [Self]; Q],
+    );
+}
+
+mod private {
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for f32 {}
+}
+
+impl Element for f64 {
+    fn lerp_checked<const W: usize, const Q: usize>(
+        table: &[[f64; W]],
+        index: &[u32],
+        fraction: &[f64],
+        out: [&mut [f64]; Q],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2.
+            return unsafe { avx2::lerp(table, index, fraction, out) };
+        }
+        scalar(table, index, fraction, out, 0);
+    }
+}
+
+impl Element for f32 {
+    fn lerp_checked<const W: usize, const Q: usize>(
+        table: &[[f32; W]],
+        index: &[u32],
+        fraction: &[f32],
+        out: [&mut [f32]; Q],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2.
+            return unsafe { avx2_f32::lerp(table, index, fraction, out) };
+        }
+        scalar(table, index, fraction, out, 0);
+    }
+}
+
 /// For every i and q < `Q`: `out[q][i] = t[2q] + fraction[i] * t[2q + 1]` with
 /// `t = table[min(index[i], table.len() − 1)]`.
 ///
 /// # Panics
 /// If the table is empty, 2·`Q` > `W`, or `index`, `fraction` and the outputs differ in
 /// length.
-pub fn lerp<const W: usize, const Q: usize>(
-    table: &[[f64; W]],
+pub fn lerp<T: Element, const W: usize, const Q: usize>(
+    table: &[[T; W]],
     index: &[u32],
-    fraction: &[f64],
-    out: [&mut [f64]; Q],
+    fraction: &[T],
+    out: [&mut [T]; Q],
 ) {
     const { assert!(2 * Q <= W, "each output needs a (value, increment) pair") };
     assert!(!table.is_empty(), "lerp in an empty table");
@@ -48,21 +104,16 @@ pub fn lerp<const W: usize, const Q: usize>(
         fraction.len(),
         out.each_ref().map(|o| o.len())
     );
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2.
-        return unsafe { avx2::lerp(table, index, fraction, out) };
-    }
-    scalar(table, index, fraction, out, 0);
+    T::lerp_checked(table, index, fraction, out);
 }
 
 /// The scalar path from element `from` on (also the vector paths' remainder).
 #[inline(always)]
-fn scalar<const W: usize, const Q: usize>(
-    table: &[[f64; W]],
+fn scalar<T: Element, const W: usize, const Q: usize>(
+    table: &[[T; W]],
     index: &[u32],
-    fraction: &[f64],
-    out: [&mut [f64]; Q],
+    fraction: &[T],
+    out: [&mut [T]; Q],
     from: usize,
 ) {
     let last = table.len() - 1;
@@ -166,17 +217,170 @@ mod avx2 {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+mod avx2_f32 {
+    use std::arch::x86_64::*;
+
+    /// [`super::lerp`] of `f32` tables eight elements at a time: rows of 8 values with 2
+    /// or 4 pairs (each half row a 128-bit load) and rows of one pair (a 64-bit load),
+    /// transposed in registers; other shapes, and the remainder, by the scalar path.
+    ///
+    /// Safe to call where AVX2 is enabled; `index`, `fraction` and every output of one
+    /// length and the table not empty, as [`super::lerp`] checks (or it panics).
+    #[target_feature(enable = "avx2")]
+    pub(super) fn lerp<const W: usize, const Q: usize>(
+        table: &[[f32; W]],
+        index: &[u32],
+        fraction: &[f32],
+        out: [&mut [f32]; Q],
+    ) {
+        let n = index.len();
+        let whole = n - n % 8;
+        let last = table.len() - 1;
+        match (W, Q) {
+            (8, 2) | (8, 4) => {
+                for k in (0..whole).step_by(8) {
+                    // One bounds check for the eight, not one each.
+                    let at: &[u32; 8] = index[k..k + 8].try_into().expect("eight");
+                    let rows: [&[f32; W]; 8] =
+                        std::array::from_fn(|j| &table[(at[j] as usize).min(last)]);
+                    let f = load_eight(&fraction[k..k + 8]);
+                    // Values 0–3 of each row, then (with four pairs) 4–7.
+                    for half in 0..Q / 2 {
+                        let from = 4 * half;
+                        let [v0, d0, v1, d1] = transpose([
+                            halves(rows[0], rows[4], from),
+                            halves(rows[1], rows[5], from),
+                            halves(rows[2], rows[6], from),
+                            halves(rows[3], rows[7], from),
+                        ]);
+                        store(&mut out[2 * half][k..k + 8], v0, d0, f);
+                        store(&mut out[2 * half + 1][k..k + 8], v1, d1, f);
+                    }
+                }
+            }
+            (2, 1) => {
+                for k in (0..whole).step_by(8) {
+                    let at: &[u32; 8] = index[k..k + 8].try_into().expect("eight");
+                    let p: [i64; 8] =
+                        std::array::from_fn(|j| pair(&table[(at[j] as usize).min(last)]));
+                    // [v₀ d₀ v₁ d₁ | v₄ d₄ v₅ d₅] and [v₂ d₂ v₃ d₃ | v₆ d₆ v₇ d₇].
+                    let a = _mm256_castsi256_ps(_mm256_set_epi64x(p[5], p[4], p[1], p[0]));
+                    let b = _mm256_castsi256_ps(_mm256_set_epi64x(p[7], p[6], p[3], p[2]));
+                    // Even elements of each 128 bits: the values, in order; odd: increments.
+                    let v = _mm256_shuffle_ps::<0b10_00_10_00>(a, b);
+                    let d = _mm256_shuffle_ps::<0b11_01_11_01>(a, b);
+                    store(&mut out[0][k..k + 8], v, d, load_eight(&fraction[k..k + 8]));
+                }
+            }
+            _ => return super::scalar(table, index, fraction, out, 0),
+        }
+        super::scalar(table, index, fraction, out, whole);
+    }
+
+    /// Values from..from + 4 of rows `a` and `b`, in the low and the high 128 bits.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn halves<const W: usize>(a: &[f32; W], b: &[f32; W], from: usize) -> __m256 {
+        assert!(from + 4 <= W);
+        // SAFETY: values from..from + 4 of each row are inside it.
+        unsafe {
+            _mm256_set_m128(
+                _mm_loadu_ps(b.as_ptr().add(from)),
+                _mm_loadu_ps(a.as_ptr().add(from)),
+            )
+        }
+    }
+
+    /// A row of two values as the 64 bits of one load.
+    #[inline(always)]
+    fn pair<const W: usize>(row: &[f32; W]) -> i64 {
+        assert!(W >= 2);
+        // SAFETY: the row holds two f32, 8 bytes; an unaligned read.
+        unsafe { std::ptr::read_unaligned(row.as_ptr().cast::<i64>()) }
+    }
+
+    /// Rows r₀…r₃ (low 128 bits) and r₄…r₇ (high 128 bits) of four values each into the
+    /// columns (r₀[j] … r₇[j]), j = 0…3.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn transpose([r0, r1, r2, r3]: [__m256; 4]) -> [__m256; 4] {
+        // (r₀[0] r₁[0] r₀[1] r₁[1]), (r₀[2] r₁[2] r₀[3] r₁[3]), the same of r₂, r₃.
+        let (a, b) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpackhi_ps(r0, r1));
+        let (c, d) = (_mm256_unpacklo_ps(r2, r3), _mm256_unpackhi_ps(r2, r3));
+        [
+            _mm256_shuffle_ps::<0b01_00_01_00>(a, c),
+            _mm256_shuffle_ps::<0b11_10_11_10>(a, c),
+            _mm256_shuffle_ps::<0b01_00_01_00>(b, d),
+            _mm256_shuffle_ps::<0b11_10_11_10>(b, d),
+        ]
+    }
+
+    /// `out` (eight values) = v + f·d, the multiplication and the addition rounded apart.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn store(out: &mut [f32], v: __m256, d: __m256, f: __m256) {
+        assert_eq!(out.len(), 8);
+        // SAFETY: eight values.
+        unsafe { _mm256_storeu_ps(out.as_mut_ptr(), _mm256_add_ps(v, _mm256_mul_ps(f, d))) }
+    }
+
+    /// Eight values from a slice of eight.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn load_eight(v: &[f32]) -> __m256 {
+        assert_eq!(v.len(), 8);
+        // SAFETY: eight values.
+        unsafe { _mm256_loadu_ps(v.as_ptr()) }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// What the tests need of an element type beyond [`Element`].
+    trait Testable: Element + std::fmt::Debug {
+        const NAN: Self;
+        fn bits(self) -> u64;
+        /// A value of some magnitude and sign from 64 random bits.
+        fn random(s: u64) -> Self;
+        fn of(x: f64) -> Self;
+    }
+
+    impl Testable for f64 {
+        const NAN: f64 = f64::NAN;
+        fn bits(self) -> u64 {
+            self.to_bits()
+        }
+        fn random(s: u64) -> f64 {
+            f64::from_bits((s >> 2) | 0x3000_0000_0000_0000) * if s & 1 == 1 { -1.0 } else { 1.0 }
+        }
+        fn of(x: f64) -> f64 {
+            x
+        }
+    }
+
+    impl Testable for f32 {
+        const NAN: f32 = f32::NAN;
+        fn bits(self) -> u64 {
+            u64::from(self.to_bits())
+        }
+        fn random(s: u64) -> f32 {
+            f32::from_bits(((s >> 34) as u32) | 0x3000_0000) * if s & 1 == 1 { -1.0 } else { 1.0 }
+        }
+        fn of(x: f64) -> f32 {
+            x as f32
+        }
+    }
+
     /// The definition, written out.
-    fn reference<const W: usize, const Q: usize>(
-        table: &[[f64; W]],
+    fn reference<T: Testable, const W: usize, const Q: usize>(
+        table: &[[T; W]],
         index: &[u32],
-        fraction: &[f64],
-    ) -> Vec<Vec<f64>> {
+        fraction: &[T],
+    ) -> Vec<Vec<T>> {
         let last = table.len() - 1;
         (0..Q)
             .map(|q| {
@@ -193,37 +397,52 @@ mod tests {
     }
 
     /// Every path this processor has, and the dispatch, against the definition.
-    fn check<const W: usize, const Q: usize>(table: &[[f64; W]], index: &[u32], fraction: &[f64]) {
-        type Path<const W: usize, const Q: usize> =
-            fn(&[[f64; W]], &[u32], &[f64], [&mut [f64]; Q]);
-        let mut paths: Vec<(&str, Path<W, Q>)> = vec![
-            ("dispatch", lerp::<W, Q>),
+    fn check<T: Testable, const W: usize, const Q: usize>(
+        table: &[[T; W]],
+        index: &[u32],
+        fraction: &[T],
+        vector: Option<Path<T, W, Q>>,
+    ) {
+        let mut paths: Vec<(&str, Path<T, W, Q>)> = vec![
+            ("dispatch", lerp::<T, W, Q>),
             ("scalar", |t, i, f, o| scalar(t, i, f, o, 0)),
         ];
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the processor has AVX2.
-                paths.push(("avx2", |t, i, f, o| unsafe { avx2::lerp(t, i, f, o) }));
-            }
-        }
-        let want = reference::<W, Q>(table, index, fraction);
+        paths.extend(vector.map(|v| ("vector", v)));
+        let want = reference::<T, W, Q>(table, index, fraction);
         for (name, path) in paths {
-            let mut out: [Vec<f64>; Q] = std::array::from_fn(|_| vec![f64::NAN; index.len()]);
+            let mut out: [Vec<T>; Q] = std::array::from_fn(|_| vec![T::NAN; index.len()]);
             path(table, index, fraction, out.each_mut().map(|o| &mut o[..]));
             for q in 0..Q {
                 for i in 0..index.len() {
-                    assert_eq!(
-                        out[q][i].to_bits(),
-                        want[q][i].to_bits(),
-                        "{name}: q {q}, i {i}"
-                    );
+                    assert_eq!(out[q][i].bits(), want[q][i].bits(), "{name}: q {q}, i {i}");
                 }
             }
         }
     }
 
-    fn rows<const W: usize>(n: usize, seed: u64) -> Vec<[f64; W]> {
+    type Path<T, const W: usize, const Q: usize> = fn(&[[T; W]], &[u32], &[T], [&mut [T]; Q]);
+
+    /// The AVX2 path of f64 tables, where the processor has it.
+    fn avx2_f64<const W: usize, const Q: usize>() -> Option<Path<f64, W, Q>> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2.
+            return Some(|t, i, f, o| unsafe { avx2::lerp(t, i, f, o) });
+        }
+        None
+    }
+
+    /// The AVX2 path of f32 tables, where the processor has it.
+    fn avx2_f32<const W: usize, const Q: usize>() -> Option<Path<f32, W, Q>> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2.
+            return Some(|t, i, f, o| unsafe { avx2_f32::lerp(t, i, f, o) });
+        }
+        None
+    }
+
+    fn rows<T: Testable, const W: usize>(n: usize, seed: u64) -> Vec<[T; W]> {
         // Values of every magnitude and sign, so that a wrong column or rounding shows.
         let mut s = seed | 1;
         (0..n)
@@ -232,8 +451,7 @@ mod tests {
                     s ^= s << 13;
                     s ^= s >> 7;
                     s ^= s << 17;
-                    f64::from_bits((s >> 2) | 0x3000_0000_0000_0000)
-                        * if s & 1 == 1 { -1.0 } else { 1.0 }
+                    T::random(s)
                 })
             })
             .collect()
@@ -247,12 +465,18 @@ mod tests {
             seed in any::<u64>(),
         ) {
             let fraction: Vec<f64> = index.iter().map(|&i| (i as f64 * 0.618).fract()).collect();
-            check::<8, 2>(&rows(len, seed), &index, &fraction);
-            check::<8, 4>(&rows(len, seed), &index, &fraction);
-            check::<2, 1>(&rows(len, seed), &index, &fraction);
+            check::<f64, 8, 2>(&rows(len, seed), &index, &fraction, avx2_f64());
+            check::<f64, 8, 4>(&rows(len, seed), &index, &fraction, avx2_f64());
+            check::<f64, 2, 1>(&rows(len, seed), &index, &fraction, avx2_f64());
             // Shapes without a vector path.
-            check::<8, 3>(&rows(len, seed), &index, &fraction);
-            check::<4, 2>(&rows(len, seed), &index, &fraction);
+            check::<f64, 8, 3>(&rows(len, seed), &index, &fraction, avx2_f64());
+            check::<f64, 4, 2>(&rows(len, seed), &index, &fraction, avx2_f64());
+            let fraction: Vec<f32> = fraction.iter().map(|&f| f32::of(f)).collect();
+            check::<f32, 8, 2>(&rows(len, seed), &index, &fraction, avx2_f32());
+            check::<f32, 8, 4>(&rows(len, seed), &index, &fraction, avx2_f32());
+            check::<f32, 2, 1>(&rows(len, seed), &index, &fraction, avx2_f32());
+            check::<f32, 8, 3>(&rows(len, seed), &index, &fraction, avx2_f32());
+            check::<f32, 4, 2>(&rows(len, seed), &index, &fraction, avx2_f32());
         }
     }
 

@@ -1,6 +1,7 @@
-//! The model's tables resampled for the particle filter: one cache line per cell on a
+//! The model's tables resampled for the particle filter: half a cache line per cell on a
 //! grid uniform in s = ρ², so the hot loop needs no square root and one memory access per
-//! particle for everything it looks up.
+//! particle for everything it looks up. The cells are `f32`, as the cloud is (the error
+//! budget in [`super`]'s documentation).
 
 use crate::estimator::{interp, LevelModel, RadialEkf, RadialModel};
 use crate::params::Level;
@@ -9,22 +10,22 @@ use crate::params::Level;
 pub(super) const GRID: usize = 4096;
 
 /// The last cell's index as a float: s beyond the grid is clamped to it.
-const LAST: f64 = (GRID - 1) as f64;
+const LAST: f32 = (GRID - 1) as f32;
 
 /// One grid cell: a(ρ)/ρ \[1/µs²\] (a′(0) on the axis), √T \[√photons\], and the square
 /// roots of the radial and tangential velocity-diffusion rates \[µm/µs^{3/2}\] (what a
 /// kick multiplies, so the kick takes no square root per particle), each value followed
-/// by its increment to the next cell: one cache line holds all a particle needs.
-pub(super) type Cell = [f64; 8];
+/// by its increment to the next cell: 32 bytes hold all a particle needs.
+pub(super) type Cell = [f32; 8];
 
 /// One level's tables on a grid uniform in s = ρ² ∈ [0, ρ_max²] (µm and µs units); s
 /// beyond the grid is clamped to its last cell.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelGrid {
     /// 1 / (grid step in s) \[1/µm²\].
-    inv_ds: f64,
+    inv_ds: f32,
     /// The largest √T on the grid.
-    pub(super) sqrt_t_max: f64,
+    pub(super) sqrt_t_max: f32,
     cells: Box<[Cell; GRID]>,
 }
 
@@ -47,17 +48,18 @@ impl LevelGrid {
         let cells: Vec<Cell> = (0..GRID)
             .map(|j| {
                 let (v, next) = (value(j), value(j + 1));
+                // Each value and increment computed in f64, then rounded once.
                 std::array::from_fn(|q| {
-                    if q % 2 == 0 {
+                    (if q % 2 == 0 {
                         v[q / 2]
                     } else {
                         next[q / 2] - v[q / 2]
-                    }
+                    }) as f32
                 })
             })
             .collect();
         LevelGrid {
-            inv_ds: 1.0 / ds,
+            inv_ds: (1.0 / ds) as f32,
             sqrt_t_max: cells.iter().fold(0.0, |a, c| a.max(c[2])),
             cells: cells.try_into().expect("GRID cells"),
         }
@@ -65,14 +67,14 @@ impl LevelGrid {
 
     /// The largest T on the grid \[photons\].
     pub fn transmission_max(&self) -> f64 {
-        self.sqrt_t_max * self.sqrt_t_max
+        f64::from(self.sqrt_t_max) * f64::from(self.sqrt_t_max)
     }
 
     /// The cell of s = ρ² \[µm²\] and the fraction of the way to the next. Without a
     /// branch, so that loops over particles vectorise: s beyond the grid is clamped to
     /// the last cell with fraction 0 (its increments are 0 anyway).
     #[inline(always)]
-    pub(super) fn at(&self, s: f64) -> (&Cell, f64) {
+    pub(super) fn at(&self, s: f32) -> (&Cell, f32) {
         let (i, f) = self.locate(s);
         (self.cell(i), f)
     }
@@ -80,7 +82,7 @@ impl LevelGrid {
     /// The index of the cell of s = ρ² \[µm²\] and the fraction, as [`LevelGrid::at`]:
     /// the arithmetic half of a lookup, which vectorises apart from the memory half.
     #[inline(always)]
-    pub(super) fn locate(&self, s: f64) -> (u32, f64) {
+    pub(super) fn locate(&self, s: f32) -> (u32, f32) {
         split((s * self.inv_ds).clamp(0.0, LAST))
     }
 
@@ -98,12 +100,12 @@ impl LevelGrid {
     }
 }
 
-/// ⌊u⌋ as an index and u − ⌊u⌋, for 0 ≤ u < 2³¹ (not NaN): exactly `u as u32`, but by
-/// bit operations on u + 2⁵² (which rounds u to the nearest integer) and one select, all
+/// ⌊u⌋ as an index and u − ⌊u⌋, for 0 ≤ u < 2²³ (not NaN): exactly `u as u32`, but by
+/// bit operations on u + 2²³ (which rounds u to the nearest integer) and one select, all
 /// of which vectorise; the saturating float-to-integer conversion is done lane by lane.
 #[inline(always)]
-pub(super) fn split(u: f64) -> (u32, f64) {
-    const SHIFT: f64 = 4_503_599_627_370_496.0; // 2⁵²
+pub(super) fn split(u: f32) -> (u32, f32) {
+    const SHIFT: f32 = 8_388_608.0; // 2²³
     let shifted = u + SHIFT;
     let nearest = shifted - SHIFT;
     let (floor, bits) = if nearest > u {
@@ -111,7 +113,7 @@ pub(super) fn split(u: f64) -> (u32, f64) {
     } else {
         (nearest, shifted.to_bits())
     };
-    ((bits.wrapping_sub(SHIFT.to_bits())) as u32, u - floor)
+    (bits.wrapping_sub(SHIFT.to_bits()), u - floor)
 }
 
 /// The grids of every level of a [`RadialModel`].
@@ -140,11 +142,11 @@ mod tests {
 
     #[test]
     fn split_is_the_truncating_conversion() {
-        let mut u = 0.0f64;
-        while u < 5000.0 {
+        let mut u = 0.0f32;
+        while u < 9000.0 {
             for v in [u, u.next_up(), (u + 1.0).next_down()] {
                 let (i, f) = split(v);
-                assert_eq!((i, f), (v as u32, v - (v as u32) as f64), "{v:e}");
+                assert_eq!((i, f), (v as u32, v - (v as u32) as f32), "{v:e}");
             }
             u += 0.371;
         }
@@ -153,11 +155,12 @@ mod tests {
             0.5,
             1.0,
             4095.0,
-            4_095.999_999_9,
+            4_095.999_5,
             8192.5,
-            2_147_483_647.0,
+            8_388_607.0,
+            8_388_607.5,
         ] {
-            assert_eq!(split(v), (v as u32, v - (v as u32) as f64), "{v}");
+            assert_eq!(split(v), (v as u32, v - (v as u32) as f32), "{v}");
         }
     }
 }

@@ -4,6 +4,9 @@
 //! sums (particle i adds into lane i mod [`LANES`], the lanes are added in order at the
 //! end).
 //!
+//! The cloud is f32 (sixteen particles to an AVX-512 register; the error budget is in
+//! [`super`]'s documentation); the estimate's sums are folded across lanes in f64.
+//!
 //! Each pass is compiled for the common SIMD extensions besides the baseline and chosen
 //! at run time (`multiversion`). None of them reassociates or contracts floating-point
 //! arithmetic (Rust never does without being asked), so every instruction set gives the
@@ -17,32 +20,32 @@ use super::REGULARISE_L;
 use super::REGULARISE_MIN_RHO;
 use crate::estimator::Estimate;
 
-/// Partial sums per reduction: 8 doubles fill one AVX-512 register (two AVX2 ones).
-const LANES: usize = 8;
+/// Partial sums per reduction: 16 floats fill one AVX-512 register (two AVX2 ones).
+const LANES: usize = 16;
 
 /// The particle arrays \[µm, µm/µs, 1/µs²\], borrowed for one pass.
 pub(super) struct Arrays<'a> {
-    pub y: &'a mut [f64],
-    pub z: &'a mut [f64],
-    pub vy: &'a mut [f64],
-    pub vz: &'a mut [f64],
-    pub accel: &'a mut [f64],
+    pub y: &'a mut [f32],
+    pub z: &'a mut [f32],
+    pub vy: &'a mut [f32],
+    pub vz: &'a mut [f32],
+    pub accel: &'a mut [f32],
 }
 
 /// The same, read only.
 pub(super) struct View<'a> {
-    pub y: &'a [f64],
-    pub z: &'a [f64],
-    pub vy: &'a [f64],
-    pub vz: &'a [f64],
-    pub accel: &'a [f64],
+    pub y: &'a [f32],
+    pub z: &'a [f32],
+    pub vy: &'a [f32],
+    pub vz: &'a [f32],
+    pub accel: &'a [f32],
 }
 
 /// `v` folded into [`LANES`] partial results by `add`, from `init`: element i into lane
 /// i mod [`LANES`], in order (the one shape of every reduction here, so that each is
 /// the same arithmetic on every instruction set).
 #[inline(always)]
-fn lanes(v: &[f64], init: f64, add: impl Fn(f64, f64) -> f64) -> [f64; LANES] {
+fn lanes(v: &[f32], init: f32, add: impl Fn(f32, f32) -> f32) -> [f32; LANES] {
     let mut lanes = [init; LANES];
     let mut chunks = v.chunks_exact(LANES);
     for c in &mut chunks {
@@ -58,7 +61,7 @@ fn lanes(v: &[f64], init: f64, add: impl Fn(f64, f64) -> f64) -> [f64; LANES] {
 
 /// The larger of two (the maximum is exact in any order).
 #[inline(always)]
-fn larger(a: f64, b: f64) -> f64 {
+fn larger(a: f32, b: f32) -> f32 {
     if b > a {
         b
     } else {
@@ -68,10 +71,10 @@ fn larger(a: f64, b: f64) -> f64 {
 
 /// max v (−∞ for none).
 #[inline(always)]
-fn lane_max(v: &[f64]) -> f64 {
-    lanes(v, f64::NEG_INFINITY, larger)
+fn lane_max(v: &[f32]) -> f32 {
+    lanes(v, f32::NEG_INFINITY, larger)
         .into_iter()
-        .fold(f64::NEG_INFINITY, larger)
+        .fold(f32::NEG_INFINITY, larger)
 }
 
 /// a(ρ)/ρ at every particle's position on grid `g` (a drive switch, or the first sample).
@@ -89,18 +92,18 @@ pub(super) fn look_up_accel(p: Arrays, g: &LevelGrid) {
 #[derive(Debug, Clone, Default)]
 pub(super) struct Lookups {
     index: Vec<u32>,
-    fraction: Vec<f64>,
-    value: Vec<f64>,
-    entry: Vec<f64>,
+    fraction: Vec<f32>,
+    value: Vec<f32>,
+    entry: Vec<f32>,
 }
 
 impl Lookups {
-    fn resize(&mut self, n: usize) -> (&mut [u32], &mut [f64]) {
+    fn resize(&mut self, n: usize) -> (&mut [u32], &mut [f32]) {
         let (index, fraction, _, _) = self.resize_with_values(n);
         (index, fraction)
     }
 
-    fn resize_with_values(&mut self, n: usize) -> (&mut [u32], &mut [f64], &mut [f64], &mut [f64]) {
+    fn resize_with_values(&mut self, n: usize) -> (&mut [u32], &mut [f32], &mut [f32], &mut [f32]) {
         self.index.resize(n, 0);
         self.fraction.resize(n, 0.0);
         self.value.resize(n, 0.0);
@@ -123,9 +126,9 @@ vectorised! {
 pub(super) fn advance(
     p: Arrays,
     g: &LevelGrid,
-    h: f64,
-    sqrt_t: &mut [f64],
-    diffusion: Option<(&mut [f64], &mut [f64])>,
+    h: f32,
+    sqrt_t: &mut [f32],
+    diffusion: Option<(&mut [f32], &mut [f32])>,
     at: &mut Lookups,
 ) {
     let n = p.y.len();
@@ -138,6 +141,9 @@ pub(super) fn advance(
         &mut sqrt_t[..n],
     );
     let (index, fraction) = at.resize(n);
+    // Of known length here (the resizing is not inlined): no bounds check in the loop,
+    // which would keep it scalar.
+    let (index, fraction) = (&mut index[..n], &mut fraction[..n]);
     for i in 0..n {
         let a = acc[i];
         let vy = vys[i] + h * a * ys[i];
@@ -164,21 +170,24 @@ vectorised! {
 /// each particle's √T (`sqrt_t`; none above `sqrt_t_max`), then subtracts the largest;
 /// `at` is working space.
 pub(super) fn weigh(
-    log_w: &mut [f64],
-    sqrt_t: &[f64],
+    log_w: &mut [f32],
+    sqrt_t: &[f32],
     t: f64,
     k: f64,
-    sqrt_t_max: f64,
+    sqrt_t_max: f32,
     at: &mut Lookups,
 ) {
     let tab = ln_i0_table();
     // ln p(t | T) = −2kT + x + (ln I₀(x) − x), x = c√T (see `ln_likelihood`).
-    let c = likelihood_scale(t, k);
-    let two_k = 2.0 * k;
+    let c = likelihood_scale(t, k) as f32;
+    let two_k = (2.0 * k) as f32;
     let n = log_w.len();
     let (lws, st) = (&mut log_w[..n], &sqrt_t[..n]);
     if table_covers(tab, c * sqrt_t_max) {
         let (index, fraction, rest, entry) = at.resize_with_values(n);
+        // Of known length here, as in `advance`.
+        let (index, fraction, rest, entry) =
+            (&mut index[..n], &mut fraction[..n], &mut rest[..n], &mut entry[..n]);
         for i in 0..n {
             let x = c * st[i];
             rest[i] = -two_k * st[i] * st[i] + x;
@@ -206,7 +215,7 @@ pub(super) fn weigh(
 /// One particle's terms of [`estimate`]'s sums: w, wρ, wρ̇, wρ̇², w|ℓ|, wρ̈ with
 /// w = e^{log_w}, from its log-weight, position, velocity and a(ρ)/ρ.
 #[inline(always)]
-fn terms(log_w: f64, y: f64, z: f64, vy: f64, vz: f64, a: f64) -> [f64; 6] {
+fn terms(log_w: f32, y: f32, z: f32, vy: f32, vz: f32, a: f32) -> [f32; 6] {
     let w = exp_weight(log_w);
     let rho = (y * y + z * z).sqrt().max(1e-9);
     // One division per particle.
@@ -229,7 +238,7 @@ vectorised! {
 /// with the spread of ρ̇, SI units. The sums are kept in [`LANES`] partial sums
 /// (particle i in lane i mod [`LANES`]), added as each particle's terms are computed (no
 /// array of terms), the lanes added in order at the end.
-pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64]) -> Estimate {
+pub(super) fn estimate(p: View, log_w: &[f32], w: &mut [f32]) -> Estimate {
     let n = p.y.len();
     let (ys, zs, vys, vzs, acc, lws, ws) = (
         &p.y[..n],
@@ -241,14 +250,14 @@ pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64]) -> Estimate {
         &mut w[..n],
     );
     // Σ w, Σ wρ, Σ wρ̇, Σ wρ̇², Σ w|ℓ|, Σ wρ̈, lane by lane.
-    let mut sums = [[0.0f64; LANES]; 6];
+    let mut sums = [[0.0f32; LANES]; 6];
     let whole = n - n % LANES;
     for c in (0..whole).step_by(LANES) {
         // Chunks of known length: no bounds checks inside, so the lanes vectorise.
         let r = c..c + LANES;
-        let lane = |v: &[f64]| -> [f64; LANES] { v[r.clone()].try_into().expect("LANES") };
+        let lane = |v: &[f32]| -> [f32; LANES] { v[r.clone()].try_into().expect("LANES") };
         let (lw, y, z, vy, vz, a) = (lane(lws), lane(ys), lane(zs), lane(vys), lane(vzs), lane(acc));
-        let wc: &mut [f64; LANES] = (&mut ws[r.clone()]).try_into().expect("LANES");
+        let wc: &mut [f32; LANES] = (&mut ws[r.clone()]).try_into().expect("LANES");
         for j in 0..LANES {
             let t = terms(lw[j], y[j], z[j], vy[j], vz[j], a[j]);
             wc[j] = t[0];
@@ -264,7 +273,15 @@ pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64]) -> Estimate {
             sums[q][i - whole] += t[q];
         }
     }
-    let [sum_w, rho, rd, rd2, l, a] = sums.map(|lane| lane.iter().fold(0.0, |s, x| s + x));
+    let [sw, srho, srd, srd2, sl, sa] = &sums;
+    let (sum_w, rho, rd, rd2, l, a) = (
+        fold_lanes(sw),
+        fold_lanes(srho),
+        fold_lanes(srd),
+        fold_lanes(srd2),
+        fold_lanes(sl),
+        fold_lanes(sa),
+    );
     // The largest weight is exp(0) = 1 in a valid cloud, so the sum is ≥ 1.
     let rho_dot = rd / sum_w;
     Estimate {
@@ -277,19 +294,27 @@ pub(super) fn estimate(p: View, log_w: &[f64], w: &mut [f64]) -> Estimate {
 }
 }
 
-/// (Σ f(v), Σ f(v)²), each in [`LANES`] partial sums added in order.
+/// The sum of [`LANES`] partial sums: lane j and j + 8, then j and j + 4, in f32 (a
+/// vector addition each), the last four in order in f64.
 #[inline(always)]
-fn sum_and_sum_of_squares_inline(v: &[f64], f: impl Fn(f64) -> f64) -> (f64, f64) {
-    let total = |l: [f64; LANES]| l.iter().fold(0.0, |a, b| a + b);
+fn fold_lanes(l: &[f32; LANES]) -> f64 {
+    let eight: [f32; 8] = std::array::from_fn(|j| l[j] + l[j + 8]);
+    let four: [f32; 4] = std::array::from_fn(|j| eight[j] + eight[j + 4]);
+    four.iter().fold(0.0f64, |s, &x| s + f64::from(x))
+}
+
+/// (Σ f(v), Σ f(v)²), each in [`LANES`] partial sums added as [`fold_lanes`] does.
+#[inline(always)]
+fn sum_and_sum_of_squares_inline(v: &[f32], f: impl Fn(f32) -> f32) -> (f64, f64) {
     (
-        total(lanes(v, 0.0, |a, x| a + f(x))),
-        total(lanes(v, 0.0, |a, x| a + f(x) * f(x))),
+        fold_lanes(&lanes(v, 0.0, |a, x| a + f(x))),
+        fold_lanes(&lanes(v, 0.0, |a, x| a + f(x) * f(x))),
     )
 }
 
 vectorised! {
 /// (Σ w, Σ w²).
-pub(super) fn sum_and_sum_of_squares(w: &[f64]) -> (f64, f64) {
+pub(super) fn sum_and_sum_of_squares(w: &[f32]) -> (f64, f64) {
     sum_and_sum_of_squares_inline(w, |x| x)
 }
 }
@@ -299,7 +324,7 @@ vectorised! {
 /// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it, from the square roots of each
 /// particle's rates `sd_r`, `sd_t` (looked up by [`advance`] at its position) and 2n
 /// standard normal draws (the radial ones first).
-pub(super) fn kick(p: Arrays, span: f64, sd_r: &[f64], sd_t: &[f64], normals: &[f64]) {
+pub(super) fn kick(p: Arrays, span: f32, sd_r: &[f32], sd_t: &[f32], normals: &[f32]) {
     let n = p.y.len();
     let (ys, zs, vys, vzs) = (&p.y[..n], &p.z[..n], &mut p.vy[..n], &mut p.vz[..n]);
     let (n_r, n_t) = (&normals[..n], &normals[n..2 * n]);
@@ -328,7 +353,7 @@ vectorised! {
 /// keeps the cloud's mean and variance of |ℓ|; ε are n standard normal draws. The sign
 /// of ℓ and ρ, ρ̇ are kept; particles within [`REGULARISE_MIN_RHO`] of the axis are left
 /// alone. `l` is working space.
-pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f64>) {
+pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f32], l: &mut Vec<f32>) {
     let n = p.y.len();
     l.resize(n, 0.0);
     let (ys, zs, vys, vzs, eps, ls) = (
@@ -342,11 +367,12 @@ pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f6
     for i in 0..n {
         ls[i] = ys[i] * vzs[i] - zs[i] * vys[i];
     }
-    let (sum, sum_sq) = sum_and_sum_of_squares_inline(ls, f64::abs);
+    let (sum, sum_sq) = sum_and_sum_of_squares_inline(ls, f32::abs);
     let mean = sum / n as f64;
     let sd = (sum_sq / n as f64 - mean * mean).max(0.0).sqrt();
     let h = REGULARISE_L;
     let a = (1.0 - h * h).sqrt();
+    let (mean, sd, h, a) = (mean as f32, sd as f32, h as f32, a as f32);
     for i in 0..n {
         let (y, z, l) = (ys[i], zs[i], ls[i]);
         let m = l.abs();
@@ -354,7 +380,7 @@ pub(super) fn regularise_angular_momentum(p: Arrays, eps: &[f64], l: &mut Vec<f6
         let target = (a * m + (1.0 - a) * mean + h * sd * eps[i]).abs();
         // v_t = ℓ/ρ along t̂ = (−z, y)/ρ.
         let dvt = (target - m) * l.signum() / rho;
-        let keep = rho < REGULARISE_MIN_RHO;
+        let keep = rho < REGULARISE_MIN_RHO as f32;
         let (dvy, dvz) = (dvt * z / rho, dvt * y / rho);
         vys[i] -= if keep { 0.0 } else { dvy };
         vzs[i] += if keep { 0.0 } else { dvz };
@@ -369,7 +395,7 @@ vectorised! {
 /// past C_{n−1}). Without a data-dependent branch: particle j's slots end at
 /// N_j = ⌈C_j·n/Σw − u⌉ (clamped to 0…n), each N_j counts one at its slot, and the
 /// pick of slot k is the count up to k.
-pub(super) fn systematic_picks(w: &[f64], u: f64, cumulative: &mut Vec<f64>, pick: &mut Vec<u32>) {
+pub(super) fn systematic_picks(w: &[f32], u: f32, cumulative: &mut Vec<f32>, pick: &mut Vec<u32>) {
     let n = w.len();
     cumulative.clear();
     let mut acc = 0.0;
@@ -377,11 +403,11 @@ pub(super) fn systematic_picks(w: &[f64], u: f64, cumulative: &mut Vec<f64>, pic
         acc += x;
         acc
     }));
-    let scale = n as f64 / acc;
+    let scale = n as f32 / acc;
     pick.clear();
     pick.resize(n + 1, 0);
     for &c in cumulative.iter() {
-        let end = (c * scale - u).ceil().clamp(0.0, n as f64) as usize;
+        let end = (c * scale - u).ceil().clamp(0.0, n as f32) as usize;
         pick[end] += 1;
     }
     let mut count = 0;

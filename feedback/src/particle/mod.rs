@@ -110,24 +110,24 @@ pub const RESAMPLE_BELOW: f64 = 0.5;
 #[derive(Debug, Default)]
 struct Scratch {
     /// √T at each particle's new position.
-    sqrt_t: Vec<f64>,
+    sqrt_t: Vec<f32>,
     /// Each particle's weight e^{log_w} (after the sample's normalisation).
-    w: Vec<f64>,
+    w: Vec<f32>,
     /// Each particle's ℓ (the regularisation's).
-    l: Vec<f64>,
+    l: Vec<f32>,
     /// Per-particle table positions.
     at: kernels::Lookups,
     /// The square roots of the radial and tangential diffusion rates at each particle
     /// (a noise step's).
-    sd_r: Vec<f64>,
-    sd_t: Vec<f64>,
+    sd_r: Vec<f32>,
+    sd_t: Vec<f32>,
     /// Standard normal draws, and their working space.
-    normals: Vec<f64>,
+    normals: Vec<f32>,
     draws: normal::Draws,
     /// The resampling's cumulative weights and picks, and one array being permuted.
-    cumulative: Vec<f64>,
+    cumulative: Vec<f32>,
     pick: Vec<u32>,
-    old: Vec<f64>,
+    old: Vec<f32>,
 }
 
 /// The cloud: particles (y, z, v_y, v_z) \[µm, µm/µs\] in the transverse plane, their
@@ -135,20 +135,20 @@ struct Scratch {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cloud {
     /// y \[µm\].
-    pub y: Vec<f64>,
+    pub y: Vec<f32>,
     /// z \[µm\].
-    pub z: Vec<f64>,
+    pub z: Vec<f32>,
     /// v_y \[µm/µs\].
-    pub vy: Vec<f64>,
+    pub vy: Vec<f32>,
     /// v_z \[µm/µs\].
-    pub vz: Vec<f64>,
+    pub vz: Vec<f32>,
     /// a(ρ)/ρ at each particle's position under [`Cloud::accel_level`] \[1/µs²\]: the
     /// next kick's, looked up with the transmission.
-    pub accel: Vec<f64>,
+    pub accel: Vec<f32>,
     /// The level `accel` was looked up under (none before the first sample).
     pub accel_level: Option<Level>,
     /// Log-weights, up to a common constant (the largest is 0 after each sample).
-    pub log_w: Vec<f64>,
+    pub log_w: Vec<f32>,
     /// Samples since the last process-noise kick.
     pub since_noise: u32,
     /// The filter's random streams.
@@ -197,9 +197,10 @@ impl Cloud {
         };
         for _ in 0..n {
             let g = |rng: &mut Xoshiro256PlusPlus| rng.sample::<f64, _>(StandardNormal);
-            c.y.push((PRIOR_RHO + PRIOR_SD_RHO * g(&mut rng)).abs().max(0.05));
-            c.vy.push(PRIOR_RHO_DOT + PRIOR_SD_RHO_DOT * g(&mut rng));
-            c.vz.push((PRIOR_SD_V_T * g(&mut rng)).abs());
+            // Drawn in f64, rounded once.
+            c.y.push((PRIOR_RHO + PRIOR_SD_RHO * g(&mut rng)).abs().max(0.05) as f32);
+            c.vy.push((PRIOR_RHO_DOT + PRIOR_SD_RHO_DOT * g(&mut rng)) as f32);
+            c.vz.push((PRIOR_SD_V_T * g(&mut rng)).abs() as f32);
         }
         c.rng = Streams::seed_from_u64(rng.next_u64());
         c
@@ -283,7 +284,14 @@ impl Cloud {
         //    (and, before the process noise, its diffusion rates: the same cells).
         let noise_step = self.since_noise + 1 == NOISE_EVERY;
         let diffusion = noise_step.then(|| (resized(&mut s.sd_r, n), resized(&mut s.sd_t, n)));
-        kernels::advance(self.arrays(), g, dt_us, &mut s.sqrt_t, diffusion, &mut s.at);
+        kernels::advance(
+            self.arrays(),
+            g,
+            dt_us as f32,
+            &mut s.sqrt_t,
+            diffusion,
+            &mut s.at,
+        );
         // 2. The likelihood of t, and the normalisation (the largest log-weight 0).
         kernels::weigh(&mut self.log_w, &s.sqrt_t, t, k, g.sqrt_t_max, &mut s.at);
         // 3. The weights and the estimate.
@@ -291,7 +299,7 @@ impl Cloud {
         self.since_noise += 1;
         if self.since_noise == NOISE_EVERY {
             self.since_noise = 0;
-            self.kick(NOISE_EVERY as f64 * dt_us * process_noise, &mut s);
+            self.kick((NOISE_EVERY as f64 * dt_us * process_noise) as f32, &mut s);
             self.resample_if_needed(&mut s);
         }
         self.scratch.0 = Some(s);
@@ -312,7 +320,8 @@ impl Cloud {
         if sum * sum >= RESAMPLE_BELOW * n as f64 * sum_sq {
             return;
         }
-        kernels::systematic_picks(&s.w, self.rng.uniform(), &mut s.cumulative, &mut s.pick);
+        let u = self.rng.uniform() as f32;
+        kernels::systematic_picks(&s.w, u, &mut s.cumulative, &mut s.pick);
         for v in [
             &mut self.y,
             &mut self.z,
@@ -331,7 +340,7 @@ impl Cloud {
 
     /// The process noise of `span_us` \[µs\] (already scaled): a velocity kick of variance
     /// span·2D_ρρ/m² along r̂ and span·2D_tt/m² across it, at each particle's ρ.
-    fn kick(&mut self, span_us: f64, s: &mut Scratch) {
+    fn kick(&mut self, span_us: f32, s: &mut Scratch) {
         if span_us == 0.0 {
             return;
         }
@@ -342,7 +351,7 @@ impl Cloud {
 }
 
 /// `v` resized to `n` (new entries 0).
-fn resized(v: &mut Vec<f64>, n: usize) -> &mut [f64] {
+fn resized(v: &mut Vec<f32>, n: usize) -> &mut [f32] {
     v.resize(n, 0.0);
     &mut v[..]
 }

@@ -44,9 +44,9 @@ fn quantile(p: f64) -> f64 {
 }
 
 /// The table: per bin its lower node and the increment to its upper node, scaled so the
-/// distribution's variance is 1.
-fn table() -> &'static [[f64; 2]; BINS] {
-    static T: OnceLock<Box<[[f64; 2]; BINS]>> = OnceLock::new();
+/// distribution's variance is 1 (computed in f64, each rounded once to the filter's f32).
+fn table() -> &'static [[f32; 2]; BINS] {
+    static T: OnceLock<Box<[[f32; 2]; BINS]>> = OnceLock::new();
     T.get_or_init(|| {
         // Nodes z_j = Φ⁻¹(j / BINS) inside; antisymmetric by construction.
         let mut z = vec![0.0; BINS + 1];
@@ -68,9 +68,9 @@ fn table() -> &'static [[f64; 2]; BINS] {
             .sum::<f64>()
             / BINS as f64;
         let scale = variance.sqrt().recip();
-        let rows: Vec<[f64; 2]> = z
+        let rows: Vec<[f32; 2]> = z
             .windows(2)
-            .map(|w| [w[0] * scale, (w[1] - w[0]) * scale])
+            .map(|w| [(w[0] * scale) as f32, ((w[1] - w[0]) * scale) as f32])
             .collect();
         rows.try_into().expect("BINS rows")
     })
@@ -79,16 +79,17 @@ fn table() -> &'static [[f64; 2]; BINS] {
 /// The bin of a 32-bit uniform `u` (its top bits) and the place in it (the rest, offset
 /// by half a step, so that u and !u give opposite draws).
 #[inline(always)]
-fn bin(u: u32) -> (u32, f64) {
-    // Through i32 (exact: FRACTION_BITS < 31), whose conversion has a vector instruction.
-    let f = (((u & ((1 << FRACTION_BITS) - 1)) as i32) as f64 + 0.5)
-        * (1.0 / (1u64 << FRACTION_BITS) as f64);
+fn bin(u: u32) -> (u32, f32) {
+    // Through i32 (exact: FRACTION_BITS < 24, the bits of an f32), whose conversion has a
+    // vector instruction.
+    let f = (((u & ((1 << FRACTION_BITS) - 1)) as i32) as f32 + 0.5)
+        * (1.0 / (1u64 << FRACTION_BITS) as f32);
     (u >> FRACTION_BITS, f)
 }
 
 /// The draw of one 32-bit uniform `u`.
 #[cfg(test)]
-fn draw(tab: &[[f64; 2]; BINS], u: u32) -> f64 {
+fn draw(tab: &[[f32; 2]; BINS], u: u32) -> f32 {
     let (i, f) = bin(u);
     let [v, d] = tab[i as usize];
     v + f * d
@@ -99,11 +100,11 @@ fn draw(tab: &[[f64; 2]; BINS], u: u32) -> f64 {
 pub(super) struct Draws {
     raw: Vec<u64>,
     bin: Vec<u32>,
-    fraction: Vec<f64>,
+    fraction: Vec<f32>,
 }
 
 /// Fills `out` with standard normal draws from `rng` (two per 64-bit output).
-pub(super) fn fill(rng: &mut Streams, space: &mut Draws, out: &mut [f64]) {
+pub(super) fn fill(rng: &mut Streams, space: &mut Draws, out: &mut [f32]) {
     let n = out.len();
     space.raw.resize(n.div_ceil(2), 0);
     streams::fill(rng, &mut space.raw);
@@ -116,7 +117,7 @@ pub(super) fn fill(rng: &mut Streams, space: &mut Draws, out: &mut [f64]) {
 vectorised! {
 /// The bins and places of the 32-bit halves of `raw`, as many as `bins` holds: the low
 /// halves of all of `raw` first, then the high halves.
-fn bins_of(raw: &[u64], bins: &mut [u32], fractions: &mut [f64]) {
+fn bins_of(raw: &[u64], bins: &mut [u32], fractions: &mut [f32]) {
     let (n, m) = (bins.len(), raw.len());
     assert!(n <= 2 * m && fractions.len() == n);
     let (low_bins, high_bins) = bins.split_at_mut(m.min(n));
@@ -152,6 +153,7 @@ mod tests {
         let mut rng = Streams::seed_from_u64(7);
         let (mut space, mut out) = (Draws::default(), vec![0.0; 1 << 22]);
         fill(&mut rng, &mut space, &mut out);
+        let out: Vec<f64> = out.into_iter().map(f64::from).collect();
         let n = out.len() as f64;
         let mean = out.iter().sum::<f64>() / n;
         let var = out.iter().map(|x| x * x).sum::<f64>() / n - mean * mean;
@@ -172,18 +174,22 @@ mod tests {
         }
         // Bounded, and symmetric: u and !u give opposite draws (to rounding).
         let tab = table();
-        let bound = tab[BINS - 1][0] + tab[BINS - 1][1];
+        let bound = f64::from(tab[BINS - 1][0] + tab[BINS - 1][1]);
         assert!((bound - 3.99).abs() < 0.01, "{bound}");
         assert!(out.iter().all(|v| v.abs() <= bound));
         for u in [0u32, 1, 12345, 1 << 31, u32::MAX] {
-            assert!((draw(tab, u) + draw(tab, !u)).abs() < 1e-15, "{u}");
+            // To the f32 rounding of nodes up to 4 in size.
+            assert!((draw(tab, u) + draw(tab, !u)).abs() < 1e-6, "{u}");
         }
-        // The table's own variance is 1 to rounding.
+        // The table's own variance is 1 to the rounding of its entries.
         let v: f64 = tab
             .iter()
-            .map(|&[a, d]| (a * a + a * (a + d) + (a + d) * (a + d)) / 3.0)
+            .map(|&[a, d]| {
+                let (a, d) = (f64::from(a), f64::from(d));
+                (a * a + a * (a + d) + (a + d) * (a + d)) / 3.0
+            })
             .sum::<f64>()
             / BINS as f64;
-        assert!((v - 1.0).abs() < 1e-12, "{v}");
+        assert!((v - 1.0).abs() < 1e-6, "{v}");
     }
 }
