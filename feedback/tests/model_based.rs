@@ -494,3 +494,19 @@ fn an_estimator_deserialised_on_its_own_steps_like_the_original() {
     }
     assert_eq!(copy, est);
 }
+
+#[test]
+fn the_particle_grids_are_built_once_per_model_and_shared() {
+    use feedback::particle::Grids;
+    use std::sync::Arc;
+    let m = model();
+    let (a, b) = (Grids::shared(m), Grids::shared(&m.clone()));
+    assert!(Arc::ptr_eq(&a, &b), "an equal model shares the grids");
+    assert_eq!(*a, Grids::new(m), "the shared grids are the model's");
+    // Another model (another detector), other grids; the first are still shared after it.
+    let mut other = m.clone();
+    other.kappa *= 1.5;
+    let c = Grids::shared(&other);
+    assert!(!Arc::ptr_eq(&a, &c));
+    assert!(Arc::ptr_eq(&a, &Grids::shared(m)));
+}

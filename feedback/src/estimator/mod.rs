@@ -62,6 +62,7 @@ use crate::error::Error;
 use crate::params::Level;
 use crate::particle::{Cloud, Grids};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The innovation gate in standard deviations of the predicted T (see
 /// [`RadialEkf::stepped`]); [`REJECT`] σ is not a detected transmission at all.
@@ -147,9 +148,10 @@ pub struct Estimator {
     pub process_noise: f64,
     /// Particles of the particle filter; 0 runs the EKF.
     pub particles: usize,
-    /// The model's tables on the particle filter's grid (derived from `model`).
+    /// The model's tables on the particle filter's grid (derived from `model`, shared
+    /// by every estimator of the same model).
     #[serde(skip)]
-    grids: Option<Grids>,
+    grids: Option<Arc<Grids>>,
     /// The filter, from the trigger on.
     pub filter: Option<Filter>,
 }
@@ -180,7 +182,7 @@ impl Estimator {
                 allowed: "a finite value >= 0",
             });
         }
-        let grids = (particles > 0).then(|| Grids::new(&model));
+        let grids = (particles > 0).then(|| Grids::shared(&model));
         Ok(Estimator {
             model,
             dt,
@@ -228,7 +230,7 @@ impl Estimator {
         if self.particles > 0 && self.grids.is_none() {
             // Derived from the model, not saved with it: an estimator deserialised on its
             // own (Controller::restore rebuilds them) builds them here, once.
-            self.grids = Some(Grids::new(&self.model));
+            self.grids = Some(Grids::shared(&self.model));
         }
         // Stepped in place, each branch checking before it changes anything; a refused
         // first sample leaves the filter unstarted.

@@ -5,6 +5,7 @@
 
 use crate::estimator::{interp, LevelModel, RadialEkf, RadialModel};
 use crate::params::Level;
+use std::sync::{Arc, Mutex};
 
 /// Grid points in s = ρ² per table.
 pub(super) const GRID: usize = 4096;
@@ -45,9 +46,11 @@ impl LevelGrid {
                 on_rho(&m.tangential_diffusion).max(0.0).sqrt(),
             ]
         };
+        // Each node once (a cell holds its node and the increment to the next).
+        let nodes: Vec<[f64; 4]> = (0..=GRID).map(value).collect();
         let cells: Vec<Cell> = (0..GRID)
             .map(|j| {
-                let (v, next) = (value(j), value(j + 1));
+                let (v, next) = (nodes[j], nodes[j + 1]);
                 // Each value and increment computed in f64, then rounded once.
                 std::array::from_fn(|q| {
                     (if q % 2 == 0 {
@@ -116,6 +119,9 @@ pub(super) fn split(u: f32) -> (u32, f32) {
     (bits.wrapping_sub(SHIFT.to_bits()), u - floor)
 }
 
+/// Models whose grids [`Grids::shared`] keeps (≈ 0.5 MB each).
+const SHARED: usize = 4;
+
 /// The grids of every level of a [`RadialModel`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grids {
@@ -128,6 +134,24 @@ impl Grids {
         Grids {
             levels: std::array::from_fn(|i| model.levels[i].as_ref().map(LevelGrid::new)),
         }
+    }
+
+    /// The grids of `model`, built once per model in a process and shared: an ensemble
+    /// builds a controller per drop, and the grids take ≈ 1.5 ms to build against the
+    /// model's ≈ 0.1 ms. The last [`SHARED`] models are kept.
+    pub fn shared(model: &RadialModel) -> Arc<Grids> {
+        static CACHE: Mutex<Vec<(RadialModel, Arc<Grids>)>> = Mutex::new(Vec::new());
+        // A panic while building leaves the cache as it was: usable.
+        let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, g)) = cache.iter().find(|(m, _)| m == model) {
+            return Arc::clone(g);
+        }
+        let g = Arc::new(Grids::new(model));
+        if cache.len() == SHARED {
+            cache.remove(0);
+        }
+        cache.push((model.clone(), Arc::clone(&g)));
+        g
     }
 
     /// `level`'s grid.
