@@ -4,8 +4,8 @@
 // weighed by the detector's exact likelihood of the measured T). M' compares the windows
 // 15-215 us and 1015-1215 us after the trigger; the controller's rho_dot_est (the paper's
 // estimator) is still what M measures. estimator_particles = 0 runs the extended Kalman
-// filter instead (mean dwell over seeds 1-2000: Kalman 14.1 ms, 256 particles 13.4 ms,
-// equal within their 0.37 ms standard errors; docs/physics.md).
+// filter instead (mean dwell over seeds 1-2000: Kalman 14.1 ms, 256 particles 13.1 ms,
+// Welch p = 0.049, their standard errors 0.37 and 0.36 ms; docs/physics.md).
 // The switching signal is the filter's rho_dot forecast 15 us ahead (rho_dot + rho_ddot *
 // 15 us), on a symmetric band (delta = 0): chosen for the Kalman filter on seeds 1-2000
 // from leads 10 and 15 us and bands lim = 0.02-0.07 m/s with delta = 0 or 0.03, checked on

@@ -54,33 +54,7 @@ fn bench(c: &mut Criterion) {
     }
     // model_based, with the real model (the filter's cost does not depend on the values).
     for particles in [0, 64, 128, 256] {
-        let params = Params {
-            strategy: Strategy::ModelBased,
-            estimator_particles: particles,
-            level_high: feedback::Level::ExHi,
-            level_low: feedback::Level::Hi,
-            ..Params::default()
-        };
-        let mut ctl =
-            feedback::cavity::controller(&params, &cavity_qed::Parameters::default()).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let inputs: Vec<Inputs> = (0..4096)
-            .map(|k| {
-                let t = k as f64 * 1e-6;
-                let rho = 5e-6 + 3e-6 * (2.0 * std::f64::consts::PI * t / 100e-6).sin();
-                let clean = ctl.tables().get(feedback::Level::ExHi).unwrap().t_of(rho);
-                Inputs {
-                    time: t,
-                    transmission: clean + 0.07 * (rng.gen::<f64>() - 0.5),
-                    rho_true: rho,
-                    rho_dot_true: 0.0,
-                }
-            })
-            .collect();
-        for i in &inputs {
-            ctl.step(i).unwrap();
-        }
-        assert!(ctl.estimator().unwrap().filter.is_some());
+        let (mut ctl, inputs) = common::model_based_workload(particles);
         let mut k = 0;
         let name = if particles == 0 {
             "model_based".to_string()

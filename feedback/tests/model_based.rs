@@ -277,9 +277,9 @@ fn estimator_nees_is_within_chi2_bounds() {
     check_nees("EKF switching", &set, &AT);
 }
 
-/// Measured (600 runs each, both tests): rms 0.042–0.050 m/s, bias ≤ 0.17 of the rms
-/// (+0.0075 m/s at 300 µs in exhi, 4 standard errors: real), within 1σ / 2σ 0.65–0.69 /
-/// 0.93–0.97, 2–10 runs beyond 3σ; NEES/n 0.98–2.7, moved by single runs.
+/// Measured (600 runs each, both tests, the f32 filter): rms 0.041–0.049 m/s, bias ≤ 0.16
+/// of the rms (+0.007 m/s at 300 µs in exhi, 4 standard errors: real), within 1σ / 2σ
+/// 0.65–0.70 / 0.93–0.97, 2–9 runs beyond 3σ; NEES/n 1.02–2.3, moved by single runs.
 #[test]
 fn particle_filter_is_nearly_unbiased_and_calibrated_on_synthetic_trajectories() {
     let set = errors(600, &AT, |_| Level::ExHi, PARTICLES);

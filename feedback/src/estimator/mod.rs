@@ -51,10 +51,10 @@
 //! - [`crate::particle::Cloud`] (`estimator_particles` > 0, default 256): a weighted cloud,
 //!   which keeps both branches until the dynamics tell them apart, weighed by the
 //!   detector's exact likelihood. On the same synthetic trajectories its ρ̇ error is
-//!   0.042–0.050 m/s rms with a small bias (≤ 0.17 of the rms) and a reported σ right by
+//!   0.041–0.049 m/s rms with a small bias (≤ 0.16 of the rms) and a reported σ right by
 //!   coverage (tested), but heavy-tailed: a run in several hundred loses the true branch.
-//!   Its step costs ≈ 3.3 ns per particle per sample above ≈ 0.27 µs (1.11 µs at 256;
-//!   [`crate::particle`]).
+//!   Its step is ≈ 2.1 Kalman filter steps at 256 particles, in f32 with an error budget
+//!   ([`crate::particle`]).
 //!
 //! Units inside are µm and µs (every state component O(1)).
 

@@ -138,7 +138,7 @@ impl Grids {
 
     /// The grids of `model`, built once per model in a process and shared: an ensemble
     /// builds a controller per drop, and the grids take ≈ 1.5 ms to build against the
-    /// model's ≈ 0.1 ms. The last [`SHARED`] models are kept.
+    /// model's ≈ 0.1 ms. The last four models are kept.
     pub fn shared(model: &RadialModel) -> Arc<Grids> {
         static CACHE: Mutex<Vec<(RadialModel, Arc<Grids>)>> = Mutex::new(Vec::new());
         // A panic while building leaves the cache as it was: usable.

@@ -31,29 +31,58 @@
 //!
 //! Per particle per sample: one kick–drift step, then one lookup on a grid uniform in
 //! s = ρ² (no square root on the hot path) that gives both √T at the new position and the
-//! next kick's a(ρ)/ρ (one cache line per cell), one lookup of ln I₀, and an exponential
-//! for the estimate. Every [`NOISE_EVERY`] samples the process noise is added (the
-//! velocity variance the model's diffusion accumulates over those samples, two normal
-//! draws per particle from a table, `particle/normal.rs`, from eight generators side by
-//! side, `particle/streams.rs`), then the cloud is resampled (systematic, without a
-//! data-dependent branch) if its effective size fell below half, after which |ℓ| is
+//! next kick's a(ρ)/ρ (half a cache line per cell), one lookup of ln I₀, and an
+//! exponential for the estimate. Every [`NOISE_EVERY`] samples the process noise is added
+//! (the velocity variance the model's diffusion accumulates over those samples, two
+//! normal draws per particle from a table, `particle/normal.rs`, from eight generators
+//! side by side, `particle/streams.rs`), then the cloud is resampled (systematic, without
+//! a data-dependent branch) if its effective size fell below half, after which |ℓ| is
 //! regularised (Liu & West's kernel shrinkage): the angular momentum changes only by
 //! slow diffusion, and resampling alone collapsed it.
+//!
+//! # f32, and its error budget
+//!
+//! The cloud, the grid's cells, the ln I₀ and normal tables and every pass over them are
+//! f32 (tables computed in f64 and rounded once); the inputs (Δt, k, t) are rounded once
+//! per sample, and the estimate's sums are folded across lanes in f64. What the rounding
+//! (2⁻²⁴ ≈ 6e-8 relative) costs, against what the filter resolves:
+//!
+//! - Positions ≤ 45 µm (the grid's end): 4e-6 µm a step, ≈ 4e-4 µm as a random walk over
+//!   the 30 000 samples of a 30 ms run, against ≈ 4 µm of position information per sample
+//!   and a process-noise kick of ≈ 0.008 µm/µs every 4 µs. Velocities ≤ 1 µm/µs: 6e-8.
+//! - The grid position u = s/Δs ≤ 4095: a 2.4e-4 cell (Δs ≈ 0.5 µm², so 1.2e-5 µm at
+//!   ρ = 5 µm), 2e-7 photons of T on its slope, against σ_T ≈ 0.07 photons a sample.
+//! - ln p(t | T) with x = c√T ≤ 256: ≤ 1.5e-5 a sample, against the O(1) differences
+//!   between particles that weigh them; e^{log w} to 5e-7 relative (`exp_weight`'s test),
+//!   weights below e⁻⁸⁷ of the best are 0.
+//! - The estimate: each sum ≤ 1e-6 relative, so σ²(ρ̇) = E[ρ̇²] − E[ρ̇]² to ≤ 1e-6·E[ρ̇²]
+//!   ≈ 1e-7 (m/s)², 4e-5 of lim² at the readiness threshold lim = 0.05 m/s.
+//!
+//! Measured against the f64 filter it replaced (the same model, streams and seeds): the
+//! synthetic calibration (`cargo test --release -p feedback --test model_based --
+//! --nocapture`) gives the same rms, bias, coverage and NEES within their sampling
+//! errors, and the closed-loop dwell is unchanged (`composer ensemble
+//! examples/ModelBased2D.mo --drops 2000 --seed 1`: 13.11 ± 0.36 ms against 13.34 ± 0.36
+//! ms, paired on the 708 triggered seeds p = 0.62; under the resonance reading 2.76 ±
+//! 0.11 against 2.82 ± 0.11 ms, p = 0.57, 656 of 1339 dwells identical).
 //!
 //! # Cost
 //!
 //! Each pass is a loop of one kind over arrays (`particle/kernels.rs`), vectorised for
-//! AVX-512 or AVX2 where the processor has them, with the same bits everywhere; the
-//! table reads load whole cells and transpose them in registers (the `lerp-rows`
-//! crate: the processor's gathers were slower than scalar loads); the process noise's
-//! diffusion rates (their square roots, tabulated) come from the cells the last step of
-//! its 4 already read. `cargo bench -p feedback --bench controller_step`, this filter and
-//! the one before the row loads, the parallel streams and the branch-free resampling
-//! alternating (2 rounds each, a quiet 2-core machine): 64 / 128 / 256 particles 0.45 /
-//! 0.69 / 1.11 µs against 0.55 / 0.86 / 1.52 µs (×0.73 at 256; ≈ 3.3 ns a particle above
-//! a fixed ≈ 0.27 µs; the Kalman filter's 0.34 µs in the same runs). `perf record -e cpu-clock` puts a fifth of the
-//! step in the estimate's pass (exp, √, one division per particle) and a fifth in the
-//! table reads.
+//! AVX-512 (sixteen particles a register) or AVX2 where the processor has them, with the
+//! same bits everywhere; the table reads load whole cells and transpose them in
+//! registers (the `lerp-rows` crate: the processor's gathers were slower than scalar
+//! loads); the process noise's diffusion rates (their square roots, tabulated) come from
+//! the cells the last step of its 4 already read; the grids are built once per model in
+//! a process ([`Grids::shared`]). The step at 256 particles against the f64 filter
+//! before it, both built from one source and run alternating in one script on a 2-core
+//! machine (`cargo run --release -p feedback --example step_best -- 0 256`, the best of
+//! 200 batches of 2000 steps, four quiet rounds): 0.73–0.76 µs against 1.10–1.12 µs, the
+//! Kalman filter 0.32–0.33 µs; `cargo bench -p feedback --bench controller_step`, four
+//! rounds as the machine's load came and went: 0.92 / 0.95 / 1.44 / 1.05 µs against
+//! 1.14 / 1.40 / 1.33 / 1.65 µs (the Kalman filter 0.35–0.58 µs); `valgrind
+//! --tool=callgrind` (AVX2 paths, a count that noise does not move): 15 900 instructions
+//! a step against 24 900.
 
 /// Compiles the function inside for AVX-512 and for AVX2 besides the baseline, and calls
 /// the best the processor has (`multiversion`): the targets of every pass, in one place.

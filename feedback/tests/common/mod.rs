@@ -122,3 +122,39 @@ pub fn direct_slope(y: &[f64], dt: f64) -> f64 {
     }
     num / (den * dt)
 }
+
+/// A `model_based` controller of the default cavity at exhi/hi with `particles` particles
+/// (0: the Kalman filter), already triggered and filtering, and 4096 noisy samples of an
+/// atom oscillating about 5 µm to step it with (the benchmarks' workload; the filter's
+/// cost does not depend on the values).
+pub fn model_based_workload(particles: u32) -> (Controller, Vec<Inputs>) {
+    use rand::{Rng, SeedableRng};
+    let params = Params {
+        strategy: feedback::Strategy::ModelBased,
+        estimator_particles: particles,
+        level_high: Level::ExHi,
+        level_low: Level::Hi,
+        ..Params::default()
+    };
+    let mut ctl =
+        feedback::cavity::controller(&params, &cavity_qed::Parameters::default()).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let inputs: Vec<Inputs> = (0..4096)
+        .map(|k| {
+            let t = k as f64 * 1e-6;
+            let rho = 5e-6 + 3e-6 * (2.0 * std::f64::consts::PI * t / 100e-6).sin();
+            let clean = ctl.tables().get(Level::ExHi).unwrap().t_of(rho);
+            Inputs {
+                time: t,
+                transmission: clean + 0.07 * (rng.gen::<f64>() - 0.5),
+                rho_true: rho,
+                rho_dot_true: 0.0,
+            }
+        })
+        .collect();
+    for i in &inputs {
+        ctl.step(i).unwrap();
+    }
+    assert!(ctl.estimator().unwrap().filter.is_some());
+    (ctl, inputs)
+}
