@@ -64,7 +64,9 @@
 //! errors, and the closed-loop dwell is unchanged (`composer ensemble
 //! examples/ModelBased2D.mo --drops 2000 --seed 1`: 13.11 ± 0.36 ms against 13.34 ± 0.36
 //! ms, paired on the 708 triggered seeds p = 0.62; under the resonance reading 2.76 ±
-//! 0.11 against 2.82 ± 0.11 ms, p = 0.57, 656 of 1339 dwells identical).
+//! 0.11 against 2.82 ± 0.11 ms, p = 0.57, 656 of 1339 dwells identical; over 2076
+//! triggered pairs of three seed ranges −0.44 ± 0.27 ms, p = 0.10), and so is the
+//! closed-loop ρ̇ error (rms 0.0811 against 0.0812 m/s, `docs/physics.md`).
 //!
 //! # Cost
 //!
