@@ -200,3 +200,25 @@ def check_lifetime_ratios(results, rows):
         assert l["ratio"] == pytest.approx(ratio, rel=1e-12)
         z = math.log(ratio) / math.sqrt(1 / losses[0] + 1 / losses[1])
         assert l["p"] == pytest.approx(2 * norm.sf(abs(z)), rel=1e-9, abs=1e-15)
+
+
+def test_a_resumed_report_gives_each_set_the_time_that_made_it(reproduction, project_root, composer_bin):
+    tmp, readings = reproduction
+    out = tmp / "resumed"
+    subprocess.run(
+        [str(composer_bin), "reproduce",
+         "--fraction", "0.02", "--jobs", "2", "--resume",
+         "--examples", str(project_root / "examples"),
+         "--data", str(tmp / "data"), "--out", str(out)],
+        check=True, capture_output=True, text=True,
+    )
+    with open(out / "results.json") as f:
+        again = json.load(f)["readings"]
+    for (first, _), second in zip(readings, again):
+        assert [s["id"] for s in first["sets"]] == [s["id"] for s in second["sets"]]
+        for a, b in zip(first["sets"], second["sets"]):
+            # Every set was complete: its time is the first run's, plus the resuming
+            # run's reading of it (not that reading alone).
+            assert a["wall_s"] > 0, a["id"]
+            assert a["wall_s"] <= b["wall_s"] <= a["wall_s"] + 5.0, (a["id"], a["wall_s"], b["wall_s"])
+            assert a["dwell_s"] == b["dwell_s"], a["id"]

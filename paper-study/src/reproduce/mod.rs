@@ -99,6 +99,10 @@ fn load(options: &Options, set: &DataSet) -> Result<(System, String), String> {
     Ok((s, text))
 }
 
+/// A data set's folder keeps the wall time \[s\] of the runs that made it here, so that
+/// `--resume` reports a reused set's time rather than the resuming run's.
+const WALL_FILE: &str = "wall_s.txt";
+
 /// Runs one data set's ensemble into the data folder of `reading`.
 fn run_set(options: &Options, reading: Reading, set: &DataSet) -> Result<SetResult, String> {
     let (system, text) = load(options, set)?;
@@ -116,10 +120,22 @@ fn run_set(options: &Options, reading: Reading, set: &DataSet) -> Result<SetResu
         shard: None,
         trajectories: 0,
     };
+    // A resumed set's time is the runs that made it, not only this one's.
+    let wall_file = out.join(WALL_FILE);
+    let earlier = if resume {
+        std::fs::read_to_string(&wall_file)
+            .ok()
+            .and_then(|t| t.trim().parse::<f64>().ok())
+            .unwrap_or(0.0)
+    } else {
+        0.0
+    };
     let start = Instant::now();
     let (manifest, rows) = run_drops(&system, &text, &set.applied(), &spec, &|_, _| {})
         .map_err(|e| format!("{}: {e}", set.id))?;
-    let wall = start.elapsed().as_secs_f64();
+    let wall = earlier + start.elapsed().as_secs_f64();
+    std::fs::write(&wall_file, format!("{wall}\n"))
+        .map_err(|e| format!("{}: {e}", wall_file.display()))?;
     let summary = crate::report::write(&out, &manifest, &rows).map_err(|e| e.to_string())?;
     Ok(SetResult {
         set: set.clone(),
