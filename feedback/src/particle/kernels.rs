@@ -1,8 +1,8 @@
 //! The filter's passes over the cloud, one loop each, written so that the compiler
 //! vectorises them: the particles' values side by side in arrays, no branch in a loop
 //! body (selects instead), table lookups as gathers, and sums kept in [`LANES`] partial
-//! sums (particle i adds into lane i mod [`LANES`], the lanes are added in order at the
-//! end).
+//! sums (particle i adds into lane i mod [`LANES`], the lanes folded in one fixed order
+//! at the end, [`fold_lanes`]).
 //!
 //! The cloud is f32 (sixteen particles to an AVX-512 register; the error budget is in
 //! [`super`]'s documentation); the estimate's sums are folded across lanes in f64.
@@ -237,7 +237,7 @@ vectorised! {
 /// The weights e^{log_w} (into `w`) and the cloud's weighted means of ρ, ρ̇, |ℓ| and ρ̈
 /// with the spread of ρ̇, SI units. The sums are kept in [`LANES`] partial sums
 /// (particle i in lane i mod [`LANES`]), added as each particle's terms are computed (no
-/// array of terms), the lanes added in order at the end.
+/// array of terms), the lanes folded by [`fold_lanes`] at the end.
 pub(super) fn estimate(p: View, log_w: &[f32], w: &mut [f32]) -> Estimate {
     let n = p.y.len();
     let (ys, zs, vys, vzs, acc, lws, ws) = (
