@@ -10,16 +10,16 @@
 //! A loop over such lookups does not vectorise by itself: the compiler's cost model for
 //! x86-64 declines gathers, and rightly so on the processors measured (an AVX-512 or AVX2
 //! gather of a row's values took longer than the scalar loads). What is faster is to load
-//! each row whole (one 256-bit load for four values) and transpose four rows into four
-//! columns in registers: about half the scalar loop's time at four values a row (an
-//! AVX-512 version, eight rows at a time, was slower than this one on the same machine).
-//! That
-//! takes explicit intrinsics, hence `unsafe`, kept here behind one safe function so that
-//! the callers keep `forbid(unsafe_code)`.
+//! each row whole and transpose eight rows into columns in registers (an `f32` row of
+//! eight values is one 256-bit load, half of it 128 bits; with `f64` rows the same scheme
+//! four rows at a time took about half the scalar loop's time, and an AVX-512 version,
+//! eight rows at a time, was slower than it). That takes explicit intrinsics, hence
+//! `unsafe`, kept here behind one safe function so that the callers keep
+//! `forbid(unsafe_code)`.
 //!
-//! Tables of `f64` and of `f32` ([`Element`]): four `f64` or eight `f32` elements at a
-//! time (an `f32` row of eight values is one 256-bit load, half of it 128 bits).
-//!
+//! Tables of `f32` ([`Element`]) take the AVX2 path where the processor has it; tables of
+//! `f64` the scalar path (no caller reads an `f64` table in a hot loop any more).
+
 //! # Same bits everywhere
 //!
 //! Each output is one multiplication and one addition, rounded as written (no fused
@@ -32,7 +32,7 @@
 
 use std::ops::{Add, Mul};
 
-/// A table's element type: `f64` or `f32` (sealed: each has its own vector path).
+/// A table's element type: `f32` (with a vector path) or `f64` (sealed).
 pub trait Element: Copy + Add<Output = Self> + Mul<Output = Self> + private::Sealed {
     /// The vector path of [`lerp`] where the processor has one (the arguments checked),
     /// else the scalar path.
@@ -58,11 +58,6 @@ impl Element for f64 {
         fraction: &[f64],
         out: [&mut [f64]; Q],
     ) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2.
-            return unsafe { avx2::lerp(table, index, fraction, out) };
-        }
         scalar(table, index, fraction, out, 0);
     }
 }
@@ -122,98 +117,6 @@ fn scalar<T: Element, const W: usize, const Q: usize>(
             let row = &table[(index[i] as usize).min(last)];
             o[i] = row[2 * q] + fraction[i] * row[2 * q + 1];
         }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use std::arch::x86_64::*;
-
-    /// [`super::lerp`] four elements at a time: rows of 8 values with 2 or 4 pairs, and
-    /// rows of one pair, by row loads and transposes; other shapes, and the remainder,
-    /// by the scalar path.
-    ///
-    /// Safe to call where AVX2 is enabled; `index`, `fraction` and every output of one
-    /// length and the table not empty, as [`super::lerp`] checks (or it panics).
-    #[target_feature(enable = "avx2")]
-    pub(super) fn lerp<const W: usize, const Q: usize>(
-        table: &[[f64; W]],
-        index: &[u32],
-        fraction: &[f64],
-        out: [&mut [f64]; Q],
-    ) {
-        let n = index.len();
-        let whole = n - n % 4;
-        let last = table.len() - 1;
-        // Row i (clamped): inside `table`.
-        let row = |i: usize| &table[(index[i] as usize).min(last)];
-        // Four values from `p` on; `W` ≥ `from` + 4 at every call below.
-        let four = |p: &[f64; W], from: usize| {
-            debug_assert!(from + 4 <= W);
-            // SAFETY: values from..from + 4 of the row are inside it; AVX is enabled.
-            unsafe { _mm256_loadu_pd(p.as_ptr().add(from)) }
-        };
-        let fractions = |k: usize| load_four(&fraction[k..k + 4]);
-        match (W, Q) {
-            (8, 2) | (8, 4) => {
-                for k in (0..whole).step_by(4) {
-                    let rows = [row(k), row(k + 1), row(k + 2), row(k + 3)];
-                    let f = fractions(k);
-                    // Values 0–3 of each row, then (with four pairs) 4–7.
-                    for half in 0..Q / 2 {
-                        let [v0, d0, v1, d1] = transpose(rows.map(|p| four(p, 4 * half)));
-                        store(&mut out[2 * half][k..k + 4], v0, d0, f);
-                        store(&mut out[2 * half + 1][k..k + 4], v1, d1, f);
-                    }
-                }
-            }
-            (2, 1) => {
-                // SAFETY: a row of `W` = 2 values is one 128-bit load.
-                let pair = |i: usize| unsafe { _mm_loadu_pd(row(i).as_ptr()) };
-                for k in (0..whole).step_by(4) {
-                    // [v_k d_k v_{k+2} d_{k+2}] and [v_{k+1} d_{k+1} v_{k+3} d_{k+3}].
-                    let a = _mm256_set_m128d(pair(k + 2), pair(k));
-                    let b = _mm256_set_m128d(pair(k + 3), pair(k + 1));
-                    let (v, d) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
-                    store(&mut out[0][k..k + 4], v, d, fractions(k));
-                }
-            }
-            _ => return super::scalar(table, index, fraction, out, 0),
-        }
-        super::scalar(table, index, fraction, out, whole);
-    }
-
-    /// Rows r₀…r₃ of four values into the columns (r₀[j], r₁[j], r₂[j], r₃[j]), j = 0…3.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn transpose([r0, r1, r2, r3]: [__m256d; 4]) -> [__m256d; 4] {
-        // (r₀[0] r₁[0] r₀[2] r₁[2]), (r₀[1] r₁[1] r₀[3] r₁[3]), the same of r₂, r₃.
-        let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
-        let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
-        [
-            _mm256_permute2f128_pd::<0x20>(a, c),
-            _mm256_permute2f128_pd::<0x20>(b, d),
-            _mm256_permute2f128_pd::<0x31>(a, c),
-            _mm256_permute2f128_pd::<0x31>(b, d),
-        ]
-    }
-
-    /// `out` (four values) = v + f·d, the multiplication and the addition rounded apart.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn store(out: &mut [f64], v: __m256d, d: __m256d, f: __m256d) {
-        assert_eq!(out.len(), 4);
-        // SAFETY: four values.
-        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), _mm256_add_pd(v, _mm256_mul_pd(f, d))) }
-    }
-
-    /// Four values from a slice of four.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn load_four(v: &[f64]) -> __m256d {
-        assert_eq!(v.len(), 4);
-        // SAFETY: four values.
-        unsafe { _mm256_loadu_pd(v.as_ptr()) }
     }
 }
 
@@ -422,16 +325,6 @@ mod tests {
 
     type Path<T, const W: usize, const Q: usize> = fn(&[[T; W]], &[u32], &[T], [&mut [T]; Q]);
 
-    /// The AVX2 path of f64 tables, where the processor has it.
-    fn avx2_f64<const W: usize, const Q: usize>() -> Option<Path<f64, W, Q>> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2.
-            return Some(|t, i, f, o| unsafe { avx2::lerp(t, i, f, o) });
-        }
-        None
-    }
-
     /// The AVX2 path of f32 tables, where the processor has it.
     fn avx2_f32<const W: usize, const Q: usize>() -> Option<Path<f32, W, Q>> {
         #[cfg(target_arch = "x86_64")]
@@ -465,12 +358,12 @@ mod tests {
             seed in any::<u64>(),
         ) {
             let fraction: Vec<f64> = index.iter().map(|&i| (i as f64 * 0.618).fract()).collect();
-            check::<f64, 8, 2>(&rows(len, seed), &index, &fraction, avx2_f64());
-            check::<f64, 8, 4>(&rows(len, seed), &index, &fraction, avx2_f64());
-            check::<f64, 2, 1>(&rows(len, seed), &index, &fraction, avx2_f64());
+            check::<f64, 8, 2>(&rows(len, seed), &index, &fraction, None);
+            check::<f64, 8, 4>(&rows(len, seed), &index, &fraction, None);
+            check::<f64, 2, 1>(&rows(len, seed), &index, &fraction, None);
             // Shapes without a vector path.
-            check::<f64, 8, 3>(&rows(len, seed), &index, &fraction, avx2_f64());
-            check::<f64, 4, 2>(&rows(len, seed), &index, &fraction, avx2_f64());
+            check::<f64, 8, 3>(&rows(len, seed), &index, &fraction, None);
+            check::<f64, 4, 2>(&rows(len, seed), &index, &fraction, None);
             let fraction: Vec<f32> = fraction.iter().map(|&f| f32::of(f)).collect();
             check::<f32, 8, 2>(&rows(len, seed), &index, &fraction, avx2_f32());
             check::<f32, 8, 4>(&rows(len, seed), &index, &fraction, avx2_f32());

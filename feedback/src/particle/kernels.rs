@@ -98,11 +98,15 @@ pub(super) struct Lookups {
 }
 
 impl Lookups {
+    // Inlined, so that the passes know the slices' length is the cloud's: a bounds check
+    // left in a loop keeps it scalar.
+    #[inline(always)]
     fn resize(&mut self, n: usize) -> (&mut [u32], &mut [f32]) {
         let (index, fraction, _, _) = self.resize_with_values(n);
         (index, fraction)
     }
 
+    #[inline(always)]
     fn resize_with_values(&mut self, n: usize) -> (&mut [u32], &mut [f32], &mut [f32], &mut [f32]) {
         self.index.resize(n, 0);
         self.fraction.resize(n, 0.0);
@@ -141,9 +145,6 @@ pub(super) fn advance(
         &mut sqrt_t[..n],
     );
     let (index, fraction) = at.resize(n);
-    // Of known length here (the resizing is not inlined): no bounds check in the loop,
-    // which would keep it scalar.
-    let (index, fraction) = (&mut index[..n], &mut fraction[..n]);
     for i in 0..n {
         let a = acc[i];
         let vy = vys[i] + h * a * ys[i];
@@ -185,9 +186,6 @@ pub(super) fn weigh(
     let (lws, st) = (&mut log_w[..n], &sqrt_t[..n]);
     if table_covers(tab, c * sqrt_t_max) {
         let (index, fraction, rest, entry) = at.resize_with_values(n);
-        // Of known length here, as in `advance`.
-        let (index, fraction, rest, entry) =
-            (&mut index[..n], &mut fraction[..n], &mut rest[..n], &mut entry[..n]);
         for i in 0..n {
             let x = c * st[i];
             rest[i] = -two_k * st[i] * st[i] + x;
