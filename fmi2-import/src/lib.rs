@@ -56,5 +56,6 @@ pub use model_description::ModelDescription;
 #[doc(hidden)]
 pub mod core {
     pub use crate::foreign_str::{read as read_foreign, ForeignStr};
+    pub use crate::library::{open_exporting, OpenError};
     pub use crate::logger::{log, InCall, LogBuffer, LogSink, Registration};
 }

@@ -13,13 +13,27 @@ pub(crate) struct Loaded {
     pub(crate) functions: Fmi2Functions,
 }
 
-/// Loads `path` and resolves all 34 functions; a missing one is an error naming it.
-pub(crate) fn load(path: &Path) -> Result<Loaded> {
+/// Why [`open_exporting`] failed.
+#[derive(Debug)]
+pub enum OpenError {
+    /// `dlopen` failed, with its message.
+    Load(String),
+    /// The library loaded but does not export these functions.
+    Missing(Vec<&'static str>),
+}
+
+/// `dlopen` as fmpy does (`RTLD_NOW | RTLD_LOCAL`), then a check that the library exports
+/// every function of `names` (all the missing ones named): the first half of loading an
+/// FMU binary of either standard.
+pub fn open_exporting(
+    path: &Path,
+    names: &[&'static str],
+) -> std::result::Result<Library, OpenError> {
     // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code the
     // user asked to run (as with any importer).
     let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }
-        .map_err(|e| load_error(path, e))?;
-    let missing: Vec<&'static str> = FUNCTION_NAMES
+        .map_err(|e| OpenError::Load(e.to_string()))?;
+    let missing: Vec<&'static str> = names
         .iter()
         .copied()
         .filter(|name| {
@@ -28,12 +42,22 @@ pub(crate) fn load(path: &Path) -> Result<Loaded> {
             unsafe { library.get::<*mut c_void>(symbol.as_bytes()) }.is_err()
         })
         .collect();
-    if !missing.is_empty() {
-        return Err(Error::MissingSymbols {
+    if missing.is_empty() {
+        Ok(library)
+    } else {
+        Err(OpenError::Missing(missing))
+    }
+}
+
+/// Loads `path` and resolves all 34 functions; a missing one is an error naming it.
+pub(crate) fn load(path: &Path) -> Result<Loaded> {
+    let library = open_exporting(path, &FUNCTION_NAMES).map_err(|e| match e {
+        OpenError::Load(message) => load_error(path, message),
+        OpenError::Missing(missing) => Error::MissingSymbols {
             path: path.to_path_buf(),
             missing,
-        });
-    }
+        },
+    })?;
     macro_rules! resolve {
         ([$lib:ident] $($field:ident $name:ident $ty:ident ($($arg:ident: $t:ty),*) $(-> $ret:ty)?;)*) => {
             Fmi2Functions {
@@ -60,8 +84,7 @@ pub(crate) fn load(path: &Path) -> Result<Loaded> {
 }
 
 /// A `dlopen` failure, recognising the missing-libpython case of pythonfmu binaries.
-fn load_error(path: &Path, e: libloading::Error) -> Error {
-    let message = e.to_string();
+fn load_error(path: &Path, message: String) -> Error {
     if needs_libpython(&message) {
         Error::NeedsLibpython {
             path: path.to_path_buf(),

@@ -3,10 +3,10 @@
 
 use crate::error::{Error, Result};
 use crate::instance::Instance;
+use fmi2_import::core::{open_exporting, OpenError};
 use fmi3_sys::{Fmi3Functions, FUNCTION_NAMES};
-use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+use libloading::os::unix::Library;
 use model_description::ModelDescription;
-use std::ffi::c_void;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -162,31 +162,19 @@ impl Fmu {
     }
 }
 
-/// `dlopen` as fmpy does (`RTLD_NOW | RTLD_LOCAL`), every one of the 75 functions
+/// The binary opened and checked by [`open_exporting`], every one of the 75 functions
 /// resolved.
 fn load(path: &Path) -> Result<(Library, Fmi3Functions)> {
-    // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code the
-    // user asked to run (as with any importer).
-    let library =
-        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map_err(|e| Error::Load {
+    let library = open_exporting(path, &FUNCTION_NAMES).map_err(|e| match e {
+        OpenError::Load(message) => Error::Load {
             path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    let missing: Vec<&'static str> = FUNCTION_NAMES
-        .iter()
-        .copied()
-        .filter(|name| {
-            let symbol = format!("{name}\0");
-            // SAFETY: only the address is looked up, nothing is called or read.
-            unsafe { library.get::<*mut c_void>(symbol.as_bytes()) }.is_err()
-        })
-        .collect();
-    if !missing.is_empty() {
-        return Err(Error::MissingSymbols {
+            message,
+        },
+        OpenError::Missing(missing) => Error::MissingSymbols {
             path: path.to_path_buf(),
             missing,
-        });
-    }
+        },
+    })?;
     macro_rules! resolve {
         ([$lib:ident] $($field:ident $name:ident $ty:ident ($($arg:ident: $t:ty),*) $(-> $ret:ty)?;)*) => {
             Fmi3Functions {
