@@ -8,39 +8,21 @@ use std::borrow::Cow;
 use std::cell::RefCell;
 use std::ffi::CString;
 
-/// The types that serve variables of this project's tables.
-macro_rules! served {
-    ($($ty:ident: $c:ty, $get:literal, $set:literal, $kinds:expr,
-        read($inst:ident, $row:ident) $read:expr, value($x:ident) $value:expr;)*) => {
-        $(
-            #[doc = concat!("`", $get, "` / `", $set, "`.")]
-            #[derive(Debug)]
-            pub enum $ty {}
-            impl FmiType for $ty {
-                type C = $c;
-                type Staged = $c;
-                const GET: &'static str = $get;
-                const SET: &'static str = $set;
-                const KINDS: u8 = $kinds;
-                fn read<M: Model>(
-                    $inst: &Instance<M>,
-                    $row: &Variable<M>,
-                    _: &RefCell<Vec<CString>>,
-                ) -> Result<$c, ModelError> {
-                    $read
-                }
-                unsafe fn stage(values: &[$c]) -> Cow<'_, [$c]> {
-                    Cow::Borrowed(values)
-                }
-                fn value($x: &$c) -> Value<'_> {
-                    $value
-                }
-            }
-        )*
-    };
-}
+/// `fmi3GetFloat64` / `fmi3SetFloat64`.
+#[derive(Debug)]
+pub enum Float64 {}
+/// `fmi3GetInt32` / `fmi3SetInt32`.
+#[derive(Debug)]
+pub enum Int32 {}
+/// `fmi3GetInt64` / `fmi3SetInt64`: the enumerations.
+#[derive(Debug)]
+pub enum Int64 {}
+/// `fmi3GetBoolean` / `fmi3SetBoolean`.
+#[derive(Debug)]
+pub enum Boolean {}
 
-served! {
+// The types that serve variables of this project's tables, as FMI 2.0's do.
+fmi2_export::__numeric_types! {
     Float64: f64, "fmi3GetFloat64", "fmi3SetFloat64", kind::REAL,
         read(inst, row) inst.read_real(row), value(x) Value::Real(*x);
     Int32: i32, "fmi3GetInt32", "fmi3SetInt32", kind::INTEGER,

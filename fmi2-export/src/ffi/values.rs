@@ -46,28 +46,32 @@ pub(crate) enum Integer {}
 pub(crate) enum Boolean {}
 pub(crate) enum Str {}
 
-/// The numeric types: the importer's values are set as they are.
-macro_rules! numeric {
+/// The numeric types, each named by its calls: the importer's values are set as they
+/// are. FMI 2.0's and FMI 3.0's (`fmi3-export`) differ in the C element, the kinds and
+/// the names.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __numeric_types {
     ($($ty:ident: $c:ty, $get:literal, $set:literal, $kinds:expr,
         read($inst:ident, $row:ident) $read:expr, value($x:ident) $value:expr;)*) => {
         $(
-            impl FmiType for $ty {
+            impl $crate::core::FmiType for $ty {
                 type C = $c;
                 type Staged = $c;
                 const GET: &'static str = $get;
                 const SET: &'static str = $set;
                 const KINDS: u8 = $kinds;
-                fn read<M: Model>(
-                    $inst: &Instance<M>,
-                    $row: &Variable<M>,
-                    _: &RefCell<Vec<CString>>,
-                ) -> Result<$c, ModelError> {
+                fn read<M: $crate::Model>(
+                    $inst: &$crate::core::Instance<M>,
+                    $row: &$crate::Variable<M>,
+                    _: &::std::cell::RefCell<Vec<::std::ffi::CString>>,
+                ) -> Result<$c, $crate::ModelError> {
                     $read
                 }
-                unsafe fn stage(values: &[$c]) -> Cow<'_, [$c]> {
-                    Cow::Borrowed(values)
+                unsafe fn stage(values: &[$c]) -> ::std::borrow::Cow<'_, [$c]> {
+                    ::std::borrow::Cow::Borrowed(values)
                 }
-                fn value($x: &$c) -> Value<'_> {
+                fn value($x: &$c) -> $crate::core::Value<'_> {
                     $value
                 }
             }
@@ -75,7 +79,7 @@ macro_rules! numeric {
     };
 }
 
-numeric! {
+crate::__numeric_types! {
     Real: f64, "fmi2GetReal", "fmi2SetReal", kind::REAL,
         read(inst, row) inst.read_real(row), value(x) Value::Real(*x);
     Integer: c_int, "fmi2GetInteger", "fmi2SetInteger", kind::INTEGER | kind::ENUMERATION,
