@@ -2,6 +2,7 @@
 programs are, and the FMU of a test module read and extracted once for its tests."""
 
 import pathlib
+import sys
 
 import pytest
 
@@ -118,3 +119,14 @@ def foreign_fmi3_fmus(tmp_path_factory) -> dict:
 def foreign_fmu_dir(foreign_fmus) -> pathlib.Path:
     """The folder of the built foreign FMUs (an `--fmu-path`)."""
     return next(iter(foreign_fmus.values())).parent
+
+
+@pytest.fixture(scope="session")
+def closed_loop_py(project_root):
+    """examples/python/closed_loop.py imported as a module: the independent fmpy master."""
+    sys.path.insert(0, str(project_root / "examples" / "python"))
+    try:
+        import closed_loop
+    finally:
+        sys.path.pop(0)
+    return closed_loop

@@ -16,7 +16,6 @@ and the same text. Both read with `fmpy.util.read_csv`.
 
 import pathlib
 import subprocess
-import sys
 
 import pytest
 
@@ -50,16 +49,6 @@ SYSTEMS = [
 
 
 @pytest.fixture(scope="module")
-def closed_loop(project_root):
-    sys.path.insert(0, str(project_root / "examples" / "python"))
-    try:
-        import closed_loop
-    finally:
-        sys.path.pop(0)
-    return closed_loop
-
-
-@pytest.fixture(scope="module")
 def composer(composer_bin, plant_fmu, controller_fmu):
     """composer, with both FMUs built (the fmpy master finds them in fmu_dir)."""
     return str(composer_bin)
@@ -90,9 +79,9 @@ def compare(ours: pathlib.Path, theirs: pathlib.Path, what: str):
 
 @pytest.mark.parametrize("system, seeds, stop_time", SYSTEMS, ids=[s[0] for s in SYSTEMS])
 def test_fmpy_master_writes_composers_csv_bit_for_bit(
-        system, seeds, stop_time, closed_loop, composer, project_root, fmu_dir, unzipdirs, tmp_path):
+        system, seeds, stop_time, closed_loop_py, composer, project_root, fmu_dir, unzipdirs, tmp_path):
     path = project_root / "examples" / f"{system}.mo"
-    start, default_stop, step = closed_loop.system_experiment(path, composer)
+    start, default_stop, step = closed_loop_py.system_experiment(path, composer)
     stop = stop_time or default_stop
     triggered, endings = 0, set()
     for seed in seeds:
@@ -103,12 +92,12 @@ def test_fmpy_master_writes_composers_csv_bit_for_bit(
             [composer, "run", str(path), "--set", f"seed={seed}", "--stop-time", repr(stop),
              "--out", str(theirs), "--record", ",".join(RECORD)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        starts = closed_loop.system_start_values(path, [f"seed={seed}"], composer)
+        starts = closed_loop_py.system_start_values(path, [f"seed={seed}"], composer)
         assert starts["plant"]["seed"] == str(seed) and "motion" in starts["plant"], starts
         assert "strategy" in starts["controller"], starts
-        header, rows, ended_by = closed_loop.simulate(
+        header, rows, ended_by = closed_loop_py.simulate(
             fmu_dir, starts, stop, start, step, RECORD, unzipdirs)
-        closed_loop.write_csv(ours, header, rows)
+        closed_loop_py.write_csv(ours, header, rows)
         out, err = run.communicate()
         assert run.returncode == 0, f"{what}: composer run failed: {err}"
         assert (f"`{ended_by}` ended the run" if ended_by else "reached the stop time") in out, \

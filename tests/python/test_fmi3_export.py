@@ -17,7 +17,6 @@ independent FMI 3.0 importer sees:
 """
 
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -159,24 +158,14 @@ def test_simulate_fmu_controller_equals_fmi2_bit_for_bit(fmi3_dir, controller_fm
                 "FeedbackController")
 
 
-@pytest.fixture(scope="module")
-def closed_loop(project_root):
-    sys.path.insert(0, str(project_root / "examples" / "python"))
-    try:
-        import closed_loop
-    finally:
-        sys.path.pop(0)
-    return closed_loop
-
-
 @pytest.mark.parametrize("system, seeds, stop", [
     ("WaitCycle3D", (3, 7, 8), None), ("WaitCycle2D", (3, 4, 9), 1.5e-3)])
 def test_fmi3_closed_loop_writes_composers_fmi2_csv(
-        system, seeds, stop, closed_loop, composer_bin, project_root, fmi3_dir, tmp_path,
+        system, seeds, stop, closed_loop_py, composer_bin, project_root, fmi3_dir, tmp_path,
         tmp_path_factory, plant_fmu, controller_fmu):
     path = project_root / "examples" / f"{system}.mo"
     composer = str(composer_bin)
-    start, default_stop, step = closed_loop.system_experiment(path, composer)
+    start, default_stop, step = closed_loop_py.system_experiment(path, composer)
     unzipdirs = {n: extracted(built_fmu(fmi3_dir, n), tmp_path_factory, f"{n}3")
                  for n in ("AtomCavity", "FeedbackController")}
     for seed in seeds:
@@ -185,10 +174,10 @@ def test_fmi3_closed_loop_writes_composers_fmi2_csv(
             [composer, "run", str(path), "--set", f"seed={seed}", "--stop-time",
              repr(stop or default_stop), "--out", str(theirs), "--record", ",".join(RECORD)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        starts = closed_loop.system_start_values(path, [f"seed={seed}"], composer)
-        header, rows, _ = closed_loop.simulate(
+        starts = closed_loop_py.system_start_values(path, [f"seed={seed}"], composer)
+        header, rows, _ = closed_loop_py.simulate(
             fmi3_dir, starts, stop or default_stop, start, step, RECORD, unzipdirs)
-        closed_loop.write_csv(ours, header, rows)
+        closed_loop_py.write_csv(ours, header, rows)
         _, err = run.communicate()
         assert run.returncode == 0, err
         assert ours.read_bytes() == theirs.read_bytes(), f"{system} seed {seed}"
