@@ -83,8 +83,9 @@
 //! Kalman filter 0.32–0.33 µs; `cargo bench -p feedback --bench controller_step`, four
 //! rounds as the machine's load came and went: 0.92 / 0.95 / 1.44 / 1.05 µs against
 //! 1.14 / 1.40 / 1.33 / 1.65 µs (the Kalman filter 0.35–0.58 µs); `valgrind
-//! --tool=callgrind` (AVX2 paths, a count that noise does not move): 15 900 instructions
-//! a step against 24 900.
+//! --tool=callgrind --toggle-collect=feedback::controller::Controller::step
+//! target/release/examples/step_best 256` (AVX2 paths, a count that noise does not move;
+//! its total over the 404 096 steps): 15 800 instructions a step against 24 900.
 
 /// Compiles the function inside for AVX-512 and for AVX2 besides the baseline, and calls
 /// the best the processor has (`multiversion`): the targets of every pass, in one place.
