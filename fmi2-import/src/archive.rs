@@ -130,7 +130,7 @@ pub(crate) fn parse(origin: &Path, xml: &str) -> Result<(ModelDescription, Strin
 }
 
 /// At most 40 entry names, then how many more.
-fn summary(contents: &[String]) -> Vec<String> {
+pub fn summary(contents: &[String]) -> Vec<String> {
     const SHOWN: usize = 40;
     let mut v: Vec<String> = contents.iter().take(SHOWN).cloned().collect();
     if contents.is_empty() {

@@ -55,6 +55,7 @@ pub use model_description::ModelDescription;
 /// an FMU without faulting.
 #[doc(hidden)]
 pub mod core {
+    pub use crate::archive::summary as archive_summary;
     pub use crate::foreign_str::{read as read_foreign, ForeignStr};
     pub use crate::library::{open_exporting, OpenError};
     pub use crate::logger::{log, InCall, LogBuffer, LogSink, Registration};

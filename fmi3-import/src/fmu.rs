@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::instance::Instance;
-use fmi2_import::core::{open_exporting, OpenError};
+use fmi2_import::core::{archive_summary, open_exporting, OpenError};
 use fmi3_sys::{Fmi3Functions, FUNCTION_NAMES};
 use libloading::os::unix::Library;
 use model_description::ModelDescription;
@@ -55,7 +55,7 @@ impl Fmu {
         let bytes = std::fs::read(&xml_path).map_err(|_| Error::MissingFile {
             archive: path.to_path_buf(),
             looked_for: "modelDescription.xml at the root".into(),
-            contents: contents.clone(),
+            contents: archive_summary(&contents),
         })?;
         let md_error = |message: String| Error::ModelDescription {
             path: path.to_path_buf(),
@@ -81,7 +81,7 @@ impl Fmu {
             return Err(Error::MissingFile {
                 archive: path.to_path_buf(),
                 looked_for,
-                contents,
+                contents: archive_summary(&contents),
             });
         }
         let resources = dir.path().join("resources");
